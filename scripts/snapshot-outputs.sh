@@ -101,4 +101,5 @@ python3 "$top/scripts/strip_times.py" "$top/target/reproduction/tables.json" "$o
 python3 "$top/scripts/strip_times.py" docs/reproduction.md "$out/reproduction.md"
 git checkout --quiet -- docs/reproduction.md docs/reproduction 2>/dev/null || true
 sed -i -E 's/[0-9.]+ s\b//g; s/in [0-9.]+ ?s//g' "$out/reproduce.out" "$out/reproduce.err"
+sed -i "s|$top|<tree>|g" "$out/reproduce.out" "$out/reproduce.err"
 echo "snapshot in $out: $(ls "$out" | wc -l) files"
