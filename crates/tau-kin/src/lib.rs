@@ -2,6 +2,7 @@
 
 pub mod branch;
 pub mod error;
+pub mod linalg;
 pub mod links;
 pub mod thesis;
 

@@ -364,7 +364,7 @@ impl ThesisModel {
         let a = reach_sq - dy * dy;
         if a.is_nan() || a < 0.0 {
             return Err(KinError::AuxiliaryLink {
-                tcp: point(tcp),
+                tcp: Point::from(tcp),
                 dy_m: dy.abs(),
                 reach_m: reach_sq.max(0.0).sqrt(),
             });
@@ -374,7 +374,7 @@ impl ThesisModel {
         let c = (tcp.z - self.carts[2].z) / den;
         if c.is_nan() || c.abs() > 1.0 {
             return Err(KinError::PlatformAngle {
-                tcp: point(tcp),
+                tcp: Point::from(tcp),
                 cos_beta: c,
             });
         }
@@ -437,7 +437,7 @@ impl ThesisModel {
         if r.is_nan() || r < 0.0 {
             return Err(KinError::Unreachable {
                 arm: i + 1,
-                tcp: point(tcp),
+                tcp: Point::from(tcp),
                 needed_m: (dy * dy + dz * dz).sqrt(),
                 length_m: l,
             });
@@ -574,7 +574,7 @@ impl ThesisModel {
             iterations += 1;
             let singular = |condition| KinError::Singular {
                 solver: "forward kinematics",
-                at: point(&t),
+                at: Point::from(&t),
                 condition,
             };
             let sv = jac.singular_values();
@@ -677,10 +677,6 @@ impl ThesisModel {
 /// `RotY(beta) * p` with `cos beta`, `sin beta` given (Eq. 3.15).
 fn rot_y(c: f64, s: f64, p: &Vec3) -> Vec3 {
     Vec3::new(c * p.x + s * p.z, p.y, -s * p.x + c * p.z)
-}
-
-fn point(v: &Vec3) -> Point {
-    Point([v.x, v.y, v.z])
 }
 
 fn check_finite_point(v: &Vec3, what: &'static str) -> Result<(), KinError> {

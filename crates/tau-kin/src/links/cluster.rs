@@ -17,10 +17,6 @@ pub struct ClusterModel {
     length: [f64; N_ARMS],
 }
 
-fn point(v: &Vec3) -> Point {
-    Point([v.x, v.y, v.z])
-}
-
 fn check_finite(what: &'static str, v: &Vec3) -> Result<(), KinError> {
     match v.iter().find(|c| !c.is_finite()) {
         Some(&value) => Err(KinError::NotFinite { what, value }),
@@ -128,7 +124,7 @@ impl ClusterModel {
             if disc < 0.0 {
                 return Err(KinError::Unreachable {
                     arm: a + 1,
-                    tcp: point(t),
+                    tcp: Point::from(t),
                     needed_m: perp2.sqrt(),
                     length_m: self.length[a],
                 });
@@ -174,7 +170,7 @@ impl ClusterModel {
         if z2 < 0.0 {
             let x_y = (foot - self.centre(0, q)).norm();
             return Err(KinError::NoAssembly {
-                q: point(q),
+                q: Point::from(q),
                 gap_m: x_y - self.length[0],
             });
         }
@@ -194,7 +190,7 @@ impl ClusterModel {
         let d = c21.norm();
         let singular = |condition: f64| KinError::Singular {
             solver: "three-sphere intersection",
-            at: point(q),
+            at: Point::from(q),
             condition,
         };
         // Coincident or collinear centres leave the circle of solutions undetermined.
@@ -264,7 +260,7 @@ impl ClusterModel {
                 .collect();
             return Err(KinError::WrongConfiguration {
                 solver: "cluster forward kinematics",
-                at: point(q),
+                at: Point::from(q),
                 config: config.to_string(),
                 detail: format!(
                     "the two roots are in configurations {}",

@@ -1,10 +1,10 @@
 //! 6-link forward kinematics: cart positions -> platform pose.
 
-use super::ik::{check_finite, point};
+use super::ik::check_finite;
 use super::model::LinkModel;
 use super::solve::newton;
 use super::{Pose, rotation_vector};
-use crate::{Config, KinError, Vec3};
+use crate::{Config, KinError, Point, Vec3};
 use nalgebra::{Matrix6, Rotation3, Vector6};
 
 /// A closed-form root whose cluster-level distance along a track has the wrong sign by more
@@ -31,7 +31,7 @@ impl LinkModel {
         let mut pose = Pose::translation(*start);
         newton(
             "forward kinematics",
-            point(q),
+            Point::from(q),
             &mut pose,
             |p| {
                 let s = self.state(p, q);
@@ -169,7 +169,7 @@ impl LinkModel {
                 .collect();
             return Err(KinError::WrongConfiguration {
                 solver: "forward kinematics",
-                at: point(q),
+                at: Point::from(q),
                 config: config.to_string(),
                 detail: if found.is_empty() {
                     "no root found".to_string()

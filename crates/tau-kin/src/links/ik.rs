@@ -6,10 +6,6 @@ use super::{N_LINKS, Pose};
 use crate::{Config, KinError, Point, Vec3};
 use nalgebra::{Matrix6, Rotation3, Vector6};
 
-pub(super) fn point(v: &Vec3) -> Point {
-    Point([v.x, v.y, v.z])
-}
-
 pub(super) fn check_finite(what: &'static str, v: &Vec3) -> Result<(), KinError> {
     match v.iter().find(|c| !c.is_finite()) {
         Some(&value) => Err(KinError::NotFinite { what, value }),
@@ -39,7 +35,7 @@ impl LinkModel {
             if needed > g.links[j].length {
                 return Err(KinError::Unreachable {
                     arm: a + 1,
-                    tcp: point(t),
+                    tcp: Point::from(t),
                     needed_m: needed,
                     length_m: g.links[j].length,
                 });
@@ -49,7 +45,7 @@ impl LinkModel {
         let mut state = (q0, Rotation3::identity());
         newton(
             "inverse kinematics",
-            point(t),
+            Point::from(t),
             &mut state,
             |(q, r)| {
                 let s = self.state(&Pose::new(*t, *r), q);
@@ -71,7 +67,7 @@ impl LinkModel {
         if found != Some(config) {
             return Err(KinError::WrongConfiguration {
                 solver: "inverse kinematics",
-                at: point(t),
+                at: Point::from(t),
                 config: config.to_string(),
                 detail: format!(
                     "Newton converged to {}",

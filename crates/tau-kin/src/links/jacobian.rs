@@ -2,10 +2,11 @@
 
 use super::Pose;
 use super::geometry::{N_LINKS, N_PARAMS, TRACK_PARAMS_START};
-use super::ik::{check_finite, point};
+use super::ik::check_finite;
 use super::model::{LinkModel, LinkState};
-use super::solve::{condition3, solve6};
-use crate::{Config, KinError, Mat3, Vec3};
+use super::solve::SINGULAR_CONDITION;
+use crate::linalg::{condition3, solve6};
+use crate::{Config, KinError, Mat3, Point, Vec3};
 use nalgebra::{Matrix6, SMatrix};
 
 /// Derivatives of the six residuals `r_j = |d_j| - L_j` ([`LinkModel::residuals`]) at a pose.
@@ -99,9 +100,9 @@ impl LinkModel {
         let mut a = Matrix6::zeros();
         a.fixed_view_mut::<6, 3>(0, 0).copy_from(&jq);
         a.fixed_view_mut::<6, 3>(0, 3).copy_from(&jd);
-        solve6(&a, &(-jt)).map_err(|condition| KinError::Singular {
+        solve6(&a, &(-jt), SINGULAR_CONDITION).map_err(|condition| KinError::Singular {
             solver: "kinematic Jacobian",
-            at: point(&pose.t),
+            at: Point::from(&pose.t),
             condition,
         })
     }
@@ -156,7 +157,7 @@ impl LinkModel {
             {
                 return Err(KinError::OutOfRange {
                     arm: a + 1,
-                    tcp: point(t),
+                    tcp: Point::from(t),
                     q_m: q[a],
                     min_m: lo,
                     max_m: hi,
@@ -166,7 +167,7 @@ impl LinkModel {
         let condition = self.condition_at(&pose, &q)?;
         if condition.is_nan() || condition > max_condition {
             return Err(KinError::IllConditioned {
-                tcp: point(t),
+                tcp: Point::from(t),
                 condition,
                 limit: max_condition,
             });
