@@ -8,11 +8,11 @@ use serde::{Deserialize, Serialize};
 use std::path::Path;
 use std::process::ExitCode;
 use tau_error::{
-    Calibration, Column, ErrorModel, ErrorModelKind, IdentifyError, IdentifyOptions, Kinematics,
-    Measurement, Noise, SimulateError, Table, ValidateError, ValidationReport, identify,
-    read_measurements, read_poses, simulate, validate, write_measurements,
+    Calibration, Column, ErrorModel, ErrorModelKind, IdentifyError, IdentifyOptions, Measurement,
+    Noise, SimulateError, Table, ValidateError, ValidationReport, identify, read_measurements,
+    read_poses, simulate, validate, write_measurements,
 };
-use tau_kin::AngleReading;
+use tau_kin::{AngleReading, Family, Machine};
 use tau_opt::Bounds;
 
 /// Reads a measurement file that must have at least one row.
@@ -25,17 +25,14 @@ pub fn read_nonempty_measurements(path: &Path) -> anyhow::Result<Vec<Measurement
 }
 
 /// Reads a geometry file (either format) or the built-in 6-link nominal geometry.
-pub fn load_kinematics(
-    path: Option<&Path>,
-    angles: Option<AngleArg>,
-) -> anyhow::Result<Kinematics> {
+pub fn load_kinematics(path: Option<&Path>, angles: Option<AngleArg>) -> anyhow::Result<Machine> {
     let angles: AngleReading = angles.unwrap_or(AngleArg::Radians).into();
     match path {
-        None => Ok(Kinematics::links_nominal()),
+        None => Ok(Machine::links_nominal()),
         Some(p) => {
             let text = std::fs::read_to_string(p)
                 .with_context(|| format!("cannot read {}", p.display()))?;
-            Kinematics::from_json_str(&text, angles)
+            Machine::from_json_str(&text, angles)
                 .with_context(|| format!("{}: unusable geometry", p.display()))
         }
     }
@@ -209,14 +206,14 @@ pub struct Run {
     /// The result.
     pub calibration: Calibration,
     /// The calibrated machine.
-    pub calibrated: Kinematics,
+    pub calibrated: Machine,
     /// Validation with nominal and with calibrated geometry.
     pub validation: Option<(ValidationReport, ValidationReport)>,
 }
 
 /// Identifies `kind` on `nominal` from `ms`, then validates on `validation` if given.
 pub fn run_calibration(
-    nominal: &Kinematics,
+    nominal: &Machine,
     kind: ErrorModelKind,
     ms: &[Measurement],
     validation: Option<&[Measurement]>,
@@ -228,7 +225,7 @@ pub fn run_calibration(
 
 fn run_with_model(
     model: ErrorModel,
-    nominal: &Kinematics,
+    nominal: &Machine,
     ms: &[Measurement],
     validation: Option<&[Measurement]>,
     opts: &IdentifyOptions,
@@ -309,7 +306,7 @@ pub fn calibrate_cmd(a: &CalibrateArgs) -> anyhow::Result<ExitCode> {
     let nominal = load_kinematics(a.geometry.as_deref(), a.angles)?;
     let kind = match a.error_model {
         Some(k) => k,
-        None if nominal.family() == "thesis" => ErrorModelKind::Thesis3,
+        None if nominal.family() == Family::Thesis => ErrorModelKind::Thesis3,
         None => ErrorModelKind::Link6,
     };
     let model = ErrorModel::new(kind, &nominal)?;

@@ -13,11 +13,11 @@ use std::path::Path;
 use std::process::ExitCode;
 use tau_error::plan::{self, Region};
 use tau_error::{
-    ErrorModel, ErrorModelKind, IdentifyOptions, Kinematics, ResidualKind, simulate,
-    write_measurements, write_poses,
+    ErrorModel, ErrorModelKind, IdentifyOptions, ResidualKind, simulate, write_measurements,
+    write_poses,
 };
-use tau_kin::Config;
 use tau_kin::links::LinkGeometry;
+use tau_kin::{Config, Machine};
 use tau_opt::splitmix64;
 
 /// A seeded stream of uniform numbers in [0, 1) (SplitMix64).
@@ -90,9 +90,9 @@ pub fn demo_cmd(a: &DemoArgs) -> anyhow::Result<ExitCode> {
     std::fs::create_dir_all(dir)
         .with_context(|| format!("cannot create folder {}", dir.display()))?;
     let bar = progress(a.quiet, 6);
-    let nominal = Kinematics::links_nominal();
+    let nominal = Machine::links_nominal();
     let truth_geometry = perturbed_machine(a.seed);
-    let truth = Kinematics::Links(tau_kin::links::LinkModel::new(truth_geometry.clone())?);
+    let truth = Machine::Links(tau_kin::links::LinkModel::new(truth_geometry.clone())?);
 
     bar.set_message("planning poses");
     // Calibration poses: the D-optimal choice for the full model among random candidates;

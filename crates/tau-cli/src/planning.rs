@@ -5,8 +5,8 @@ use crate::cli::{Format, ObservabilityArgs, PathArgs, PathKind, PlanArgs};
 use crate::output::{JobFailed, emit, spinner};
 use std::process::ExitCode;
 use tau_error::plan::{self, Observability, PlanError, Region};
-use tau_error::{ErrorModel, ErrorModelKind, Kinematics, read_poses, write_poses};
-use tau_kin::{AngleReading, ThesisModel, Vec3};
+use tau_error::{ErrorModel, ErrorModelKind, read_poses, write_poses};
+use tau_kin::{AngleReading, Family, Machine, ThesisModel, Vec3};
 
 fn plan_failure(e: PlanError) -> anyhow::Error {
     match e {
@@ -59,8 +59,8 @@ pub fn path_cmd(a: &PathArgs) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-fn error_model(kind: Option<ErrorModelKind>, kin: &Kinematics) -> anyhow::Result<ErrorModel> {
-    let kind = kind.unwrap_or(if kin.family() == "thesis" {
+fn error_model(kind: Option<ErrorModelKind>, kin: &Machine) -> anyhow::Result<ErrorModel> {
+    let kind = kind.unwrap_or(if kin.family() == Family::Thesis {
         ErrorModelKind::Thesis3
     } else {
         ErrorModelKind::Link6

@@ -7,16 +7,16 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 use tau_error::plan::{DEFAULT_MAX_CONDITION, Region, random};
 use tau_error::{
-    ErrorModel, ErrorModelKind, IdentifyOptions, Kinematics, Noise, ResidualKind, identify,
-    observability, select_poses, simulate, validate,
+    ErrorModel, ErrorModelKind, IdentifyOptions, Noise, ResidualKind, identify, observability,
+    select_poses, simulate, validate,
 };
-use tau_kin::Config;
 use tau_kin::links::{LinkGeometry, LinkModel};
+use tau_kin::{Config, Machine};
 
 /// The nominal machine with fixed errors: lengths up to 2 mm, joints up to 1 mm, encoder
 /// offsets up to 0.5 mm (a deterministic pattern, so the benchmark does not depend on a
 /// generator).
-fn perturbed() -> Kinematics {
+fn perturbed() -> Machine {
     let mut g = LinkGeometry::nominal();
     for (j, l) in g.links.iter_mut().enumerate() {
         let s = |k: usize| (((j * 7 + k * 3) % 11) as f64 / 5.0 - 1.0) * 1e-3;
@@ -27,11 +27,11 @@ fn perturbed() -> Kinematics {
     for (a, t) in g.tracks.iter_mut().enumerate() {
         t.encoder_offset = (a as f64 - 1.0) * 0.4e-3;
     }
-    Kinematics::Links(LinkModel::new(g).expect("valid geometry"))
+    Machine::Links(LinkModel::new(g).expect("valid geometry"))
 }
 
 fn benches(c: &mut Criterion) {
-    let nominal = Kinematics::links_nominal();
+    let nominal = Machine::links_nominal();
     let truth = perturbed();
     let region = Region::links_default();
     let c111 = Config::THESIS_DEFAULT;

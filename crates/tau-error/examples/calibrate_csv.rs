@@ -5,9 +5,8 @@
 //! errors, 10 um tracker and 1 um encoder noise).
 
 use std::path::PathBuf;
-use tau_error::{
-    ErrorModel, ErrorModelKind, IdentifyOptions, Kinematics, identify, read_measurements,
-};
+use tau_error::{ErrorModel, ErrorModelKind, IdentifyOptions, identify, read_measurements};
+use tau_kin::Machine;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let path = std::env::args()
@@ -20,7 +19,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             ))
         });
     let measurements = read_measurements(&path)?;
-    let nominal = Kinematics::links_nominal();
+    let nominal = Machine::links_nominal();
     let model = ErrorModel::new(ErrorModelKind::Link6, &nominal)?;
     let c = identify(&model, &measurements, &IdentifyOptions::default())?;
     println!(

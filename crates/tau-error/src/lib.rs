@@ -19,7 +19,7 @@ pub use measurement::{
     Measurement, PoseSpec, parse_measurements, parse_poses, read_measurements, read_poses,
     write_measurements, write_poses,
 };
-pub use model::{ErrorModel, ErrorModelKind, Kinematics, ModelError, ResidualKind, residual};
+pub use model::{ErrorModel, ErrorModelKind, ModelError, ResidualKind, residual};
 pub use plan::{Observability, PlanError, Region, Selection, observability, plan, select_poses};
 pub use simulate::{EncoderNoise, Noise, SimulateError, TrackerNoise, simulate};
 pub use validate::{ValidateError, ValidationReport, validate};

@@ -16,11 +16,10 @@
 //! so the result depends on the seed only.
 
 use crate::measurement::{Measurement, PoseSpec};
-use crate::model::Kinematics;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
-use tau_kin::{KinError, Point, Vec3};
+use tau_kin::{KinError, Machine, Point, Vec3};
 
 /// Why a simulation cannot be run.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -194,7 +193,7 @@ impl Normals {
 /// Simulated measurements of `truth` at `poses` (see the module docs): deterministic for a
 /// seed. An unreachable pose is an error naming it.
 pub fn simulate(
-    truth: &Kinematics,
+    truth: &Machine,
     poses: &[PoseSpec],
     noise: &Noise,
     seed: u64,
@@ -210,7 +209,7 @@ pub fn simulate(
             .ik(&p.tcp, p.config)
             .map_err(|source| SimulateError::Unreachable {
                 index: i + 1,
-                tcp: Point([p.tcp.x, p.tcp.y, p.tcp.z]),
+                tcp: Point::from(&p.tcp),
                 source,
             })?;
         let st = noise.tracker_sigma_at(&p.tcp);

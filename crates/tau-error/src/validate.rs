@@ -11,9 +11,8 @@
 //! ```
 
 use crate::measurement::Measurement;
-use crate::model::Kinematics;
 use serde::{Deserialize, Serialize};
-use tau_kin::{KinError, Vec3};
+use tau_kin::{KinError, Machine, Vec3};
 
 /// Why a validation cannot be done.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -53,7 +52,7 @@ pub struct ValidationReport {
 
 /// The validation report of `kin` on `measurements` (see the module docs).
 pub fn validate(
-    kin: &Kinematics,
+    kin: &Machine,
     measurements: &[Measurement],
 ) -> Result<ValidationReport, ValidateError> {
     if measurements.is_empty() {

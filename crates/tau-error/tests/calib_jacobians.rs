@@ -5,8 +5,8 @@
 mod calib_common;
 
 use calib_common::*;
-use tau_error::{ErrorModel, ErrorModelKind, Kinematics, Noise, ResidualKind, residual, simulate};
-use tau_kin::{AngleReading, ThesisModel};
+use tau_error::{ErrorModel, ErrorModelKind, Noise, ResidualKind, residual, simulate};
+use tau_kin::{AngleReading, Machine, ThesisModel};
 
 /// Largest |analytic - central difference| over the Jacobian entries.
 fn check(model: &ErrorModel, x: &[f64], ms: &[tau_error::Measurement], kind: ResidualKind) -> f64 {
@@ -70,7 +70,7 @@ fn six_link_jacobians_match_central_differences() {
         ErrorModelKind::Link6Enc,
         ErrorModelKind::Full,
     ] {
-        let model = ErrorModel::new(kind, &Kinematics::links_nominal()).unwrap();
+        let model = ErrorModel::new(kind, &Machine::links_nominal()).unwrap();
         for (s, residual) in [ResidualKind::Joint, ResidualKind::Cartesian]
             .into_iter()
             .enumerate()
@@ -86,7 +86,7 @@ fn six_link_jacobians_match_central_differences() {
 fn thesis_jacobians_match_central_differences() {
     let (truth, _) = thesis_perturbed(5, 2e-3);
     let ms = simulate(
-        &Kinematics::Thesis(truth.clone()),
+        &Machine::Thesis(truth.clone()),
         &thesis_poses(&truth, 6, 8),
         &Noise::none(),
         0,
@@ -94,7 +94,7 @@ fn thesis_jacobians_match_central_differences() {
     .unwrap();
     let model = ErrorModel::new(
         ErrorModelKind::Thesis3,
-        &Kinematics::Thesis(ThesisModel::thesis(AngleReading::Radians)),
+        &Machine::Thesis(ThesisModel::thesis(AngleReading::Radians)),
     )
     .unwrap();
     for residual in [ResidualKind::Joint, ResidualKind::Cartesian] {

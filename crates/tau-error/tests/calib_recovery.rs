@@ -6,11 +6,10 @@ mod calib_common;
 
 use calib_common::*;
 use tau_error::{
-    ErrorModel, ErrorModelKind, IdentifyOptions, Kinematics, Noise, ResidualKind, identify,
-    simulate,
+    ErrorModel, ErrorModelKind, IdentifyOptions, Noise, ResidualKind, identify, simulate,
 };
 use tau_kin::links::LinkGeometry;
-use tau_kin::{AngleReading, ThesisModel};
+use tau_kin::{AngleReading, Machine, ThesisModel};
 
 fn options(residual: ResidualKind) -> IdentifyOptions {
     IdentifyOptions {
@@ -56,7 +55,7 @@ fn check_recovery(kind: ErrorModelKind, errors: Errors, residual: ResidualKind, 
     let truth = links(g.clone());
     let poses = box_poses(seed + 100, 30);
     let ms = simulate(&truth, &poses, &Noise::none(), 1).unwrap();
-    let model = ErrorModel::new(kind, &Kinematics::links_nominal()).unwrap();
+    let model = ErrorModel::new(kind, &Machine::links_nominal()).unwrap();
     let cal = identify(&model, &ms, &options(residual)).unwrap();
     let want = truth_of(&model, &g);
     assert_eq!(cal.rank, model.len(), "{kind}: fixed {:?}", cal.fixed);
@@ -125,10 +124,10 @@ fn thesis3_recovers_the_three_lengths() {
     for seed in 0..4 {
         let (truth, want) = thesis_perturbed(seed, 2e-3);
         let poses = thesis_poses(&truth, seed + 50, 20);
-        let ms = simulate(&Kinematics::Thesis(truth), &poses, &Noise::none(), 1).unwrap();
+        let ms = simulate(&Machine::Thesis(truth), &poses, &Noise::none(), 1).unwrap();
         let model = ErrorModel::new(
             ErrorModelKind::Thesis3,
-            &Kinematics::Thesis(ThesisModel::thesis(AngleReading::Radians)),
+            &Machine::Thesis(ThesisModel::thesis(AngleReading::Radians)),
         )
         .unwrap();
         for residual in [ResidualKind::Joint, ResidualKind::Cartesian] {
@@ -159,7 +158,7 @@ fn full_reproduces_the_true_machine_on_other_poses() {
         let g = perturbed(seed, e);
         let truth = links(g);
         let ms = simulate(&truth, &box_poses(seed + 200, 60), &Noise::none(), 1).unwrap();
-        let model = ErrorModel::new(ErrorModelKind::Full, &Kinematics::links_nominal()).unwrap();
+        let model = ErrorModel::new(ErrorModelKind::Full, &Machine::links_nominal()).unwrap();
         for residual in [ResidualKind::Joint] {
             let cal = identify(&model, &ms, &options(residual)).unwrap();
             eprintln!(

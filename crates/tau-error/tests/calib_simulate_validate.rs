@@ -3,14 +3,12 @@
 mod calib_common;
 
 use calib_common::*;
-use tau_error::{
-    EncoderNoise, Kinematics, Noise, PoseSpec, TrackerNoise, ValidateError, simulate, validate,
-};
-use tau_kin::Vec3;
+use tau_error::{EncoderNoise, Noise, PoseSpec, TrackerNoise, ValidateError, simulate, validate};
+use tau_kin::{Machine, Vec3};
 
 #[test]
 fn noise_has_the_stated_standard_deviations_and_the_seed_decides() {
-    let truth = Kinematics::links_nominal();
+    let truth = Machine::links_nominal();
     let poses: Vec<PoseSpec> = box_poses(1, 4000);
     let noise = Noise::isotropic(10e-6, 2e-6);
     let ms = simulate(&truth, &poses, &noise, 5).unwrap();
@@ -57,7 +55,7 @@ fn readings_are_rounded_to_the_resolution_and_carry_the_offsets() {
 
 #[test]
 fn distance_dependent_noise_grows_with_the_distance() {
-    let truth = Kinematics::links_nominal();
+    let truth = Machine::links_nominal();
     let tracker = [5.0, 0.0, 1.0];
     let noise = Noise {
         tracker: TrackerNoise::Distance {
@@ -88,7 +86,7 @@ fn distance_dependent_noise_grows_with_the_distance() {
 #[test]
 fn validation_of_a_shifted_machine_is_the_shift() {
     // Moving every track origin by d moves the TCP by d at the same cart positions.
-    let truth = Kinematics::links_nominal();
+    let truth = Machine::links_nominal();
     let ms = simulate(&truth, &box_poses(4, 25), &Noise::none(), 0).unwrap();
     assert!(validate(&truth, &ms).unwrap().rms_um < 1e-6);
     let d = Vec3::new(30e-6, -40e-6, 120e-6);

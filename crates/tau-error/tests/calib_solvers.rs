@@ -5,19 +5,19 @@ mod calib_common;
 
 use calib_common::*;
 use tau_error::{
-    Calibration, ErrorModel, ErrorModelKind, IdentifyError, IdentifyOptions, Kinematics,
-    Measurement, Noise, ResidualKind, SolverKind, identify, simulate,
+    Calibration, ErrorModel, ErrorModelKind, IdentifyError, IdentifyOptions, Measurement, Noise,
+    ResidualKind, SolverKind, identify, simulate,
 };
-use tau_kin::{AngleReading, ThesisModel, Vec3};
+use tau_kin::{AngleReading, Machine, ThesisModel, Vec3};
 use tau_opt::ComplexOptions;
 
 fn thesis_setup(seed: u64) -> (ErrorModel, Vec<Measurement>, [f64; 3]) {
     let (truth, want) = thesis_perturbed(seed, 2e-3);
     let poses = thesis_poses(&truth, seed + 1, 15);
-    let ms = simulate(&Kinematics::Thesis(truth), &poses, &Noise::none(), 0).unwrap();
+    let ms = simulate(&Machine::Thesis(truth), &poses, &Noise::none(), 0).unwrap();
     let model = ErrorModel::new(
         ErrorModelKind::Thesis3,
-        &Kinematics::Thesis(ThesisModel::thesis(AngleReading::Radians)),
+        &Machine::Thesis(ThesisModel::thesis(AngleReading::Radians)),
     )
     .unwrap();
     (model, ms, want)
@@ -100,7 +100,7 @@ fn results_do_not_depend_on_the_thread_count() {
     };
     let truth = links(perturbed(8, e));
     let ms = simulate(&truth, &box_poses(9, 30), &Noise::isotropic(10e-6, 1e-6), 3).unwrap();
-    let model = ErrorModel::new(ErrorModelKind::Link6Enc, &Kinematics::links_nominal()).unwrap();
+    let model = ErrorModel::new(ErrorModelKind::Link6Enc, &Machine::links_nominal()).unwrap();
     let opts = IdentifyOptions {
         restarts: 4,
         seed: 11,
@@ -118,8 +118,8 @@ fn results_do_not_depend_on_the_thread_count() {
 
 #[test]
 fn too_few_measurements_and_unreachable_ones_are_errors() {
-    let model = ErrorModel::new(ErrorModelKind::Link6, &Kinematics::links_nominal()).unwrap();
-    let truth = Kinematics::links_nominal();
+    let model = ErrorModel::new(ErrorModelKind::Link6, &Machine::links_nominal()).unwrap();
+    let truth = Machine::links_nominal();
     let ms = simulate(&truth, &box_poses(1, 2), &Noise::none(), 0).unwrap();
     match identify(&model, &ms, &IdentifyOptions::default()) {
         Err(IdentifyError::TooFewMeasurements {
@@ -144,7 +144,7 @@ fn too_few_measurements_and_unreachable_ones_are_errors() {
         identify(&model, &[], &IdentifyOptions::default()),
         Err(IdentifyError::NoMeasurements)
     ));
-    let thesis = Kinematics::Thesis(ThesisModel::thesis(AngleReading::Radians));
+    let thesis = Machine::Thesis(ThesisModel::thesis(AngleReading::Radians));
     let e = ErrorModel::new(ErrorModelKind::Link6, &thesis).unwrap_err();
     assert_eq!(
         e.to_string(),
@@ -165,7 +165,7 @@ fn a_rank_deficient_pose_set_is_a_warning_naming_the_fixed_parameters() {
     let one = box_poses(3, 1);
     let poses: Vec<_> = (0..10).map(|_| one[0]).collect();
     let ms = simulate(&truth, &poses, &Noise::none(), 4).unwrap();
-    let model = ErrorModel::new(ErrorModelKind::Link6, &Kinematics::links_nominal()).unwrap();
+    let model = ErrorModel::new(ErrorModelKind::Link6, &Machine::links_nominal()).unwrap();
     let cal = identify(&model, &ms, &IdentifyOptions::default()).unwrap();
     assert_eq!(cal.rank, 3);
     assert_eq!(cal.fixed.len(), 3);
@@ -216,7 +216,7 @@ fn the_result_file_has_the_issue_fields_and_the_geometry_round_trips() {
     };
     let truth = links(perturbed(5, e));
     let ms = simulate(&truth, &box_poses(6, 20), &Noise::isotropic(5e-6, 1e-6), 1).unwrap();
-    let model = ErrorModel::new(ErrorModelKind::Link6Enc, &Kinematics::links_nominal()).unwrap();
+    let model = ErrorModel::new(ErrorModelKind::Link6Enc, &Machine::links_nominal()).unwrap();
     let cal = identify(&model, &ms, &IdentifyOptions::default()).unwrap();
     let v: serde_json::Value = serde_json::to_value(&cal).unwrap();
     assert_eq!(v["error_model"], "link6-enc");
@@ -235,7 +235,7 @@ fn the_result_file_has_the_issue_fields_and_the_geometry_round_trips() {
     // The calibrated geometry file carries the encoder offsets and reads back.
     let kin = cal.kinematics(&model).unwrap();
     let text = kin.to_json_string();
-    let again = Kinematics::from_json_str(&text, AngleReading::Radians).unwrap();
+    let again = Machine::from_json_str(&text, AngleReading::Radians).unwrap();
     let (a, b) = (kin.as_links().unwrap(), again.as_links().unwrap());
     assert_eq!(a.geometry(), b.geometry());
     for arm in 0..3 {

@@ -8,9 +8,10 @@ mod calib_common;
 use calib_common::*;
 use rayon::prelude::*;
 use tau_error::{
-    Calibration, ErrorModel, ErrorModelKind, IdentifyOptions, Kinematics, Noise, ResidualKind,
-    identify, simulate,
+    Calibration, ErrorModel, ErrorModelKind, IdentifyOptions, Noise, ResidualKind, identify,
+    simulate,
 };
+use tau_kin::Machine;
 
 const REPETITIONS: u64 = 200;
 
@@ -35,7 +36,7 @@ fn spread(residual: ResidualKind, weighted: bool) -> Spread {
     let truth = links(g);
     let poses = box_poses(42, 60);
     let noise = Noise::isotropic(10e-6, 1e-6);
-    let model = ErrorModel::new(ErrorModelKind::Link6, &Kinematics::links_nominal()).unwrap();
+    let model = ErrorModel::new(ErrorModelKind::Link6, &Machine::links_nominal()).unwrap();
     let opts = IdentifyOptions {
         residual,
         noise: weighted.then_some(noise),

@@ -6,9 +6,9 @@ mod calib_common;
 
 use calib_common::*;
 use tau_error::{
-    ErrorModel, ErrorModelKind, IdentifyOptions, Kinematics, Noise, ResidualKind, identify,
-    simulate, validate,
+    ErrorModel, ErrorModelKind, IdentifyOptions, Noise, ResidualKind, identify, simulate, validate,
 };
+use tau_kin::Machine;
 
 #[test]
 fn full_reaches_the_noise_floor_and_link6_does_not() {
@@ -23,7 +23,7 @@ fn full_reaches_the_noise_floor_and_link6_does_not() {
         let truth = links(perturbed(60 + seed, e));
         let calib = simulate(&truth, &box_poses(70 + seed, 100), &noise, 80 + seed).unwrap();
         let check = simulate(&truth, &box_poses(90 + seed, 40), &noise, 100 + seed).unwrap();
-        let nominal = Kinematics::links_nominal();
+        let nominal = Machine::links_nominal();
         let perfect = validate(&truth, &check).unwrap().rms_um;
         let before = validate(&nominal, &check).unwrap().rms_um;
         let mut rms = Vec::new();

@@ -1,13 +1,13 @@
 //! Paths: the general line, circle and grid against their closed forms, the thesis's paths
 //! against tau-kin's point lists, and seeded random valid poses.
 
+use tau_error::PlanError;
 use tau_error::plan::{
     DEFAULT_MAX_CONDITION, Region, circle, grid, keep_valid, line, random, thesis_circle,
     thesis_line,
 };
-use tau_error::{Kinematics, PlanError};
 use tau_kin::thesis::{thesis_circle_points, thesis_line_points};
-use tau_kin::{AngleReading, Config, ThesisModel, Vec3};
+use tau_kin::{AngleReading, Config, Machine, ThesisModel, Vec3};
 
 const C111: Config = Config::THESIS_DEFAULT;
 
@@ -91,7 +91,7 @@ fn thesis_paths_are_the_listings_points_with_the_thesis_configurations() {
 
 #[test]
 fn random_poses_are_valid_in_the_box_and_seeded() {
-    let kin = Kinematics::links_nominal();
+    let kin = Machine::links_nominal();
     let r = Region::links_default();
     let a = random(&kin, &r, 50, C111, DEFAULT_MAX_CONDITION, 9).unwrap();
     let b = random(&kin, &r, 50, C111, DEFAULT_MAX_CONDITION, 9).unwrap();
@@ -116,7 +116,7 @@ fn random_poses_are_valid_in_the_box_and_seeded() {
 
 #[test]
 fn the_default_box_is_well_conditioned() {
-    let kin = Kinematics::links_nominal();
+    let kin = Machine::links_nominal();
     let r = Region::links_default();
     let p = random(&kin, &r, 500, C111, f64::INFINITY, 3).unwrap();
     let mut c: Vec<f64> = p

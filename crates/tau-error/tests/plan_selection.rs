@@ -4,10 +4,10 @@
 use nalgebra::DMatrix;
 use tau_error::plan::{DEFAULT_MAX_CONDITION, Region, TYPICAL_ERROR, indices, random};
 use tau_error::{
-    ErrorModel, ErrorModelKind, Kinematics, Measurement, PlanError, ResidualKind, observability,
-    plan, select_poses,
+    ErrorModel, ErrorModelKind, Measurement, PlanError, ResidualKind, observability, plan,
+    select_poses,
 };
-use tau_kin::Config;
+use tau_kin::{Config, Machine};
 
 const C111: Config = Config::THESIS_DEFAULT;
 
@@ -21,7 +21,7 @@ fn indices_are_the_closed_forms() {
 
 #[test]
 fn link6_observability_is_that_of_the_scaled_jacobian() {
-    let kin = Kinematics::links_nominal();
+    let kin = Machine::links_nominal();
     let model = ErrorModel::new(ErrorModelKind::Link6, &kin).unwrap();
     let poses = random(
         &kin,
@@ -58,7 +58,7 @@ fn link6_observability_is_that_of_the_scaled_jacobian() {
 
 #[test]
 fn full_observability_reports_the_nominal_base_set() {
-    let kin = Kinematics::links_nominal();
+    let kin = Machine::links_nominal();
     let model = ErrorModel::new(ErrorModelKind::Full, &kin).unwrap();
     let poses = random(
         &kin,
@@ -84,7 +84,7 @@ fn full_observability_reports_the_nominal_base_set() {
 
 /// O1 of `reps` random sets of `count` poses, and of the planned set of the same size.
 fn planned_vs_random(kind: ErrorModelKind, count: usize, reps: u64) -> (f64, f64, f64) {
-    let kin = Kinematics::links_nominal();
+    let kin = Machine::links_nominal();
     let model = ErrorModel::new(kind, &kin).unwrap();
     let region = Region::links_default();
     let sel = plan(
@@ -135,7 +135,7 @@ fn planned_sets_have_higher_o1_than_random_sets() {
 
 #[test]
 fn selection_is_deterministic_and_checks_its_inputs() {
-    let kin = Kinematics::links_nominal();
+    let kin = Machine::links_nominal();
     let model = ErrorModel::new(ErrorModelKind::Link6, &kin).unwrap();
     let cands = random(
         &kin,

@@ -4,10 +4,12 @@ pub mod branch;
 pub mod error;
 pub mod linalg;
 pub mod links;
+mod machine;
 pub mod thesis;
 
 pub use branch::Config;
 pub use error::{KinError, Point};
+pub use machine::{Family, Machine, MachineJoints, MachinePose};
 pub use thesis::{AngleReading, FkSolution, ThesisGeometry, ThesisModel};
 
 /// A 3-vector of `f64` (positions in metres, or joint values).

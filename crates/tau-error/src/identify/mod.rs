@@ -45,7 +45,7 @@ pub mod stats;
 pub use rank::FixedParameter;
 
 use crate::measurement::Measurement;
-use crate::model::{ErrorModel, ErrorModelKind, Kinematics, ModelError, ResidualKind};
+use crate::model::{ErrorModel, ErrorModelKind, ModelError, ResidualKind};
 use crate::simulate::Noise;
 use nalgebra::DMatrix;
 use problem::{Problem, fitness};
@@ -53,7 +53,7 @@ use serde::{Deserialize, Serialize};
 use solve::solve;
 use std::fmt;
 use std::str::FromStr;
-use tau_kin::{KinError, Mat3, Vec3};
+use tau_kin::{KinError, Machine, Mat3, Vec3};
 use tau_opt::{Bounds, ComplexOptions, EvalError, LmOptions, OptError, StopReason};
 
 /// Why an identification cannot be done.
@@ -337,7 +337,7 @@ impl Calibration {
     }
 
     /// The calibrated machine: `model.apply(estimate)`.
-    pub fn kinematics(&self, model: &ErrorModel) -> Result<Kinematics, ModelError> {
+    pub fn kinematics(&self, model: &ErrorModel) -> Result<Machine, ModelError> {
         model.apply(&self.estimate())
     }
 }
@@ -354,7 +354,7 @@ pub(crate) fn summary(rs: &[Vec3]) -> (f64, f64, [f64; 3]) {
 /// The residual weights `W_i` (see the module docs).
 fn weights(
     model: &ErrorModel,
-    kin: &Kinematics,
+    kin: &Machine,
     x: &[f64],
     ms: &[Measurement],
     kind: ResidualKind,

@@ -2,10 +2,10 @@
 //! fitness over the same parameters for the Complex method.
 
 use crate::measurement::Measurement;
-use crate::model::{ErrorModel, Kinematics, ResidualKind, residual};
+use crate::model::{ErrorModel, ResidualKind, residual};
 use nalgebra::{DMatrix, Matrix3xX};
 use rayon::prelude::*;
-use tau_kin::{Mat3, Vec3};
+use tau_kin::{Machine, Mat3, Vec3};
 use tau_opt::{EvalError, LeastSquares, Objective};
 
 /// The weighted residuals `W_i r_i(x)` of every measurement, as functions of the free
@@ -38,7 +38,7 @@ impl Problem<'_> {
     }
 
     /// The machine at full parameters `x`.
-    pub fn kinematics(&self, x: &[f64]) -> Result<Kinematics, EvalError> {
+    pub fn kinematics(&self, x: &[f64]) -> Result<Machine, EvalError> {
         self.model.apply(x).map_err(|e| infeasible(e.to_string()))
     }
 

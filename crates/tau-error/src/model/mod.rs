@@ -36,9 +36,6 @@
 //!
 //! All parameters are metres except the direction angles (radians).
 
-mod kinematics;
-
-pub use kinematics::Kinematics;
 pub mod residual;
 pub(crate) use residual::{RawJacobian, residual_jacobian};
 pub use residual::{ResidualKind, residual};
@@ -49,7 +46,7 @@ use serde::{Deserialize, Serialize};
 use std::fmt;
 use std::str::FromStr;
 use tau_kin::links::{LinkGeometry, LinkModel, N_ARMS, N_LINKS, TRACK_PARAMS_START};
-use tau_kin::{KinError, Mat3, Vec3};
+use tau_kin::{Family, KinError, Machine, Mat3, Vec3};
 
 /// Why an error model cannot be built or applied.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -62,10 +59,10 @@ pub enum ModelError {
     WrongKinematics {
         /// The error model.
         model: &'static str,
-        /// The family it needs (`thesis` or `links`).
-        expected: &'static str,
+        /// The family it needs.
+        expected: Family,
         /// The family given.
-        found: &'static str,
+        found: Family,
     },
     /// A parameter vector of the wrong length.
     #[error("error model `{model}` has {expected} parameters, got {got} values")]
@@ -145,11 +142,11 @@ impl ErrorModelKind {
         }
     }
 
-    /// The kinematics family the model needs: `thesis` or `links`.
-    pub fn family(self) -> &'static str {
+    /// The kinematics family the model needs.
+    pub fn family(self) -> Family {
         match self {
-            ErrorModelKind::Thesis3 => "thesis",
-            _ => "links",
+            ErrorModelKind::Thesis3 => Family::Thesis,
+            _ => Family::Links,
         }
     }
 }
@@ -244,11 +241,11 @@ pub struct PoseJacobian {
 }
 
 /// An error model bound to a nominal machine: parameter names, nominal values and
-/// `apply(x) -> Kinematics` (see the module docs).
+/// `apply(x) -> Machine` (see the module docs).
 #[derive(Clone, Debug)]
 pub struct ErrorModel {
     kind: ErrorModelKind,
-    nominal_kin: Kinematics,
+    nominal_kin: Machine,
     names: Vec<String>,
     nominal: Vec<f64>,
     maps: Vec<ParamMap>,
@@ -280,7 +277,7 @@ fn encoder_index(arm: usize) -> usize {
 impl ErrorModel {
     /// The error model `kind` around the nominal machine `nominal` (the thesis model for
     /// `thesis3`, the 6-link model for the others).
-    pub fn new(kind: ErrorModelKind, nominal: &Kinematics) -> Result<ErrorModel, ModelError> {
+    pub fn new(kind: ErrorModelKind, nominal: &Machine) -> Result<ErrorModel, ModelError> {
         if kind.family() != nominal.family() {
             return Err(ModelError::WrongKinematics {
                 model: kind.as_str(),
@@ -294,7 +291,7 @@ impl ErrorModel {
         let mut dirs = Vec::new();
         let mut raw_nominal = Vec::new();
         match nominal {
-            Kinematics::Thesis(m) => {
+            Machine::Thesis(m) => {
                 let l = m.lengths();
                 for (i, n) in ["L1", "L2_1", "L3_1"].into_iter().enumerate() {
                     names.push(n.to_string());
@@ -302,7 +299,7 @@ impl ErrorModel {
                     maps.push(ParamMap::Thesis(i));
                 }
             }
-            Kinematics::Links(m) => {
+            Machine::Links(m) => {
                 let g = m.geometry();
                 raw_nominal = g.params();
                 let raw_names = LinkGeometry::param_names();
@@ -420,7 +417,7 @@ impl ErrorModel {
     }
 
     /// The nominal machine.
-    pub fn nominal_kinematics(&self) -> &Kinematics {
+    pub fn nominal_kinematics(&self) -> &Machine {
         &self.nominal_kin
     }
 
@@ -474,14 +471,14 @@ impl ErrorModel {
     }
 
     /// The machine with parameters `x` (see the module docs).
-    pub fn apply(&self, x: &[f64]) -> Result<Kinematics, ModelError> {
+    pub fn apply(&self, x: &[f64]) -> Result<Machine, ModelError> {
         self.check(x)?;
         let geometry = |source| ModelError::Geometry {
             model: self.name(),
             source,
         };
         match &self.nominal_kin {
-            Kinematics::Thesis(m) => {
+            Machine::Thesis(m) => {
                 for i in 0..3 {
                     if x[i] <= 0.0 {
                         return Err(geometry(KinError::InvalidGeometry {
@@ -490,14 +487,14 @@ impl ErrorModel {
                         }));
                     }
                 }
-                Ok(Kinematics::Thesis(m.with_lengths([x[0], x[1], x[2]])))
+                Ok(Machine::Thesis(m.with_lengths([x[0], x[1], x[2]])))
             }
-            Kinematics::Links(m) => {
+            Machine::Links(m) => {
                 let g = m
                     .geometry()
                     .with_params(&self.raw_params(x))
                     .map_err(geometry)?;
-                Ok(Kinematics::Links(LinkModel::new(g).map_err(geometry)?))
+                Ok(Machine::Links(LinkModel::new(g).map_err(geometry)?))
             }
         }
     }
@@ -506,7 +503,7 @@ impl ErrorModel {
     /// respect to the model parameters (see [`residual`](mod@residual) for the equations).
     pub fn residual_jacobian(
         &self,
-        kin: &Kinematics,
+        kin: &Machine,
         x: &[f64],
         m: &Measurement,
         kind: ResidualKind,

@@ -30,14 +30,14 @@
 //! joint space `dr/d(t noise) = -dq/dt`, `dr/d(encoder noise) = I`; Cartesian space
 //! `dr/d(t noise) = I`, `dr/d(encoder noise) = -dt/dq`.
 
-use super::kinematics::{Kinematics, point_of, solve3};
 use crate::measurement::Measurement;
 use nalgebra::{Matrix6, SMatrix};
 use serde::{Deserialize, Serialize};
 use std::fmt;
 use std::str::FromStr;
+use tau_kin::linalg::{solve3, solve6};
 use tau_kin::links::{N_PARAMS, TRACK_PARAMS_START};
-use tau_kin::{KinError, Mat3, Vec3};
+use tau_kin::{KinError, Machine, Mat3, Point, Vec3};
 
 /// Where the residuals of the identification are taken.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -81,7 +81,7 @@ impl FromStr for ResidualKind {
 }
 
 /// The residual of one measurement (see the module docs), metres.
-pub fn residual(kin: &Kinematics, m: &Measurement, kind: ResidualKind) -> Result<Vec3, KinError> {
+pub fn residual(kin: &Machine, m: &Measurement, kind: ResidualKind) -> Result<Vec3, KinError> {
     match kind {
         ResidualKind::Joint => {
             let q = kin.ik(&m.tcp, m.config)?;
@@ -118,40 +118,24 @@ pub(crate) struct ResidualJacobian {
     pub d_encoder: Mat3,
 }
 
-fn solve6<const C: usize>(
-    a: &Matrix6<f64>,
-    b: &SMatrix<f64, 6, C>,
-    solver: &'static str,
-    at: &Vec3,
-) -> Result<SMatrix<f64, 6, C>, KinError> {
-    let singular = || {
-        let sv = a.svd_unordered(false, false).singular_values;
-        KinError::Singular {
-            solver,
-            at: point_of(at),
-            condition: if sv.min() > 0.0 {
-                sv.max() / sv.min()
-            } else {
-                f64::INFINITY
-            },
-        }
-    };
-    let x = a.lu().solve(b).ok_or_else(singular)?;
-    if x.iter().all(|v| v.is_finite()) {
-        Ok(x)
-    } else {
-        Err(singular())
+/// The `Singular` error of a failed solve at `at`, naming `solver`.
+fn singular(solver: &'static str, at: &Vec3) -> impl FnOnce(f64) -> KinError {
+    let at = Point::from(at);
+    move |condition| KinError::Singular {
+        solver,
+        at,
+        condition,
     }
 }
 
 /// The residual of `m` and its derivatives (see the module docs).
 pub(crate) fn residual_jacobian(
-    kin: &Kinematics,
+    kin: &Machine,
     m: &Measurement,
     kind: ResidualKind,
 ) -> Result<ResidualJacobian, KinError> {
     match (kin, kind) {
-        (Kinematics::Thesis(model), ResidualKind::Joint) => {
+        (Machine::Thesis(model), ResidualKind::Joint) => {
             let (q, jt, jl) = model.ik_jacobians(&m.tcp, m.config)?;
             Ok(ResidualJacobian {
                 r: m.q - q,
@@ -160,10 +144,10 @@ pub(crate) fn residual_jacobian(
                 d_encoder: Mat3::identity(),
             })
         }
-        (Kinematics::Thesis(model), ResidualKind::Cartesian) => {
+        (Machine::Thesis(model), ResidualKind::Cartesian) => {
             let t = model.fk(&m.q, m.config, Some(&m.tcp))?;
             let (_, jt, jl) = model.ik_jacobians(&t, m.config)?;
-            let inv = solve3(&jt, &Mat3::identity(), "Cartesian residual", &t)?;
+            let inv = solve3(&jt, &Mat3::identity()).map_err(singular("Cartesian residual", &t))?;
             Ok(ResidualJacobian {
                 r: m.tcp - t,
                 raw: RawJacobian::Thesis(inv * jl),
@@ -171,16 +155,18 @@ pub(crate) fn residual_jacobian(
                 d_encoder: -inv,
             })
         }
-        (Kinematics::Links(model), ResidualKind::Joint) => {
+        (Machine::Links(model), ResidualKind::Joint) => {
             let (q, pose) = model.ik(&m.tcp, m.config)?;
             let cj = model.jacobians(&pose, &q);
             let mut a = Matrix6::zeros();
             a.fixed_view_mut::<6, 3>(0, 0).copy_from(&cj.q);
             a.fixed_view_mut::<6, 3>(0, 3)
                 .copy_from(&cj.pose.fixed_view::<6, 3>(0, 3));
-            let xp = solve6(&a, &cj.params, "joint-space residual", &m.tcp)?;
+            let xp = solve6(&a, &cj.params, f64::INFINITY)
+                .map_err(singular("joint-space residual", &m.tcp))?;
             let jt: SMatrix<f64, 6, 3> = cj.pose.fixed_view::<6, 3>(0, 0).into_owned();
-            let xt = solve6(&a, &jt, "joint-space residual", &m.tcp)?;
+            let xt =
+                solve6(&a, &jt, f64::INFINITY).map_err(singular("joint-space residual", &m.tcp))?;
             // dq/dp = -xp[0..3]; r = q_m - e - q  =>  dr/dp = xp[0..3].
             let mut raw: SMatrix<f64, 3, N_PARAMS> = xp.fixed_rows::<3>(0).into_owned();
             for arm in 0..3 {
@@ -194,12 +180,14 @@ pub(crate) fn residual_jacobian(
                 d_encoder: Mat3::identity(),
             })
         }
-        (Kinematics::Links(model), ResidualKind::Cartesian) => {
+        (Machine::Links(model), ResidualKind::Cartesian) => {
             let q = model.geometry().positions_from_readings(&m.q);
             let pose = model.fk(&q, m.config, Some(&m.tcp))?;
             let cj = model.jacobians(&pose, &q);
-            let xp = solve6(&cj.pose, &cj.params, "Cartesian residual", &pose.t)?;
-            let xq = solve6(&cj.pose, &cj.q, "Cartesian residual", &pose.t)?;
+            let xp = solve6(&cj.pose, &cj.params, f64::INFINITY)
+                .map_err(singular("Cartesian residual", &pose.t))?;
+            let xq = solve6(&cj.pose, &cj.q, f64::INFINITY)
+                .map_err(singular("Cartesian residual", &pose.t))?;
             // dt/dp = -xp[0..3] and r = t_m - t  =>  dr/dp = xp[0..3];
             // dt/dq = -xq[0..3] and dr/de = dt/dq.
             let mut raw: SMatrix<f64, 3, N_PARAMS> = xp.fixed_rows::<3>(0).into_owned();

@@ -3,12 +3,11 @@
 
 use super::PlanError;
 use crate::measurement::PoseSpec;
-use crate::model::Kinematics;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 use tau_kin::thesis::{thesis_circle_points, thesis_line_points};
-use tau_kin::{Config, KinError, ThesisModel, Vec3};
+use tau_kin::{Config, KinError, Machine, ThesisModel, Vec3};
 
 /// The condition number of `dq/dt` above which planning rejects a pose by default.
 pub const DEFAULT_MAX_CONDITION: f64 = 100.0;
@@ -198,7 +197,7 @@ pub fn grid(
 /// of `dq/dt` at most `max_condition`), and the rejected ones with their 0-based index and
 /// reason.
 pub fn keep_valid(
-    kin: &Kinematics,
+    kin: &Machine,
     poses: &[PoseSpec],
     max_condition: f64,
 ) -> (Vec<PoseSpec>, Vec<(usize, KinError)>) {
@@ -218,7 +217,7 @@ pub fn keep_valid(
 /// `kin.check_pose(t, config, max_condition)` accepts them, until `n` are kept;
 /// `TooFewValid` after `100 n + 1000` draws.
 pub fn random(
-    kin: &Kinematics,
+    kin: &Machine,
     region: &Region,
     n: usize,
     config: Config,

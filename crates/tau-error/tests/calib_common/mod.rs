@@ -4,9 +4,9 @@
 
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use tau_error::{Kinematics, PoseSpec};
+use tau_error::PoseSpec;
 use tau_kin::links::{LinkGeometry, LinkModel};
-use tau_kin::{AngleReading, Config, ThesisModel, Vec3};
+use tau_kin::{AngleReading, Config, Machine, ThesisModel, Vec3};
 
 /// A seeded generator of uniform numbers.
 pub struct Rng(pub ChaCha8Rng);
@@ -61,8 +61,8 @@ pub fn perturbed(seed: u64, e: Errors) -> LinkGeometry {
     g
 }
 
-pub fn links(g: LinkGeometry) -> Kinematics {
-    Kinematics::Links(LinkModel::new(g).expect("valid geometry"))
+pub fn links(g: LinkGeometry) -> Machine {
+    Machine::Links(LinkModel::new(g).expect("valid geometry"))
 }
 
 /// `n` seeded poses in the test box x 0.9..1.9, y -0.1..0.4, z 0.9..1.4, configuration 1,1,1.
