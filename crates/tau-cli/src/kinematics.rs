@@ -7,137 +7,70 @@ use serde_json::{Value, json};
 use std::process::ExitCode;
 use tau_error::{Column, Table};
 use tau_kin::links::{LinkGeometry, LinkModel};
-use tau_kin::{Config, KinError, ThesisGeometry, ThesisModel, Vec3};
+use tau_kin::{
+    Config, KinError, Machine, MachineJoints, MachinePose, ThesisGeometry, ThesisModel, Vec3,
+};
 
-/// The model chosen by the flags.
-pub enum Model {
-    /// The thesis's 3-DOF model.
-    Thesis(Box<ThesisModel>),
-    /// The 6-link model.
-    Links(Box<LinkModel>),
+/// The numbers one row prints: q (for IK, encoder readings) or the TCP (for FK), metres, and
+/// the platform orientation as a rotation vector, radians, where the model has one.
+#[derive(Clone, Copy, Debug)]
+struct Printed {
+    values: Vec3,
+    rotation: Option<Vec3>,
 }
 
-/// A solved pose or joint vector, with the platform orientation where the model has one.
-#[derive(Clone, Copy, Debug)]
-pub struct Solution {
-    /// q (for IK, encoder readings) or the TCP (for FK), metres.
-    pub values: Vec3,
-    /// Platform orientation as a rotation vector, radians (6-link model only).
-    pub rotation: Option<Vec3>,
+impl From<MachineJoints> for Printed {
+    fn from(j: MachineJoints) -> Printed {
+        Printed {
+            values: j.readings,
+            rotation: j.rotation,
+        }
+    }
+}
+
+impl From<MachinePose> for Printed {
+    fn from(p: MachinePose) -> Printed {
+        Printed {
+            values: p.tcp,
+            rotation: p.rotation,
+        }
+    }
 }
 
 fn read_text(path: &std::path::Path) -> anyhow::Result<String> {
     std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))
 }
 
-impl Model {
-    /// Builds the model from `--model`, `--geometry` and `--angles`.
-    pub fn load(args: &ModelArgs) -> anyhow::Result<Model> {
-        match args.model {
-            ModelKind::Thesis => {
-                let geometry = match &args.geometry {
-                    None => ThesisGeometry::thesis(),
-                    Some(path) => ThesisGeometry::from_json_str(&read_text(path)?)
-                        .with_context(|| format!("{}: unusable geometry", path.display()))?,
-                };
-                let angles = args.angles.unwrap_or(AngleArg::Radians).into();
-                Ok(Model::Thesis(Box::new(ThesisModel::new(geometry, angles)?)))
-            }
-            ModelKind::Links => {
-                if args.angles.is_some() {
-                    anyhow::bail!("--angles applies to the thesis model only; add --model thesis");
-                }
-                let geometry = match &args.geometry {
-                    None => LinkGeometry::nominal(),
-                    Some(path) => LinkGeometry::from_json_str(&read_text(path)?)
-                        .with_context(|| format!("{}: unusable geometry", path.display()))?,
-                };
-                Ok(Model::Links(Box::new(LinkModel::new(geometry)?)))
-            }
+/// The machine of `--model`, `--geometry` and `--angles`: the family the flag names (not the
+/// one the file looks like), the built-in geometry without `--geometry`.
+fn load_machine(args: &ModelArgs) -> anyhow::Result<Machine> {
+    let unusable = |path: &std::path::Path| format!("{}: unusable geometry", path.display());
+    match args.model {
+        ModelKind::Thesis => {
+            let angles = args.angles.unwrap_or(AngleArg::Radians).into();
+            let geometry = match &args.geometry {
+                None => ThesisGeometry::thesis(),
+                Some(path) => ThesisGeometry::from_json_str(&read_text(path)?)
+                    .with_context(|| unusable(path))?,
+            };
+            Ok(Machine::Thesis(ThesisModel::new(geometry, angles)?))
         }
-    }
-
-    /// Whether results carry the platform orientation.
-    fn has_rotation(&self) -> bool {
-        matches!(self, Model::Links(_))
-    }
-
-    /// IK: for the 6-link model the q are encoder readings (cart position + encoder offset).
-    fn ik(&self, t: &Vec3, c: Config) -> Result<Solution, KinError> {
-        match self {
-            Model::Thesis(m) => m.ik(t, c).map(|q| Solution {
-                values: q,
-                rotation: None,
-            }),
-            Model::Links(m) => m.ik(t, c).map(|(q, pose)| Solution {
-                values: m.geometry().encoder_readings(&q),
-                rotation: Some(pose.rotation_vector()),
-            }),
-        }
-    }
-
-    /// FK: for the 6-link model `q` are encoder readings.
-    fn fk(&self, q: &Vec3, c: Config, near: Option<&Vec3>) -> Result<Solution, KinError> {
-        match self {
-            Model::Thesis(m) => m.fk(q, c, near).map(|t| Solution {
-                values: t,
-                rotation: None,
-            }),
-            Model::Links(m) => {
-                let q = m.geometry().positions_from_readings(q);
-                m.fk(&q, c, near).map(|pose| Solution {
-                    values: pose.t,
-                    rotation: Some(pose.rotation_vector()),
-                })
+        ModelKind::Links => {
+            if args.angles.is_some() {
+                anyhow::bail!("--angles applies to the thesis model only; add --model thesis");
             }
-        }
-    }
-
-    fn fk_all(
-        &self,
-        q: &Vec3,
-        c: Config,
-        near: Option<&Vec3>,
-    ) -> Result<Vec<(Solution, f64)>, KinError> {
-        match self {
-            Model::Thesis(m) => Ok(m
-                .fk_all(q, c, near)
-                .into_iter()
-                .map(|s| {
-                    let sol = Solution {
-                        values: s.tcp,
-                        rotation: None,
-                    };
-                    (sol, s.distance)
-                })
-                .collect()),
-            Model::Links(m) => {
-                let q = m.geometry().positions_from_readings(q);
-                Ok(m.fk_all(&q, c, near)?
-                    .into_iter()
-                    .map(|(pose, d)| {
-                        let sol = Solution {
-                            values: pose.t,
-                            rotation: Some(pose.rotation_vector()),
-                        };
-                        (sol, d)
-                    })
-                    .collect())
-            }
-        }
-    }
-
-    fn default_near(&self) -> Vec3 {
-        match self {
-            Model::Thesis(_) => Vec3::from(ThesisModel::DEFAULT_FK_START),
-            // The middle of the nominal workspace (x 0.9..1.9, y -0.1..0.4, z 0.9..1.4).
-            Model::Links(_) => Vec3::new(1.4, 0.15, 1.15),
+            let geometry = match &args.geometry {
+                None => LinkGeometry::nominal(),
+                Some(path) => LinkGeometry::from_json_str(&read_text(path)?)
+                    .with_context(|| unusable(path))?,
+            };
+            Ok(Machine::Links(LinkModel::new(geometry)?))
         }
     }
 }
 
 /// A short status for a CSV row: `ok` or the reason.
-fn status(r: &Result<Solution, KinError>) -> String {
+fn status(r: &Result<Printed, KinError>) -> String {
     match r {
         Ok(_) => "ok".to_string(),
         Err(e) => e.to_string(),
@@ -148,7 +81,7 @@ fn status(r: &Result<Solution, KinError>) -> String {
 struct Solved {
     input: Vec3,
     config: Config,
-    result: Result<Solution, KinError>,
+    result: Result<Printed, KinError>,
     distance: Option<f64>,
 }
 
@@ -205,7 +138,7 @@ fn json_text(names: [&str; 2], rows: &[Solved]) -> String {
                     Err(_) => Value::Null,
                 },
             );
-            if let Ok(Solution {
+            if let Ok(Printed {
                 rotation: Some(rv), ..
             }) = &r.result
             {
@@ -279,13 +212,14 @@ fn render(layout: &Layout, rows: &[Solved], format: Format) -> anyhow::Result<St
 
 /// `tau ik`.
 pub fn ik(a: &IkArgs) -> anyhow::Result<ExitCode> {
-    let model = Model::load(&a.model)?;
+    let machine = load_machine(&a.model)?;
     let format = a.format.unwrap_or(Format::Text);
+    let ik = |t: &Vec3, config| machine.ik_joints(t, config).map(Printed::from);
     let rows = match &a.input {
         None => {
             let t = Vec3::new(a.tcp[0], a.tcp[1], a.tcp[2]);
             let config = a.config.unwrap_or_default();
-            let result = model.ik(&t, config);
+            let result = ik(&t, config);
             if let Err(e) = &result {
                 return Err(single_failure(e));
             }
@@ -322,7 +256,7 @@ pub fn ik(a: &IkArgs) -> anyhow::Result<ExitCode> {
                 rows.push(Solved {
                     input: t,
                     config,
-                    result: model.ik(&t, config),
+                    result: ik(&t, config),
                     distance: None,
                 });
             }
@@ -334,7 +268,7 @@ pub fn ik(a: &IkArgs) -> anyhow::Result<ExitCode> {
         names: ["tcp", "q"],
         single: a.input.is_none(),
         with_distance: false,
-        with_rotation: model.has_rotation(),
+        with_rotation: machine.has_orientation(),
     };
     let text = render(&layout, &rows, format)?;
     emit(a.output.as_deref(), &text)?;
@@ -343,7 +277,7 @@ pub fn ik(a: &IkArgs) -> anyhow::Result<ExitCode> {
 
 /// `tau fk`.
 pub fn fk(a: &FkArgs) -> anyhow::Result<ExitCode> {
-    let model = Model::load(&a.model)?;
+    let machine = load_machine(&a.model)?;
     let format = a.format.unwrap_or(Format::Text);
     let global_near = a.near.map(Vec3::from);
     let mut inputs: Vec<(Vec3, Config, Option<Vec3>)> = Vec::new();
@@ -404,9 +338,18 @@ pub fn fk(a: &FkArgs) -> anyhow::Result<ExitCode> {
     // documented start.
     let mut previous: Option<Vec3> = None;
     for (q, config, near) in inputs {
-        let guess = near.or(previous).unwrap_or_else(|| model.default_near());
+        // The q typed or read are encoder readings; the kinematics take true cart positions.
+        let positions = machine.positions_from_readings(&q);
+        let guess = near
+            .or(previous)
+            .unwrap_or_else(|| machine.default_fk_start());
+        let fk = || {
+            machine
+                .fk_pose(&positions, config, &guess)
+                .map(Printed::from)
+        };
         if a.all {
-            let sols = match model.fk_all(&q, config, Some(&guess)) {
+            let sols = match machine.fk_all(&positions, config, &guess) {
                 Ok(s) => s,
                 Err(e) => {
                     rows.push(Solved {
@@ -422,20 +365,20 @@ pub fn fk(a: &FkArgs) -> anyhow::Result<ExitCode> {
                 rows.push(Solved {
                     input: q,
                     config,
-                    result: model.fk(&q, config, Some(&guess)),
+                    result: fk(),
                     distance: None,
                 });
             }
-            for (t, d) in sols {
+            for (pose, d) in sols {
                 rows.push(Solved {
                     input: q,
                     config,
-                    result: Ok(t),
+                    result: Ok(pose.into()),
                     distance: Some(d),
                 });
             }
         } else {
-            let result = model.fk(&q, config, Some(&guess));
+            let result = fk();
             if let Ok(s) = &result {
                 previous = Some(s.values);
             }
@@ -455,7 +398,7 @@ pub fn fk(a: &FkArgs) -> anyhow::Result<ExitCode> {
         names: ["q", "tcp"],
         single: a.input.is_none(),
         with_distance: a.all,
-        with_rotation: model.has_rotation(),
+        with_rotation: machine.has_orientation(),
     };
     let text = render(&layout, &rows, format)?;
     emit(a.output.as_deref(), &text)?;
