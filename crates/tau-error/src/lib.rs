@@ -1,5 +1,6 @@
 #![doc = include_str!("../README.md")]
 
+pub mod atomic;
 pub mod identify;
 pub mod measurement;
 pub mod model;
@@ -9,6 +10,7 @@ pub mod table;
 pub mod thesis;
 pub mod validate;
 
+pub use atomic::{WriteError, write_atomic};
 pub use table::{Column, DataError, Row, Table};
 
 pub use identify::{
