@@ -4,6 +4,7 @@ pub mod atomic;
 pub mod identify;
 pub mod measurement;
 pub mod model;
+pub mod pipeline;
 pub mod plan;
 pub mod simulate;
 pub mod table;
@@ -22,6 +23,10 @@ pub use measurement::{
     write_measurements, write_poses,
 };
 pub use model::{ErrorModel, ErrorModelKind, Kinematics, ModelError, ResidualKind, residual};
+pub use pipeline::{
+    BoundsError, CalibrationRun, PipelineError, ResultFile, calibrate, default_error_model,
+    read_bounds,
+};
 pub use plan::{Observability, PlanError, Region, Selection, observability, plan, select_poses};
 pub use simulate::{EncoderNoise, Noise, SimulateError, TrackerNoise, simulate};
 pub use validate::{ValidateError, ValidationReport, validate};

@@ -1,0 +1,50 @@
+//! The calibration pipeline as one library call, and what it needs around it.
+//!
+//! - [`calibrate`] ([`run`](mod@run)): measurements in; identification, the calibrated
+//!   machine and, given a separate set, validation of nominal and calibrated machines out;
+//! - [`ResultFile`] ([`result`]): the run as a JSON document (the calibration, the inputs
+//!   that repeat it, the validations);
+//! - [`read_bounds`] ([`bounds`]): a bounds file for the bounded solvers;
+//! - [`default_error_model`]: the error model a machine is calibrated with unless told.
+
+pub mod bounds;
+pub mod result;
+pub mod run;
+
+pub use bounds::{BoundsError, read_bounds};
+pub use result::ResultFile;
+pub use run::{CalibrationRun, PipelineError, calibrate};
+
+use crate::model::{ErrorModelKind, Kinematics};
+
+/// The error model a machine is calibrated with unless told otherwise: `thesis3` for the
+/// thesis model (its only one), `link6` (the six link lengths) for the 6-link model.
+pub fn default_error_model(machine: &Kinematics) -> ErrorModelKind {
+    match machine {
+        Kinematics::Thesis(_) => ErrorModelKind::Thesis3,
+        Kinematics::Links(_) => ErrorModelKind::Link6,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::ErrorModel;
+    use tau_kin::AngleReading;
+
+    #[test]
+    fn the_default_error_model_fits_the_machine() {
+        for machine in [
+            Kinematics::thesis(AngleReading::Radians),
+            Kinematics::links_nominal(),
+        ] {
+            let kind = default_error_model(&machine);
+            assert_eq!(kind.family(), machine.family());
+            assert!(ErrorModel::new(kind, &machine).is_ok());
+        }
+        assert_eq!(
+            default_error_model(&Kinematics::links_nominal()),
+            ErrorModelKind::Link6
+        );
+    }
+}

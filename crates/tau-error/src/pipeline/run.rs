@@ -1,0 +1,62 @@
+//! One calibration run: identify the error model's parameters from measurements, build the
+//! calibrated machine, and validate nominal and calibrated machines on a separate set.
+
+use crate::identify::{Calibration, IdentifyError, IdentifyOptions, identify};
+use crate::measurement::Measurement;
+use crate::model::{ErrorModel, Kinematics, ModelError};
+use crate::validate::{ValidateError, ValidationReport, validate};
+
+/// Why a calibration run failed: the stage and its own error.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum PipelineError {
+    /// The identification failed.
+    #[error(transparent)]
+    Identify(IdentifyError),
+    /// The estimated parameters give no usable machine.
+    #[error(transparent)]
+    Calibrated(ModelError),
+    /// A validation (of the nominal or of the calibrated machine) failed.
+    #[error(transparent)]
+    Validate(ValidateError),
+}
+
+/// A calibration and, when a validation set was given, its validation.
+#[derive(Clone, Debug)]
+pub struct CalibrationRun {
+    /// The error model.
+    pub model: ErrorModel,
+    /// The identification's result.
+    pub calibration: Calibration,
+    /// The calibrated machine.
+    pub calibrated: Kinematics,
+    /// Validation of the nominal and of the calibrated machine, in that order.
+    pub validation: Option<(ValidationReport, ValidationReport)>,
+}
+
+/// Identifies `model` from `measurements` with `options`, then, if `validation` is given,
+/// validates the model's nominal machine and the calibrated one on it.
+pub fn calibrate(
+    model: ErrorModel,
+    measurements: &[Measurement],
+    validation: Option<&[Measurement]>,
+    options: &IdentifyOptions,
+) -> Result<CalibrationRun, PipelineError> {
+    let calibration = identify(&model, measurements, options).map_err(PipelineError::Identify)?;
+    let calibrated = calibration
+        .kinematics(&model)
+        .map_err(PipelineError::Calibrated)?;
+    let validation = match validation {
+        None => None,
+        Some(v) => Some((
+            validate(model.nominal_kinematics(), v).map_err(PipelineError::Validate)?,
+            validate(&calibrated, v).map_err(PipelineError::Validate)?,
+        )),
+    };
+    Ok(CalibrationRun {
+        model,
+        calibration,
+        calibrated,
+        validation,
+    })
+}
