@@ -7,26 +7,16 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 use tau_error::plan::{DEFAULT_MAX_CONDITION, Region, random};
 use tau_error::{
-    ErrorModel, ErrorModelKind, IdentifyOptions, Kinematics, Noise, ResidualKind, identify,
-    observability, select_poses, simulate, validate,
+    ErrorModel, ErrorModelKind, IdentifyOptions, Kinematics, Noise, Perturbation, ResidualKind,
+    identify, observability, perturbed_machine, select_poses, simulate, validate,
 };
 use tau_kin::Config;
-use tau_kin::links::{LinkGeometry, LinkModel};
+use tau_kin::links::LinkModel;
 
-/// The nominal machine with fixed errors: lengths up to 2 mm, joints up to 1 mm, encoder
-/// offsets up to 0.5 mm (a deterministic pattern, so the benchmark does not depend on a
-/// generator).
+/// The nominal machine with `tau demo`'s seeded errors: lengths up to 2 mm, joints up to
+/// 1 mm, encoder offsets up to 0.5 mm.
 fn perturbed() -> Kinematics {
-    let mut g = LinkGeometry::nominal();
-    for (j, l) in g.links.iter_mut().enumerate() {
-        let s = |k: usize| (((j * 7 + k * 3) % 11) as f64 / 5.0 - 1.0) * 1e-3;
-        l.length += 2.0 * s(0);
-        l.base += tau_kin::Vec3::new(s(1), s(2), s(3));
-        l.platform += tau_kin::Vec3::new(s(4), s(5), s(6));
-    }
-    for (a, t) in g.tracks.iter_mut().enumerate() {
-        t.encoder_offset = (a as f64 - 1.0) * 0.4e-3;
-    }
+    let g = perturbed_machine(2026, &Perturbation::DEMO);
     Kinematics::Links(LinkModel::new(g).expect("valid geometry"))
 }
 

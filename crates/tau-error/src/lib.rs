@@ -24,8 +24,8 @@ pub use measurement::{
 };
 pub use model::{ErrorModel, ErrorModelKind, Kinematics, ModelError, ResidualKind, residual};
 pub use pipeline::{
-    BoundsError, CalibrationRun, PipelineError, ResultFile, calibrate, default_error_model,
-    read_bounds,
+    BoundsError, CalibrationRun, Perturbation, PipelineError, ResultFile, calibrate,
+    default_error_model, perturbed_machine, read_bounds,
 };
 pub use plan::{Observability, PlanError, Region, Selection, observability, plan, select_poses};
 pub use simulate::{EncoderNoise, Noise, SimulateError, TrackerNoise, simulate};

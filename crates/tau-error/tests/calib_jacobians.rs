@@ -5,7 +5,10 @@
 mod calib_common;
 
 use calib_common::*;
-use tau_error::{ErrorModel, ErrorModelKind, Kinematics, Noise, ResidualKind, residual, simulate};
+use tau_error::{
+    ErrorModel, ErrorModelKind, Kinematics, Noise, Perturbation, ResidualKind, perturbed_machine,
+    residual, simulate,
+};
 use tau_kin::{AngleReading, ThesisModel};
 
 /// Largest |analytic - central difference| over the Jacobian entries.
@@ -54,15 +57,15 @@ fn perturbed_x(model: &ErrorModel, seed: u64) -> Vec<f64> {
 
 #[test]
 fn six_link_jacobians_match_central_differences() {
-    let e = Errors {
-        lengths: 2e-3,
-        joints: 1e-3,
-        origins: 1e-3,
-        directions: 1e-3,
-        encoders: 0.5e-3,
-        ..Errors::default()
+    let e = Perturbation {
+        length: 2e-3,
+        joint: 1e-3,
+        track_origin: 1e-3,
+        track_direction: 1e-3,
+        encoder_offset: 0.5e-3,
+        ..Perturbation::default()
     };
-    let data_machine = links(perturbed(11, e));
+    let data_machine = links(perturbed_machine(11, &e));
     let ms = simulate(&data_machine, &box_poses(12, 6), &Noise::none(), 0).unwrap();
     for kind in [
         ErrorModelKind::Arm3,

@@ -6,8 +6,8 @@ mod calib_common;
 
 use calib_common::*;
 use tau_error::{
-    ErrorModel, ErrorModelKind, IdentifyOptions, Kinematics, Noise, ResidualKind, identify,
-    simulate,
+    ErrorModel, ErrorModelKind, IdentifyOptions, Kinematics, Noise, Perturbation, ResidualKind,
+    identify, perturbed_machine, simulate,
 };
 use tau_kin::links::LinkGeometry;
 use tau_kin::{AngleReading, ThesisModel};
@@ -51,8 +51,8 @@ fn truth_of(model: &ErrorModel, g: &LinkGeometry) -> Vec<f64> {
         .collect()
 }
 
-fn check_recovery(kind: ErrorModelKind, errors: Errors, residual: ResidualKind, seed: u64) {
-    let g = perturbed(seed, errors);
+fn check_recovery(kind: ErrorModelKind, errors: Perturbation, residual: ResidualKind, seed: u64) {
+    let g = perturbed_machine(seed, &errors);
     let truth = links(g.clone());
     let poses = box_poses(seed + 100, 30);
     let ms = simulate(&truth, &poses, &Noise::none(), 1).unwrap();
@@ -84,10 +84,10 @@ fn check_recovery(kind: ErrorModelKind, errors: Errors, residual: ResidualKind, 
 
 #[test]
 fn arm3_recovers_per_arm_lengths() {
-    let e = Errors {
-        lengths: 2e-3,
-        cluster_equal: true,
-        ..Errors::default()
+    let e = Perturbation {
+        length: 2e-3,
+        equal_lengths_per_arm: true,
+        ..Perturbation::default()
     };
     for seed in 0..4 {
         check_recovery(ErrorModelKind::Arm3, e, ResidualKind::Joint, seed);
@@ -97,9 +97,9 @@ fn arm3_recovers_per_arm_lengths() {
 
 #[test]
 fn link6_recovers_six_lengths() {
-    let e = Errors {
-        lengths: 2e-3,
-        ..Errors::default()
+    let e = Perturbation {
+        length: 2e-3,
+        ..Perturbation::default()
     };
     for seed in 0..4 {
         check_recovery(ErrorModelKind::Link6, e, ResidualKind::Joint, seed);
@@ -109,10 +109,10 @@ fn link6_recovers_six_lengths() {
 
 #[test]
 fn link6_enc_recovers_lengths_and_encoder_offsets() {
-    let e = Errors {
-        lengths: 2e-3,
-        encoders: 0.5e-3,
-        ..Errors::default()
+    let e = Perturbation {
+        length: 2e-3,
+        encoder_offset: 0.5e-3,
+        ..Perturbation::default()
     };
     for seed in 0..4 {
         check_recovery(ErrorModelKind::Link6Enc, e, ResidualKind::Joint, seed);
@@ -147,16 +147,16 @@ fn thesis3_recovers_the_three_lengths() {
 
 #[test]
 fn full_reproduces_the_true_machine_on_other_poses() {
-    let e = Errors {
-        lengths: 2e-3,
-        joints: 1e-3,
-        origins: 1e-3,
-        directions: 1e-3,
-        encoders: 0.5e-3,
-        ..Errors::default()
+    let e = Perturbation {
+        length: 2e-3,
+        joint: 1e-3,
+        track_origin: 1e-3,
+        track_direction: 1e-3,
+        encoder_offset: 0.5e-3,
+        ..Perturbation::default()
     };
     for seed in 0..5 {
-        let g = perturbed(seed, e);
+        let g = perturbed_machine(seed, &e);
         let truth = links(g);
         let ms = simulate(&truth, &box_poses(seed + 200, 60), &Noise::none(), 1).unwrap();
         let model = ErrorModel::new(ErrorModelKind::Full, &Kinematics::links_nominal()).unwrap();

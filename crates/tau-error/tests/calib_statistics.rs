@@ -8,8 +8,8 @@ mod calib_common;
 use calib_common::*;
 use rayon::prelude::*;
 use tau_error::{
-    Calibration, ErrorModel, ErrorModelKind, IdentifyOptions, Kinematics, Noise, ResidualKind,
-    identify, simulate,
+    Calibration, ErrorModel, ErrorModelKind, IdentifyOptions, Kinematics, Noise, Perturbation,
+    ResidualKind, identify, perturbed_machine, simulate,
 };
 
 const REPETITIONS: u64 = 200;
@@ -26,11 +26,11 @@ struct Spread {
 }
 
 fn spread(residual: ResidualKind, weighted: bool) -> Spread {
-    let e = Errors {
-        lengths: 2e-3,
-        ..Errors::default()
+    let e = Perturbation {
+        length: 2e-3,
+        ..Perturbation::default()
     };
-    let g = perturbed(41, e);
+    let g = perturbed_machine(41, &e);
     let truth_lengths: Vec<f64> = g.links.iter().map(|l| l.length).collect();
     let truth = links(g);
     let poses = box_poses(42, 60);

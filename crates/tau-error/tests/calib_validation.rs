@@ -6,21 +6,21 @@ mod calib_common;
 
 use calib_common::*;
 use tau_error::{
-    ErrorModel, ErrorModelKind, IdentifyOptions, Kinematics, Noise, ResidualKind, identify,
-    simulate, validate,
+    ErrorModel, ErrorModelKind, IdentifyOptions, Kinematics, Noise, Perturbation, ResidualKind,
+    identify, perturbed_machine, simulate, validate,
 };
 
 #[test]
 fn full_reaches_the_noise_floor_and_link6_does_not() {
-    let e = Errors {
-        lengths: 2e-3,
-        joints: 1e-3,
-        encoders: 0.5e-3,
-        ..Errors::default()
+    let e = Perturbation {
+        length: 2e-3,
+        joint: 1e-3,
+        encoder_offset: 0.5e-3,
+        ..Perturbation::default()
     };
     let noise = Noise::isotropic(10e-6, 1e-6);
     for seed in 0..2u64 {
-        let truth = links(perturbed(60 + seed, e));
+        let truth = links(perturbed_machine(60 + seed, &e));
         let calib = simulate(&truth, &box_poses(70 + seed, 100), &noise, 80 + seed).unwrap();
         let check = simulate(&truth, &box_poses(90 + seed, 40), &noise, 100 + seed).unwrap();
         let nominal = Kinematics::links_nominal();

@@ -5,13 +5,16 @@
 //! - [`ResultFile`] ([`result`]): the run as a JSON document (the calibration, the inputs
 //!   that repeat it, the validations);
 //! - [`read_bounds`] ([`bounds`]): a bounds file for the bounded solvers;
-//! - [`default_error_model`]: the error model a machine is calibrated with unless told.
+//! - [`default_error_model`]: the error model a machine is calibrated with unless told;
+//! - [`perturbed_machine`] ([`perturb`]): seeded perturbed 6-link machines for simulation.
 
 pub mod bounds;
+pub mod perturb;
 pub mod result;
 pub mod run;
 
 pub use bounds::{BoundsError, read_bounds};
+pub use perturb::{Perturbation, perturbed_machine};
 pub use result::ResultFile;
 pub use run::{CalibrationRun, PipelineError, calibrate};
 

@@ -1,4 +1,5 @@
-//! Shared helpers of the calibration tests: seeded perturbed machines and seeded poses.
+//! Shared helpers of the calibration tests: seeded poses and the seeded thesis machine (the
+//! seeded 6-link machines are the library's `perturbed_machine`).
 
 #![allow(dead_code)]
 
@@ -26,39 +27,6 @@ impl Rng {
             self.uniform(-half, half),
         )
     }
-}
-
-/// What to perturb in a 6-link machine (half-widths of uniform errors; metres, radians).
-#[derive(Clone, Copy, Default)]
-pub struct Errors {
-    pub lengths: f64,
-    pub cluster_equal: bool,
-    pub joints: f64,
-    pub origins: f64,
-    pub directions: f64,
-    pub encoders: f64,
-}
-
-/// The nominal 6-link machine with seeded errors.
-pub fn perturbed(seed: u64, e: Errors) -> LinkGeometry {
-    let mut rng = Rng::new(seed);
-    let mut g = LinkGeometry::nominal();
-    let arm_dl: [f64; 3] = std::array::from_fn(|_| rng.uniform(-e.lengths, e.lengths));
-    for l in g.links.iter_mut() {
-        if e.cluster_equal {
-            l.length += arm_dl[l.arm - 1];
-        } else {
-            l.length += rng.uniform(-e.lengths, e.lengths);
-        }
-        l.base += rng.vec(e.joints);
-        l.platform += rng.vec(e.joints);
-    }
-    for t in g.tracks.iter_mut() {
-        t.origin += rng.vec(e.origins);
-        t.direction += rng.vec(e.directions);
-        t.encoder_offset += rng.uniform(-e.encoders, e.encoders);
-    }
-    g
 }
 
 pub fn links(g: LinkGeometry) -> Kinematics {
