@@ -1,23 +1,40 @@
 #![doc = include_str!("../README.md")]
 
-mod calibration;
-mod cli;
-mod demo;
-mod kinematics;
+mod commands;
+mod flags;
 mod output;
-mod planning;
-mod report;
+mod values;
 
 use clap::Parser;
+use commands::{calibrate, demo, kinematics, planning, report, simulate, validate};
+use flags::{Cli, Command};
 use std::process::ExitCode;
+use values::{CalibrateJob, DemoJob, ReportJob, SimulateJob, ValidateJob};
 
 fn main() -> ExitCode {
-    let args = cli::Cli::parse();
-    match cli::run(args) {
+    let args = Cli::parse();
+    match run(args) {
         Ok(code) => code,
         Err(e) => {
             eprintln!("error: {e:#}");
             ExitCode::from(output::exit_code(&e))
         }
+    }
+}
+
+/// Runs the parsed command: its flags become values, the command runs on them. The exit code
+/// is for success or a partly failed batch.
+fn run(cli: Cli) -> anyhow::Result<ExitCode> {
+    match cli.command {
+        Command::Ik(a) => kinematics::ik(&a),
+        Command::Fk(a) => kinematics::fk(&a),
+        Command::Simulate(a) => simulate::run(&SimulateJob::new(&a)?),
+        Command::Calibrate(a) => calibrate::run(CalibrateJob::new(&a)?),
+        Command::Validate(a) => validate::run(&ValidateJob::new(&a)?),
+        Command::Report(a) => report::run(&ReportJob::new(&a)?),
+        Command::Demo(a) => demo::run(&DemoJob::new(&a)),
+        Command::Path(a) => planning::path_cmd(&a),
+        Command::Plan(a) => planning::plan_cmd(&a),
+        Command::Observability(a) => planning::observability_cmd(&a),
     }
 }

@@ -1,11 +1,11 @@
 //! `tau path`, `tau plan`, `tau observability`.
 
-use crate::calibration::load_kinematics;
-use crate::cli::{Format, ObservabilityArgs, PathArgs, PathKind, PlanArgs};
+use crate::flags::{Format, ObservabilityArgs, PathArgs, PathKind, PlanArgs};
 use crate::output::{JobFailed, emit, spinner};
+use crate::values;
 use std::process::ExitCode;
 use tau_error::plan::{self, Observability, PlanError, Region};
-use tau_error::{ErrorModel, ErrorModelKind, Kinematics, read_poses, write_poses};
+use tau_error::write_poses;
 use tau_kin::{AngleReading, ThesisModel, Vec3};
 
 fn plan_failure(e: PlanError) -> anyhow::Error {
@@ -44,7 +44,7 @@ pub fn path_cmd(a: &PathArgs) -> anyhow::Result<ExitCode> {
             max_condition,
             geometry,
         } => {
-            let kin = load_kinematics(geometry.as_deref(), None)?;
+            let kin = values::machine(geometry.as_deref(), None)?;
             let region = Region::new(*min, *max).map_err(plan_failure)?;
             plan::random(&kin, &region, *count, config, *max_condition, *seed)
         }
@@ -57,15 +57,6 @@ pub fn path_cmd(a: &PathArgs) -> anyhow::Result<ExitCode> {
     .map_err(plan_failure)?;
     emit(a.output.as_deref(), &write_poses(&poses))?;
     Ok(ExitCode::SUCCESS)
-}
-
-fn error_model(kind: Option<ErrorModelKind>, kin: &Kinematics) -> anyhow::Result<ErrorModel> {
-    let kind = kind.unwrap_or(if kin.family() == "thesis" {
-        ErrorModelKind::Thesis3
-    } else {
-        ErrorModelKind::Link6
-    });
-    Ok(ErrorModel::new(kind, kin)?)
 }
 
 fn observability_text(o: &Observability, list_fixed: bool) -> String {
@@ -99,8 +90,8 @@ fn observability_text(o: &Observability, list_fixed: bool) -> String {
 
 /// `tau plan`.
 pub fn plan_cmd(a: &PlanArgs) -> anyhow::Result<ExitCode> {
-    let kin = load_kinematics(a.geometry.as_deref(), None)?;
-    let model = error_model(a.error_model, &kin)?;
+    let kin = values::machine(a.geometry.as_deref(), None)?;
+    let model = values::error_model(a.error_model, &kin)?;
     let region = Region::new(a.min, a.max).map_err(plan_failure)?;
     let bar = spinner(a.quiet, "planning poses");
     let selection = plan::plan(
@@ -128,12 +119,9 @@ pub fn plan_cmd(a: &PlanArgs) -> anyhow::Result<ExitCode> {
 
 /// `tau observability`.
 pub fn observability_cmd(a: &ObservabilityArgs) -> anyhow::Result<ExitCode> {
-    let kin = load_kinematics(a.geometry.as_deref(), None)?;
-    let model = error_model(a.error_model, &kin)?;
-    let poses = read_poses(&a.poses)?;
-    if poses.is_empty() {
-        anyhow::bail!("{}: 0 data rows, at least 1 needed", a.poses.display());
-    }
+    let kin = values::machine(a.geometry.as_deref(), None)?;
+    let model = values::error_model(a.error_model, &kin)?;
+    let poses = values::poses(&a.poses)?;
     let o = plan::observability(&model, &poses, a.residual).map_err(plan_failure)?;
     let text = match a.format {
         Format::Json => serde_json::to_string_pretty(&o)? + "\n",

@@ -1,6 +1,6 @@
 //! `tau ik` and `tau fk`.
 
-use crate::cli::{AngleArg, FkArgs, Format, IkArgs, ModelArgs, ModelKind};
+use crate::flags::{AngleArg, FkArgs, Format, IkArgs, ModelArgs, ModelKind};
 use crate::output::{JobFailed, emit, kin_error_is_input, num};
 use anyhow::Context;
 use serde_json::{Value, json};

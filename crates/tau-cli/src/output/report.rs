@@ -1,11 +1,9 @@
-//! `tau report` and `--report DIR`: a calibration result drawn as an HTML page with SVG plots.
+//! A calibration result drawn as an HTML page with SVG plots (`tau report`, `--report DIR`,
+//! `tau demo`): the result document's numbers as tau-report's data, and the files.
 
-use crate::calibration::ResultFile;
-use crate::cli::ReportArgs;
-use crate::output::write_atomic;
 use anyhow::Context;
 use std::path::{Path, PathBuf};
-use std::process::ExitCode;
+use tau_error::{ResultFile, write_atomic};
 use tau_report::{FixedRow, ParameterRow, ReportData, html};
 
 fn norms_um(v: &[[f64; 3]], scale: f64) -> Vec<f64> {
@@ -134,17 +132,6 @@ pub fn report_data(r: &ResultFile) -> ReportData {
     }
 }
 
-impl ResultFile {
-    /// The value of an input by label, or empty.
-    pub fn inputs_value(&self, label: &str) -> String {
-        self.inputs
-            .iter()
-            .find(|(k, _)| k == label)
-            .map(|(_, v)| v.clone())
-            .unwrap_or_default()
-    }
-}
-
 /// Writes `report.html` and one SVG per figure into `dir` (created if missing); refuses to
 /// overwrite an existing report unless `force`. Returns the page's path.
 pub fn write_report(dir: &Path, result: &ResultFile, force: bool) -> anyhow::Result<PathBuf> {
@@ -163,20 +150,4 @@ pub fn write_report(dir: &Path, result: &ResultFile, force: bool) -> anyhow::Res
     }
     write_atomic(&page, html::page(&data, &figures).as_bytes())?;
     Ok(page)
-}
-
-/// `tau report`.
-pub fn report_cmd(a: &ReportArgs) -> anyhow::Result<ExitCode> {
-    let text = std::fs::read_to_string(&a.result)
-        .with_context(|| format!("cannot read {}", a.result.display()))?;
-    let result: ResultFile = serde_json::from_str(&text).map_err(|e| {
-        anyhow::anyhow!(
-            "{}:{}: not a calibration result: {e}",
-            a.result.display(),
-            e.line()
-        )
-    })?;
-    let page = write_report(&a.out, &result, a.force)?;
-    println!("{}", page.display());
-    Ok(ExitCode::SUCCESS)
 }

@@ -2,10 +2,11 @@
 //! realistic noise, calibrated with `link6` and `full`, validated on a separate pose set, and
 //! reported.
 
-use crate::calibration::{ResultFile, Run, noise_from_um, run_calibration, summary_text};
-use crate::cli::{DemoArgs, Format};
-use crate::output::write_atomic;
-use crate::report::write_report;
+use crate::flags::Format;
+use crate::output::pipeline_failure;
+use crate::output::report::write_report;
+use crate::output::summary::summary_text;
+use crate::values::DemoJob;
 use anyhow::Context;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::IsTerminal;
@@ -13,50 +14,18 @@ use std::path::Path;
 use std::process::ExitCode;
 use tau_error::plan::{self, Region};
 use tau_error::{
-    ErrorModel, ErrorModelKind, IdentifyOptions, Kinematics, ResidualKind, simulate,
-    write_measurements, write_poses,
+    ErrorModel, ErrorModelKind, IdentifyOptions, Kinematics, Perturbation, ResidualKind,
+    ResultFile, calibrate, perturbed_machine, simulate, write_atomic, write_measurements,
+    write_poses,
 };
 use tau_kin::Config;
-use tau_kin::links::LinkGeometry;
+use tau_kin::links::LinkModel;
 use tau_opt::splitmix64;
-
-/// A seeded stream of uniform numbers in [0, 1) (SplitMix64).
-struct Uniform(u64);
-
-impl Uniform {
-    fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        (splitmix64(self.0) >> 11) as f64 / (1u64 << 53) as f64
-    }
-    /// Uniform in [-h, h].
-    fn symmetric(&mut self, h: f64) -> f64 {
-        (2.0 * self.next() - 1.0) * h
-    }
-}
 
 /// Poses whose kinematic condition number exceeds this are not measured.
 const MAX_CONDITION: f64 = 50.0;
 /// Random candidates the calibration poses are chosen from.
 const CANDIDATES: usize = 400;
-
-/// The nominal geometry with seeded errors: lengths +-2 mm, joints +-1 mm, encoder offsets
-/// +-0.5 mm.
-pub fn perturbed_machine(seed: u64) -> LinkGeometry {
-    let mut u = Uniform(seed);
-    let mut g = LinkGeometry::nominal();
-    g.name = format!("demo machine (nominal with seeded errors, seed {seed})");
-    for l in g.links.iter_mut() {
-        l.length += u.symmetric(0.002);
-        for k in 0..3 {
-            l.base[k] += u.symmetric(0.001);
-            l.platform[k] += u.symmetric(0.001);
-        }
-    }
-    for t in g.tracks.iter_mut() {
-        t.encoder_offset += u.symmetric(0.0005);
-    }
-    g
-}
 
 fn progress(quiet: bool, steps: u64) -> ProgressBar {
     let bar = ProgressBar::new(steps);
@@ -69,19 +38,15 @@ fn progress(quiet: bool, steps: u64) -> ProgressBar {
 }
 
 fn write_text(dir: &Path, name: &str, text: &str) -> anyhow::Result<()> {
-    write_atomic(&dir.join(name), text.as_bytes())
-}
-
-fn result_file(run: &Run, inputs: &[(String, String)]) -> ResultFile {
-    let mut inputs = inputs.to_vec();
-    inputs.push(("error model".into(), run.model.name().to_string()));
-    ResultFile::from_run(run, inputs)
+    Ok(write_atomic(&dir.join(name), text.as_bytes())?)
 }
 
 /// `tau demo`.
-pub fn demo_cmd(a: &DemoArgs) -> anyhow::Result<ExitCode> {
-    let dir = &a.out;
-    if dir.join("report").join("report.html").exists() && !a.force {
+pub fn run(job: &DemoJob) -> anyhow::Result<ExitCode> {
+    let dir = &job.dir;
+    let seed = job.seed;
+    let (tracker_sigma_um, encoder_sigma_um) = job.sigma_um;
+    if dir.join("report").join("report.html").exists() && !job.force {
         anyhow::bail!(
             "{} holds a demo already; add --force to overwrite it",
             dir.display()
@@ -89,42 +54,42 @@ pub fn demo_cmd(a: &DemoArgs) -> anyhow::Result<ExitCode> {
     }
     std::fs::create_dir_all(dir)
         .with_context(|| format!("cannot create folder {}", dir.display()))?;
-    let bar = progress(a.quiet, 6);
+    let bar = progress(job.quiet, 6);
     let nominal = Kinematics::links_nominal();
-    let truth_geometry = perturbed_machine(a.seed);
-    let truth = Kinematics::Links(tau_kin::links::LinkModel::new(truth_geometry.clone())?);
+    let mut truth_geometry = perturbed_machine(seed, &Perturbation::DEMO);
+    truth_geometry.name = format!("demo machine (nominal with seeded errors, seed {seed})");
+    let truth = Kinematics::Links(LinkModel::new(truth_geometry.clone())?);
 
     bar.set_message("planning poses");
     // Calibration poses: the D-optimal choice for the full model among random candidates;
     // validation poses: random, from another stream.
     let region = Region::links_default();
     let full = ErrorModel::new(ErrorModelKind::Full, &nominal)?;
-    let candidates = CANDIDATES.max(a.poses);
+    let candidates = CANDIDATES.max(job.poses);
     let selection = plan::plan(
         &full,
         &region,
         candidates,
-        a.poses,
+        job.poses,
         Config::THESIS_DEFAULT,
         MAX_CONDITION,
-        splitmix64(a.seed ^ 1),
+        splitmix64(seed ^ 1),
         ResidualKind::Joint,
     )?;
     let poses = selection.pose_specs();
     let vposes = plan::random(
         &nominal,
         &region,
-        a.validation_poses,
+        job.validation_poses,
         Config::THESIS_DEFAULT,
         MAX_CONDITION,
-        splitmix64(a.seed ^ 2),
+        splitmix64(seed ^ 2),
     )?;
     bar.inc(1);
 
     bar.set_message("measuring");
-    let noise = noise_from_um(a.tracker_sigma_um, a.encoder_sigma_um, 0.0);
-    let ms = simulate(&truth, &poses, &noise, splitmix64(a.seed ^ 3))?;
-    let vs = simulate(&truth, &vposes, &noise, splitmix64(a.seed ^ 4))?;
+    let ms = simulate(&truth, &poses, &job.noise, splitmix64(seed ^ 3))?;
+    let vs = simulate(&truth, &vposes, &job.noise, splitmix64(seed ^ 4))?;
     write_text(
         dir,
         "true-geometry.json",
@@ -136,24 +101,27 @@ pub fn demo_cmd(a: &DemoArgs) -> anyhow::Result<ExitCode> {
     bar.inc(1);
 
     let inputs: Vec<(String, String)> = vec![
-        ("command".into(), format!("tau demo --seed {} --out {}", a.seed, dir.display())),
-        ("seed".into(), a.seed.to_string()),
+        ("command".into(), format!("tau demo --seed {seed} --out {}", dir.display())),
+        ("seed".into(), seed.to_string()),
         ("true machine".into(), "true-geometry.json (nominal with seeded errors: lengths +-2 mm, joints +-1 mm, encoder offsets +-0.5 mm)".into()),
         ("measurements".into(), format!("measurements.csv ({} poses chosen for the full model's O1 from {candidates} random candidates)", ms.len())),
         ("validation".into(), format!("validation.csv ({} poses)", vs.len())),
-        ("noise".into(), format!("tracker sigma {} um per axis, encoder sigma {} um", a.tracker_sigma_um, a.encoder_sigma_um)),
+        ("noise".into(), format!("tracker sigma {tracker_sigma_um} um per axis, encoder sigma {encoder_sigma_um} um")),
         ("tau version".into(), env!("CARGO_PKG_VERSION").to_string()),
     ];
     let opts = IdentifyOptions::default();
     let mut runs = Vec::new();
     for kind in [ErrorModelKind::Link6, ErrorModelKind::Full] {
         bar.set_message(format!("calibrating {}", kind.as_str()));
-        let run = run_calibration(&nominal, kind, &ms, Some(&vs), &opts)?;
-        let file = result_file(&run, &inputs);
+        let model = ErrorModel::new(kind, &nominal)?;
+        let run = calibrate(model, &ms, Some(&vs), &opts).map_err(pipeline_failure)?;
+        let mut file_inputs = inputs.clone();
+        file_inputs.push(("error model".into(), run.model.name().to_string()));
+        let file = ResultFile::from_run(&run, file_inputs);
         write_text(
             dir,
             &format!("result-{}.json", kind.as_str()),
-            &(serde_json::to_string_pretty(&file)? + "\n"),
+            &(file.to_json_string()? + "\n"),
         )?;
         write_text(
             dir,
@@ -174,13 +142,10 @@ pub fn demo_cmd(a: &DemoArgs) -> anyhow::Result<ExitCode> {
     let full_after = &full_run.validation.as_ref().expect("demo validates").1;
     let mut out = String::new();
     out += &format!(
-        "tau demo (seed {}): a nominal Gantry-Tau with seeded geometry errors, {} planned calibration and {} random validation poses,\n\
-         tracker noise {} um, encoder noise {} um\n\n",
-        a.seed,
+        "tau demo (seed {seed}): a nominal Gantry-Tau with seeded geometry errors, {} planned calibration and {} random validation poses,\n\
+         tracker noise {tracker_sigma_um} um, encoder noise {encoder_sigma_um} um\n\n",
         ms.len(),
         vs.len(),
-        a.tracker_sigma_um,
-        a.encoder_sigma_um
     );
     out += &format!(
         "validation TCP error RMS: nominal {:.1} um -> link6 {:.1} um -> full {:.1} um (max {:.1} -> {:.1} -> {:.1} um)\n\n",
@@ -193,9 +158,9 @@ pub fn demo_cmd(a: &DemoArgs) -> anyhow::Result<ExitCode> {
     );
     out += &summary_text(full_run);
     out += &format!("\nreport: {}\nfiles:  {}\n", page.display(), dir.display());
-    if a.format == Format::Json {
+    if job.format == Format::Json {
         let v = serde_json::json!({
-            "seed": a.seed,
+            "seed": seed,
             "calibration_poses": ms.len(),
             "validation_poses": vs.len(),
             "validation_rms_um": {

@@ -1,0 +1,39 @@
+//! `tau calibrate`.
+
+use crate::flags::Format;
+use crate::output::report::write_report;
+use crate::output::summary::summary_text;
+use crate::output::{emit, pipeline_failure, spinner};
+use crate::values::CalibrateJob;
+use std::process::ExitCode;
+use tau_error::{ResultFile, calibrate, write_atomic};
+
+/// `tau calibrate`.
+pub fn run(job: CalibrateJob) -> anyhow::Result<ExitCode> {
+    let bar = spinner(job.quiet, &format!("calibrating {}", job.model.name()));
+    let run = calibrate(
+        job.model,
+        &job.measurements,
+        job.validation.as_deref(),
+        &job.options,
+    );
+    bar.finish_and_clear();
+    let run = run.map_err(pipeline_failure)?;
+    let result = ResultFile::from_run(&run, job.inputs);
+    let json = result.to_json_string()? + "\n";
+    if let Some(p) = &job.output {
+        write_atomic(p, json.as_bytes())?;
+    }
+    if let Some(p) = &job.output_geometry {
+        write_atomic(p, (run.calibrated.to_json_string() + "\n").as_bytes())?;
+    }
+    if let Some(dir) = &job.report {
+        let path = write_report(dir, &result, job.force)?;
+        eprintln!("report: {}", path.display());
+    }
+    match job.format {
+        Format::Json => emit(None, &json)?,
+        _ => emit(None, &summary_text(&run))?,
+    }
+    Ok(ExitCode::SUCCESS)
+}

@@ -1,0 +1,23 @@
+//! `tau simulate`.
+
+use crate::output::{emit, simulate_failure};
+use crate::values::SimulateJob;
+use std::process::ExitCode;
+use tau_error::{simulate, write_measurements};
+
+/// `tau simulate`.
+pub fn run(job: &SimulateJob) -> anyhow::Result<ExitCode> {
+    let ms = simulate(&job.truth, &job.poses, &job.noise, job.seed).map_err(simulate_failure)?;
+    emit(job.output.as_deref(), &write_measurements(&ms))?;
+    if job.output.is_some() {
+        eprintln!(
+            "{} measurements of {} (tracker sigma {} um, encoder sigma {} um, seed {})",
+            ms.len(),
+            job.truth_label,
+            job.sigma_um.0,
+            job.sigma_um.1,
+            job.seed
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}

@@ -1,0 +1,207 @@
+//! Flags of `tau simulate`, `tau calibrate`, `tau validate`, `tau report` and `tau demo`.
+
+use super::parse::{error_model, non_negative, positive, residual, solver};
+use super::{AngleArg, Format};
+use clap::Args;
+use std::path::PathBuf;
+use tau_error::{ErrorModelKind, ResidualKind, SolverKind};
+
+pub(super) const DEMO_EXAMPLES: &str = "\
+Examples:
+  tau demo
+  tau demo --out demo-run --seed 7 --force
+
+Writes into DIR: true-geometry.json, poses.csv, measurements.csv, validation.csv,
+result-link6.json, result-full.json, calibrated-link6.json, calibrated-full.json and
+report/report.html (the full model's report).";
+
+/// Flags of `tau demo`.
+#[derive(Debug, Args)]
+#[command(allow_negative_numbers = true)]
+pub struct DemoArgs {
+    /// Folder for the demo's files and report (created if missing).
+    #[arg(long, value_name = "DIR", default_value = "tau-demo")]
+    pub out: PathBuf,
+    /// Seed of the machine's errors, the poses and the noise.
+    #[arg(long, default_value_t = 2026)]
+    pub seed: u64,
+    /// Number of calibration poses.
+    #[arg(long, default_value_t = 60, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(10..))]
+    pub poses: usize,
+    /// Number of validation poses.
+    #[arg(long, default_value_t = 40, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..))]
+    pub validation_poses: usize,
+    /// Tracker noise, standard deviation per axis, micrometres.
+    #[arg(long, default_value_t = 10.0, value_parser = non_negative)]
+    pub tracker_sigma_um: f64,
+    /// Encoder noise, standard deviation, micrometres.
+    #[arg(long, default_value_t = 1.0, value_parser = non_negative)]
+    pub encoder_sigma_um: f64,
+    /// Overwrite an existing demo in DIR.
+    #[arg(long)]
+    pub force: bool,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+    /// Print the summary as text or as JSON.
+    #[arg(long, value_enum, default_value_t = Format::Text)]
+    pub format: Format,
+}
+
+pub(super) const SIMULATE_EXAMPLES: &str = "\
+Examples:
+  tau simulate --geometry true.json --poses poses.csv --output m.csv
+  tau simulate --poses poses.csv --tracker-sigma-um 10 --encoder-sigma-um 1 --seed 7 --output m.csv
+
+Output CSV: x,y,z,q1,q2,q3,c1,c2,c3 (metres; q are encoder readings).";
+
+pub(super) const CALIBRATE_EXAMPLES: &str = "\
+Examples:
+  tau calibrate --measurements m.csv
+  tau calibrate --measurements m.csv --error-model full --validation v.csv --report out/
+  tau calibrate --measurements m.csv --solver hybrid --restarts 8 --seed 1 --output result.json \\
+      --output-geometry calibrated.json
+
+Bounds file (--bounds): CSV with header name,lower,upper (metres or radians), one row per
+parameter; parameters not named get nominal +- --bound-half-width-mm.";
+
+pub(super) const VALIDATE_EXAMPLES: &str = "\
+Examples:
+  tau validate --geometry calibrated.json --measurements v.csv
+  tau validate --measurements v.csv --format json
+
+Prints rms_um (sqrt of the mean of |e|^2, e the 3-D TCP error of a pose), max_um and the
+per-axis figures, in micrometres.";
+
+pub(super) const REPORT_EXAMPLES: &str = "\
+Examples:
+  tau report result.json --out report/
+
+Writes report/report.html (self-contained, opens from disk) and one SVG per figure.";
+
+/// Flags of `tau simulate`.
+#[derive(Debug, Args)]
+#[command(allow_negative_numbers = true)]
+pub struct SimulateArgs {
+    /// The true machine's geometry (JSON); default: the built-in nominal 6-link geometry.
+    #[arg(long, value_name = "FILE")]
+    pub geometry: Option<PathBuf>,
+    /// Angle reading, for a thesis geometry.
+    #[arg(long, value_enum)]
+    pub angles: Option<AngleArg>,
+    /// Poses CSV (header `x,y,z[,c1,c2,c3]`).
+    #[arg(long, value_name = "FILE")]
+    pub poses: PathBuf,
+    /// Tracker noise, standard deviation per axis, micrometres.
+    #[arg(long, default_value_t = 10.0, value_parser = non_negative)]
+    pub tracker_sigma_um: f64,
+    /// Encoder noise, standard deviation, micrometres.
+    #[arg(long, default_value_t = 1.0, value_parser = non_negative)]
+    pub encoder_sigma_um: f64,
+    /// Encoder resolution the readings are rounded to, micrometres (0: none).
+    #[arg(long, default_value_t = 0.0, value_parser = non_negative)]
+    pub encoder_resolution_um: f64,
+    /// Seed of the noise.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Write the measurements to FILE instead of standard output.
+    #[arg(long, value_name = "FILE")]
+    pub output: Option<PathBuf>,
+}
+
+/// Flags of `tau calibrate`.
+#[derive(Debug, Args)]
+#[command(allow_negative_numbers = true)]
+pub struct CalibrateArgs {
+    /// Measurements CSV (header `x,y,z,q1,q2,q3,c1,c2,c3[,id][,weight]`).
+    #[arg(long, value_name = "FILE")]
+    pub measurements: PathBuf,
+    /// Nominal geometry (JSON); default: the built-in nominal 6-link geometry.
+    #[arg(long, value_name = "FILE")]
+    pub geometry: Option<PathBuf>,
+    /// Angle reading, for a thesis geometry.
+    #[arg(long, value_enum)]
+    pub angles: Option<AngleArg>,
+    /// Error model (default: link6, or thesis3 for a thesis geometry).
+    #[arg(long, value_parser = error_model)]
+    pub error_model: Option<ErrorModelKind>,
+    /// Solver.
+    #[arg(long, default_value = "lm", value_parser = solver)]
+    pub solver: SolverKind,
+    /// Residuals: joint (measured q minus IK of the measured TCP) or cartesian.
+    #[arg(long, default_value = "joint", value_parser = residual)]
+    pub residual: ResidualKind,
+    /// Independent runs of the global solver (complex, hybrid).
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(usize))]
+    pub restarts: usize,
+    /// Master seed of the runs.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Bounds file (CSV name,lower,upper) for complex and hybrid.
+    #[arg(long, value_name = "FILE")]
+    pub bounds: Option<PathBuf>,
+    /// Half-width of the default bounds around nominal, millimetres (milliradians).
+    #[arg(long, default_value_t = 20.0, value_parser = positive)]
+    pub bound_half_width_mm: f64,
+    /// Weight the residuals by this tracker noise (micrometres); default: unit weights.
+    #[arg(long, value_parser = non_negative)]
+    pub tracker_sigma_um: Option<f64>,
+    /// Encoder noise for the weighting, micrometres.
+    #[arg(long, value_parser = non_negative)]
+    pub encoder_sigma_um: Option<f64>,
+    /// A separate measurement set to validate the result on.
+    #[arg(long, value_name = "FILE")]
+    pub validation: Option<PathBuf>,
+    /// Write the result as JSON to FILE.
+    #[arg(long, value_name = "FILE")]
+    pub output: Option<PathBuf>,
+    /// Write the calibrated geometry (6-link format, encoder offsets included) to FILE.
+    #[arg(long, value_name = "FILE")]
+    pub output_geometry: Option<PathBuf>,
+    /// Write an HTML report with SVG plots into folder DIR.
+    #[arg(long, value_name = "DIR")]
+    pub report: Option<PathBuf>,
+    /// Overwrite an existing report.
+    #[arg(long)]
+    pub force: bool,
+    /// Print the summary as text or the whole result as JSON.
+    #[arg(long, value_enum, default_value_t = Format::Text)]
+    pub format: Format,
+    /// No progress spinner.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// Flags of `tau validate`.
+#[derive(Debug, Args)]
+#[command(allow_negative_numbers = true)]
+pub struct ValidateArgs {
+    /// Geometry to validate (JSON); default: the built-in nominal 6-link geometry.
+    #[arg(long, value_name = "FILE")]
+    pub geometry: Option<PathBuf>,
+    /// Angle reading, for a thesis geometry.
+    #[arg(long, value_enum)]
+    pub angles: Option<AngleArg>,
+    /// Measurements CSV.
+    #[arg(long, value_name = "FILE")]
+    pub measurements: PathBuf,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = Format::Text)]
+    pub format: Format,
+    /// Write the figures to FILE instead of standard output.
+    #[arg(long, value_name = "FILE")]
+    pub output: Option<PathBuf>,
+}
+
+/// Flags of `tau report`.
+#[derive(Debug, Args)]
+pub struct ReportArgs {
+    /// A result file written by `tau calibrate --output`.
+    pub result: PathBuf,
+    /// Folder to write the report into (created if missing).
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// Overwrite an existing report.
+    #[arg(long)]
+    pub force: bool,
+}

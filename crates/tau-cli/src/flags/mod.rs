@@ -1,0 +1,77 @@
+//! The command line's flags: what was typed, as clap parses it. Nothing here knows the
+//! commands; [`crate::values`] turns these into the libraries' values.
+
+mod calibration;
+mod kinematics;
+mod parse;
+mod planning;
+
+pub use calibration::{CalibrateArgs, DemoArgs, ReportArgs, SimulateArgs, ValidateArgs};
+pub use kinematics::{AngleArg, FkArgs, IkArgs, ModelArgs, ModelKind};
+pub use planning::{ObservabilityArgs, PathArgs, PathKind, PlanArgs};
+
+use clap::{Parser, Subcommand, ValueEnum};
+
+const EXAMPLES: &str = "\
+Examples:
+  tau ik 1.4 0.3 1.125 --model thesis --angles thesis-degrees
+  tau ik 1.4 0.2 1.1                           (6-link model, built-in nominal geometry)
+  tau ik --input poses.csv --output q.csv
+  tau fk 0.1852 0.5270 0.5062 --model thesis --near 1.4,0.3,1.1
+
+Exit codes: 0 success, 1 the job could not be done (e.g. a pose is out of reach),
+2 unusable input or flags.";
+
+/// Gantry-Tau kinematics and calibration.
+#[derive(Debug, Parser)]
+#[command(name = "tau", version, about, after_help = EXAMPLES)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub(crate) command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+pub(crate) enum Command {
+    /// Inverse kinematics: cart positions q1..q3 for TCP positions.
+    #[command(after_help = kinematics::IK_EXAMPLES)]
+    Ik(IkArgs),
+    /// Forward kinematics: TCP positions for cart positions q1..q3.
+    #[command(after_help = kinematics::FK_EXAMPLES)]
+    Fk(FkArgs),
+    /// Simulated measurements of a machine at given poses, with tracker and encoder noise.
+    #[command(after_help = calibration::SIMULATE_EXAMPLES)]
+    Simulate(SimulateArgs),
+    /// Identify the geometry from measurements.
+    #[command(after_help = calibration::CALIBRATE_EXAMPLES)]
+    Calibrate(CalibrateArgs),
+    /// TCP position errors of a geometry on a measurement set.
+    #[command(after_help = calibration::VALIDATE_EXAMPLES)]
+    Validate(ValidateArgs),
+    /// Draw a calibration result as an HTML report with SVG plots.
+    #[command(after_help = calibration::REPORT_EXAMPLES)]
+    Report(ReportArgs),
+    /// The whole job on built-in defaults: measure a perturbed machine, calibrate, validate,
+    /// report.
+    #[command(after_help = calibration::DEMO_EXAMPLES)]
+    Demo(DemoArgs),
+    /// Write a path of poses (CSV x,y,z,c1,c2,c3).
+    #[command(after_help = planning::PATH_EXAMPLES)]
+    Path(PathArgs),
+    /// Choose measurement poses that make the error model's parameters observable (D-optimal).
+    #[command(after_help = planning::PLAN_EXAMPLES)]
+    Plan(PlanArgs),
+    /// Observability of a pose set for an error model: singular values, O1..O4.
+    #[command(after_help = planning::OBSERVABILITY_EXAMPLES)]
+    Observability(ObservabilityArgs),
+}
+
+/// Output format.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum Format {
+    /// Plain numbers (single pose) or CSV (files).
+    Text,
+    /// CSV with a header.
+    Csv,
+    /// JSON.
+    Json,
+}

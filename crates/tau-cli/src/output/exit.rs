@@ -1,0 +1,71 @@
+//! Exit codes: 1 where the job could not be done although the input was usable, 2 for
+//! unusable input or flags; and which library errors are which.
+
+use tau_error::{IdentifyError, PipelineError, SimulateError, ValidateError};
+use tau_kin::KinError;
+
+/// The job could not be done although the input was usable (exit code 1).
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+pub struct JobFailed(pub String);
+
+/// Exit code of an error: 1 where the job could not be done, 2 for unusable input or flags.
+pub fn exit_code(e: &anyhow::Error) -> u8 {
+    for cause in e.chain() {
+        if cause.downcast_ref::<JobFailed>().is_some() {
+            return 1;
+        }
+        if let Some(k) = cause.downcast_ref::<KinError>() {
+            return if kin_error_is_input(k) { 2 } else { 1 };
+        }
+    }
+    2
+}
+
+/// Whether a kinematic error says the input was unusable (rather than the job impossible).
+pub fn kin_error_is_input(e: &KinError) -> bool {
+    matches!(
+        e,
+        KinError::InvalidGeometry { .. }
+            | KinError::InvalidConfig { .. }
+            | KinError::NotFinite { .. }
+    )
+}
+
+/// A simulation's error: an unreachable pose is a failed job, the rest unusable input.
+pub fn simulate_failure(e: SimulateError) -> anyhow::Error {
+    match e {
+        SimulateError::Unreachable { .. } => anyhow::Error::new(JobFailed(e.to_string())),
+        other => anyhow::Error::new(other),
+    }
+}
+
+fn identify_failure(e: IdentifyError) -> anyhow::Error {
+    match e {
+        IdentifyError::TooFewMeasurements { .. }
+        | IdentifyError::NoMeasurements
+        | IdentifyError::InvalidOption { .. }
+        | IdentifyError::Model { .. } => anyhow::Error::new(e),
+        other => anyhow::Error::new(JobFailed(other.to_string())),
+    }
+}
+
+/// A validation's error: no measurements is unusable input, the rest a failed job.
+pub fn validate_failure(e: ValidateError) -> anyhow::Error {
+    match e {
+        ValidateError::NoMeasurements => anyhow::Error::new(e),
+        other => anyhow::Error::new(JobFailed(other.to_string())),
+    }
+}
+
+/// A calibration run's error, by stage: identification (too few or no measurements, a bad
+/// option or parameter vector: unusable input; the rest a failed job), validation as
+/// [`validate_failure`], a calibrated geometry the model rejects by its cause.
+pub fn pipeline_failure(e: PipelineError) -> anyhow::Error {
+    match e {
+        PipelineError::Identify(e) => identify_failure(e),
+        PipelineError::Validate(e) => validate_failure(e),
+        PipelineError::Calibrated(e) => anyhow::Error::new(e),
+        other => anyhow::Error::new(other),
+    }
+}

@@ -1,0 +1,46 @@
+//! What the commands share to print and write: standard output or a file, number formatting,
+//! progress, exit codes, and the calibration's summary and report.
+
+mod exit;
+pub mod report;
+pub mod summary;
+
+pub use exit::{
+    JobFailed, exit_code, kin_error_is_input, pipeline_failure, simulate_failure, validate_failure,
+};
+
+use anyhow::Context;
+use std::io::Write;
+use std::path::Path;
+use tau_error::write_atomic;
+
+/// A number with enough digits to round-trip (Rust's shortest exact representation).
+pub fn num(v: f64) -> String {
+    format!("{v}")
+}
+
+/// Writes `text` to the file named by `--output`, or to standard output.
+pub fn emit(output: Option<&Path>, text: &str) -> anyhow::Result<()> {
+    match output {
+        Some(p) => Ok(write_atomic(p, text.as_bytes())?),
+        None => {
+            let mut out = std::io::stdout().lock();
+            out.write_all(text.as_bytes())
+                .and_then(|_| out.flush())
+                .context("cannot write to standard output")
+        }
+    }
+}
+
+/// A spinner on stderr for work that may take over a second; hidden when stderr is not a
+/// terminal or with `--quiet`. Finish it with `finish_and_clear`.
+pub fn spinner(quiet: bool, message: &str) -> indicatif::ProgressBar {
+    use std::io::IsTerminal;
+    if quiet || !std::io::stderr().is_terminal() {
+        return indicatif::ProgressBar::hidden();
+    }
+    let bar = indicatif::ProgressBar::new_spinner();
+    bar.set_message(message.to_string());
+    bar.enable_steady_tick(std::time::Duration::from_millis(120));
+    bar
+}

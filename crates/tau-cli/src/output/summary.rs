@@ -1,0 +1,57 @@
+//! The human summary of a calibration run, as `tau calibrate` and `tau demo` print it.
+
+use tau_error::CalibrationRun;
+
+/// The human summary of a calibration.
+pub fn summary_text(run: &CalibrationRun) -> String {
+    let c = &run.calibration;
+    let mut s = String::new();
+    s += &format!(
+        "error model {} ({} parameters, {} identifiable), solver {}, {} residuals, {} measurements\n",
+        run.model.name(),
+        run.model.len(),
+        c.rank,
+        c.solver,
+        c.residual.as_str(),
+        c.measurements
+    );
+    s += &format!(
+        "residual RMS {:.3} um -> {:.3} um (max {:.3} um -> {:.3} um)\n",
+        c.rms_before * 1e6,
+        c.rms_after * 1e6,
+        c.max_before * 1e6,
+        c.max_after * 1e6
+    );
+    s += &format!("condition number {:.3e}\n", c.condition_number);
+    // Changes and standard deviations in micrometres (microradians for angles).
+    let scale = 1e6;
+    s += "parameter                    nominal        estimate      change_um     std_um\n";
+    for p in c.parameters.iter().filter(|p| !p.fixed) {
+        s += &format!(
+            "{:<24} {:>14.9} {:>14.9} {:>12.3} {:>10}\n",
+            p.name,
+            p.nominal,
+            p.estimate,
+            (p.estimate - p.nominal) * scale,
+            p.std
+                .map(|v| format!("{:.3}", v * scale))
+                .unwrap_or_else(|| "-".into())
+        );
+    }
+    if !c.fixed.is_empty() {
+        s += &format!(
+            "{} parameters fixed at nominal (not identifiable from these measurements)\n",
+            c.fixed.len()
+        );
+    }
+    if let Some((before, after)) = &run.validation {
+        s += &format!(
+            "validation on {} poses: TCP error RMS {:.3} um -> {:.3} um, max {:.3} um -> {:.3} um\n",
+            after.poses, before.rms_um, after.rms_um, before.max_um, after.max_um
+        );
+    }
+    for w in &c.warnings {
+        s += &format!("warning: {w}\n");
+    }
+    s
+}
