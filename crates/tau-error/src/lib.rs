@@ -1,14 +1,17 @@
 #![doc = include_str!("../README.md")]
 
+pub mod atomic;
 pub mod identify;
 pub mod measurement;
 pub mod model;
+pub mod pipeline;
 pub mod plan;
 pub mod simulate;
 pub mod table;
 pub mod thesis;
 pub mod validate;
 
+pub use atomic::{WriteError, write_atomic};
 pub use table::{Column, DataError, Row, Table};
 
 pub use identify::{
@@ -20,6 +23,10 @@ pub use measurement::{
     write_measurements, write_poses,
 };
 pub use model::{ErrorModel, ErrorModelKind, ModelError, ResidualKind, residual};
+pub use pipeline::{
+    BoundsError, CalibrationRun, Perturbation, PipelineError, ResultFile, calibrate,
+    default_error_model, perturbed_machine, read_bounds,
+};
 pub use plan::{Observability, PlanError, Region, Selection, observability, plan, select_poses};
 pub use simulate::{EncoderNoise, Noise, SimulateError, TrackerNoise, simulate};
 pub use validate::{ValidateError, ValidationReport, validate};
