@@ -119,6 +119,49 @@ impl Column {
     }
 }
 
+/// The line numbers of byte positions in a file, counted incrementally.
+///
+/// The line of a position is 1 plus the number of `\n` before the first byte at or after it
+/// that is not a line end: the csv crate's own line count skips blank lines, and a record's
+/// offset may stand before the line ends that precede it. The reader asks for positions in
+/// file order, so the counter keeps the last position and its line and counts only the bytes
+/// in between: reading a file is linear in its size, not quadratic.
+struct LineCounter<'a> {
+    bytes: &'a [u8],
+    /// The last position asked for (after skipping line ends).
+    byte: usize,
+    /// The number of `\n` in `bytes[..byte]`.
+    newlines: u64,
+}
+
+impl<'a> LineCounter<'a> {
+    fn new(bytes: &'a [u8]) -> LineCounter<'a> {
+        LineCounter {
+            bytes,
+            byte: 0,
+            newlines: 0,
+        }
+    }
+
+    /// The 1-based line of the record or error at `pos` (the start of the file for `None`).
+    fn line_of(&mut self, pos: Option<&csv::Position>) -> u64 {
+        let bytes = self.bytes;
+        let mut byte = pos.map(|p| p.byte() as usize).unwrap_or(0).min(bytes.len());
+        while byte < bytes.len() && matches!(bytes[byte], b'\r' | b'\n') {
+            byte += 1;
+        }
+        let count = |range: &[u8]| range.iter().filter(|&&b| b == b'\n').count() as u64;
+        if byte >= self.byte {
+            self.newlines += count(&bytes[self.byte..byte]);
+        } else {
+            // Not reached by the reader (positions come in file order); exact anyway.
+            self.newlines -= count(&bytes[byte..self.byte]);
+        }
+        self.byte = byte;
+        1 + self.newlines
+    }
+}
+
 struct Names<'a>(&'a [Column]);
 
 impl fmt::Display for Names<'_> {
@@ -158,17 +201,9 @@ impl Table {
             .trim(csv::Trim::All)
             .from_reader(bytes);
         let mut records = reader.records();
-        // Lines are counted from byte offsets: the csv crate's own line count skips blank
-        // lines, and a record's offset may stand before the line ends that precede it.
-        let line_of = |pos: Option<&csv::Position>| -> u64 {
-            let mut byte = pos.map(|p| p.byte() as usize).unwrap_or(0).min(bytes.len());
-            while byte < bytes.len() && matches!(bytes[byte], b'\r' | b'\n') {
-                byte += 1;
-            }
-            1 + bytes[..byte].iter().filter(|&&b| b == b'\n').count() as u64
-        };
-        let line_error = |e: csv::Error| {
-            let line = line_of(e.position());
+        let mut lines = LineCounter::new(bytes);
+        let line_error = |lines: &mut LineCounter, e: csv::Error| {
+            let line = lines.line_of(e.position());
             DataError::Line {
                 file: file.to_string(),
                 line,
@@ -184,7 +219,7 @@ impl Table {
                     });
                 }
                 Some(r) => {
-                    let r = r.map_err(line_error)?;
+                    let r = r.map_err(|e| line_error(&mut lines, e))?;
                     if r.iter().all(|f| f.is_empty()) {
                         continue;
                     }
@@ -192,7 +227,7 @@ impl Table {
                 }
             }
         };
-        let header_line = line_of(header.position());
+        let header_line = lines.line_of(header.position());
         let names: Vec<String> = header.iter().map(|s| s.to_string()).collect();
         let header_error = |message: String| DataError::Header {
             file: file.to_string(),
@@ -222,8 +257,8 @@ impl Table {
         }
         let mut rows = Vec::new();
         for r in records {
-            let r = r.map_err(line_error)?;
-            let line = line_of(r.position());
+            let r = r.map_err(|e| line_error(&mut lines, e))?;
+            let line = lines.line_of(r.position());
             if r.iter().all(|f| f.is_empty()) {
                 continue;
             }
@@ -422,6 +457,105 @@ mod tests {
             t.number(&rows[4], "y", None).unwrap_err().to_string(),
             "p.csv:6: column `y`: \"\" is empty"
         );
+    }
+
+    /// A file of `rows` data rows in the shapes that move line numbers apart from row numbers
+    /// (blank and whitespace-only lines, CRLF, quoted fields spanning lines), with the line each
+    /// row starts on as counted while writing it.
+    fn large_file(rows: usize) -> (String, Vec<u64>) {
+        let mut text = String::from("\u{feff}\r\n\nx,y,c1,id\n");
+        let mut line = 4;
+        let mut lines = Vec::with_capacity(rows);
+        for k in 0..rows {
+            match k % 7 {
+                0 => {
+                    text += "\n";
+                    line += 1;
+                }
+                3 => {
+                    text += "\r\n  \r\n";
+                    line += 2;
+                }
+                _ => {}
+            }
+            lines.push(line);
+            if k % 5 == 0 {
+                // A quoted id with two line ends inside: the row starts on `line`, the next
+                // one two lines further down.
+                text += &format!("{k},0.5,1,\"P{k}\nsecond\r\nthird\"\r\n");
+                line += 3;
+            } else {
+                text += &format!("{k}, -1.25e-3 ,0,id{k}\n");
+                line += 1;
+            }
+        }
+        (text, lines)
+    }
+
+    #[test]
+    fn line_numbers_stay_right_deep_in_a_large_file() {
+        let rows = 60_000;
+        let (text, lines) = large_file(rows);
+        let t = parse(&text).unwrap();
+        assert_eq!(t.rows().len(), rows);
+        for (k, (row, &line)) in t.rows().iter().zip(&lines).enumerate() {
+            assert_eq!(row.line(), line, "row {k}");
+            assert_eq!(t.number(row, "x", None).unwrap(), k as f64);
+        }
+        // By hand: row k = 59 999 starts on line 4 + (blank lines up to it: 8 572 rows with
+        // k % 7 = 0 and 8 571 with k % 7 = 3, two lines each) + (lines of the rows before it:
+        // 12 000 quoted rows of 3 lines, 47 999 of 1) = 4 + 25 714 + 83 999.
+        let last = *lines.last().unwrap();
+        assert_eq!(last, 109_717);
+
+        // Row 59 999 is a one-line row (59 999 % 5 = 4), so the next line is `last + 1`.
+        let next = last + 1;
+        let bad_field = format!("{text}\n1,abc,0,z\n");
+        let t = parse(&bad_field).unwrap();
+        let row = t.rows().last().unwrap();
+        assert_eq!(
+            t.number(row, "y", None).unwrap_err().to_string(),
+            format!("p.csv:{}: column `y`: \"abc\" is not a number", next + 1)
+        );
+        let ragged = format!("{text}\r\n\r\n1,2,0,a\n1,2,3\n");
+        assert_eq!(
+            parse(&ragged).unwrap_err().to_string(),
+            format!(
+                "p.csv:{}: 3 fields, but the header has 4 columns (x,y,c1,id)",
+                next + 3
+            )
+        );
+        let mut not_utf8 = format!("{text}\n1,2,0,").into_bytes();
+        not_utf8.extend_from_slice(b"\xff\n");
+        let e = Table::parse("p.csv", &not_utf8, &POSES)
+            .unwrap_err()
+            .to_string();
+        let prefix = format!("p.csv:{}: not valid CSV: ", next + 1);
+        assert!(e.starts_with(&prefix), "{e}");
+    }
+
+    #[test]
+    fn line_counter_agrees_with_counting_from_the_start_in_any_order() {
+        let (text, _) = large_file(40);
+        let bytes = text.as_bytes();
+        let from_start = |mut byte: usize| {
+            while byte < bytes.len() && matches!(bytes[byte], b'\r' | b'\n') {
+                byte += 1;
+            }
+            1 + bytes[..byte].iter().filter(|&&b| b == b'\n').count() as u64
+        };
+        let mut counter = LineCounter::new(bytes);
+        let forward: Vec<usize> = (0..=bytes.len()).collect();
+        let backward: Vec<usize> = forward.iter().rev().copied().collect();
+        let jumps: Vec<usize> = (0..=bytes.len())
+            .map(|k| k * 7919 % (bytes.len() + 1))
+            .collect();
+        for byte in forward.into_iter().chain(backward).chain(jumps) {
+            let mut pos = csv::Position::new();
+            pos.set_byte(byte as u64);
+            assert_eq!(counter.line_of(Some(&pos)), from_start(byte), "byte {byte}");
+        }
+        assert_eq!(counter.line_of(None), 1);
     }
 
     #[test]
