@@ -14,7 +14,8 @@
 //! caller writes files atomically); numbers are written in the shortest form that reads back
 //! to the same `f64`, so a write-read round trip is exact.
 
-use crate::table::{Column, DataError, Table};
+use crate::table::{Column, DataError, Row, Table};
+use rayon::prelude::*;
 use std::fmt::Write as _;
 use std::path::Path;
 use tau_kin::{Config, Vec3};
@@ -96,7 +97,7 @@ pub const MEASUREMENT_COLUMNS: [Column; 11] = [
     Column::optional("weight"),
 ];
 
-fn config_of(t: &Table, row: &crate::table::Row) -> Result<Config, DataError> {
+fn config_of(t: &Table, row: &Row) -> Result<Config, DataError> {
     let d = Config::THESIS_DEFAULT.bits();
     let bits = [
         t.bit(row, "c1", d[0])?,
@@ -107,7 +108,7 @@ fn config_of(t: &Table, row: &crate::table::Row) -> Result<Config, DataError> {
     Config::new(bits).map_err(|e| t.invalid(row, "c1", &e.to_string()))
 }
 
-fn vec3(t: &Table, row: &crate::table::Row, cols: [&str; 3]) -> Result<Vec3, DataError> {
+fn vec3(t: &Table, row: &Row, cols: [&str; 3]) -> Result<Vec3, DataError> {
     Ok(Vec3::new(
         t.number(row, cols[0], None)?,
         t.number(row, cols[1], None)?,
@@ -115,18 +116,25 @@ fn vec3(t: &Table, row: &crate::table::Row, cols: [&str; 3]) -> Result<Vec3, Dat
     ))
 }
 
+/// `parse` of every row of `t`, in parallel; the error is the first bad row's, as when read
+/// one by one.
+fn parse_rows<T: Send>(
+    t: &Table,
+    parse: impl Fn(&Row) -> Result<T, DataError> + Sync + Send,
+) -> Result<Vec<T>, DataError> {
+    let parsed: Vec<Result<T, DataError>> = t.rows().par_iter().map(parse).collect();
+    parsed.into_iter().collect()
+}
+
 /// Parses a poses file's bytes (`file` names it in messages).
 pub fn parse_poses(file: &str, bytes: &[u8]) -> Result<Vec<PoseSpec>, DataError> {
     let t = Table::parse(file, bytes, &POSE_COLUMNS)?;
-    t.rows()
-        .iter()
-        .map(|row| {
-            Ok(PoseSpec {
-                tcp: vec3(&t, row, ["x", "y", "z"])?,
-                config: config_of(&t, row)?,
-            })
+    parse_rows(&t, |row| {
+        Ok(PoseSpec {
+            tcp: vec3(&t, row, ["x", "y", "z"])?,
+            config: config_of(&t, row)?,
         })
-        .collect()
+    })
 }
 
 /// Reads a poses file.
@@ -142,26 +150,23 @@ pub fn read_poses(path: &Path) -> Result<Vec<PoseSpec>, DataError> {
 /// Parses a measurements file's bytes (`file` names it in messages).
 pub fn parse_measurements(file: &str, bytes: &[u8]) -> Result<Vec<Measurement>, DataError> {
     let t = Table::parse(file, bytes, &MEASUREMENT_COLUMNS)?;
-    t.rows()
-        .iter()
-        .map(|row| {
-            let weight = t.number(row, "weight", Some(1.0))?;
-            if weight <= 0.0 {
-                return Err(t.invalid(row, "weight", "must be positive"));
-            }
-            let id = match t.text(row, "id") {
-                Some("") | None => None,
-                Some(s) => Some(s.to_string()),
-            };
-            Ok(Measurement {
-                tcp: vec3(&t, row, ["x", "y", "z"])?,
-                q: vec3(&t, row, ["q1", "q2", "q3"])?,
-                config: config_of(&t, row)?,
-                id,
-                weight,
-            })
+    parse_rows(&t, |row| {
+        let weight = t.number(row, "weight", Some(1.0))?;
+        if weight <= 0.0 {
+            return Err(t.invalid(row, "weight", "must be positive"));
+        }
+        let id = match t.text(row, "id") {
+            Some("") | None => None,
+            Some(s) => Some(s.to_string()),
+        };
+        Ok(Measurement {
+            tcp: vec3(&t, row, ["x", "y", "z"])?,
+            q: vec3(&t, row, ["q1", "q2", "q3"])?,
+            config: config_of(&t, row)?,
+            id,
+            weight,
         })
-        .collect()
+    })
 }
 
 /// Reads a measurements file.
@@ -314,6 +319,28 @@ mod tests {
         assert!(
             e.to_string().starts_with("p.csv:1: unknown column `q1`"),
             "{e}"
+        );
+    }
+
+    #[test]
+    fn the_first_bad_row_is_the_error_when_rows_are_parsed_in_parallel() {
+        let mut text = String::from("x,y,z,q1,q2,q3\n");
+        for k in 0..20_000 {
+            let q2 = match k {
+                7_000 => "five".to_string(),
+                19_000 => "NaN".to_string(),
+                _ => k.to_string(),
+            };
+            text += &format!("1,2,3,4,{q2},6\n");
+        }
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(2)
+            .build()
+            .unwrap();
+        let e = pool.install(|| parse_measurements("m.csv", text.as_bytes()).unwrap_err());
+        assert_eq!(
+            e.to_string(),
+            "m.csv:7002: column `q2`: \"five\" is not a number"
         );
     }
 

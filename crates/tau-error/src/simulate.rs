@@ -13,12 +13,14 @@
 //! (isotropic) or growing with the distance from the tracker as a tracker's specification
 //! states it: `sigma_t = a + b * |t - tracker|`. The normals come from a
 //! `ChaCha8Rng::seed_from_u64(seed)` by the Box-Muller transform, six per pose in pose order,
-//! so the result depends on the seed only.
+//! so the result depends on the seed only. The normals are drawn one pose after the other and
+//! the kinematics run in parallel, so the result does not depend on the number of threads.
 
 use crate::measurement::{Measurement, PoseSpec};
 use crate::model::Kinematics;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use tau_kin::{KinError, Point, Vec3};
 
@@ -201,27 +203,35 @@ pub fn simulate(
 ) -> Result<Vec<Measurement>, SimulateError> {
     noise.validate()?;
     let mut normals = Normals::new(seed);
+    let draws: Vec<[f64; 6]> = poses
+        .iter()
+        .map(|_| std::array::from_fn(|_| normals.next()))
+        .collect();
     let sq = noise.encoder.sigma;
     let res = noise.encoder.resolution;
-    let mut out = Vec::with_capacity(poses.len());
-    for (i, p) in poses.iter().enumerate() {
-        let n: [f64; 6] = std::array::from_fn(|_| normals.next());
-        let q = truth
-            .ik(&p.tcp, p.config)
-            .map_err(|source| SimulateError::Unreachable {
-                index: i + 1,
-                tcp: Point([p.tcp.x, p.tcp.y, p.tcp.z]),
-                source,
-            })?;
-        let st = noise.tracker_sigma_at(&p.tcp);
-        let tcp = p.tcp + st * Vec3::new(n[0], n[1], n[2]);
-        let mut reading = truth.encoder_readings(&q) + sq * Vec3::new(n[3], n[4], n[5]);
-        if res > 0.0 {
-            reading = reading.map(|v| res * (v / res).round());
-        }
-        out.push(Measurement::new(tcp, reading, p.config));
-    }
-    Ok(out)
+    let measured: Vec<Result<Measurement, SimulateError>> = poses
+        .par_iter()
+        .zip(&draws)
+        .enumerate()
+        .map(|(i, (p, n))| {
+            let q = truth
+                .ik(&p.tcp, p.config)
+                .map_err(|source| SimulateError::Unreachable {
+                    index: i + 1,
+                    tcp: Point([p.tcp.x, p.tcp.y, p.tcp.z]),
+                    source,
+                })?;
+            let st = noise.tracker_sigma_at(&p.tcp);
+            let tcp = p.tcp + st * Vec3::new(n[0], n[1], n[2]);
+            let mut reading = truth.encoder_readings(&q) + sq * Vec3::new(n[3], n[4], n[5]);
+            if res > 0.0 {
+                reading = reading.map(|v| res * (v / res).round());
+            }
+            Ok(Measurement::new(tcp, reading, p.config))
+        })
+        .collect();
+    // The first unreachable pose is the error, as when simulated one by one.
+    measured.into_iter().collect()
 }
 
 #[cfg(test)]

@@ -12,6 +12,7 @@
 
 use crate::measurement::Measurement;
 use crate::model::Kinematics;
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use tau_kin::{KinError, Vec3};
 
@@ -59,17 +60,24 @@ pub fn validate(
     if measurements.is_empty() {
         return Err(ValidateError::NoMeasurements);
     }
-    let mut errors: Vec<Vec3> = Vec::with_capacity(measurements.len());
-    for (i, m) in measurements.iter().enumerate() {
-        let q = kin.positions_from_readings(&m.q);
-        let t = kin
-            .fk(&q, m.config, &m.tcp)
-            .map_err(|source| ValidateError::Measurement {
-                label: m.label(i),
-                source,
-            })?;
-        errors.push((t - m.tcp) * 1e6);
-    }
+    // Each measurement's FK in parallel; the sums below stay in measurement order, so the
+    // report does not depend on the number of threads.
+    let errors: Vec<Result<Vec3, ValidateError>> = measurements
+        .par_iter()
+        .enumerate()
+        .map(|(i, m)| {
+            let q = kin.positions_from_readings(&m.q);
+            let t = kin
+                .fk(&q, m.config, &m.tcp)
+                .map_err(|source| ValidateError::Measurement {
+                    label: m.label(i),
+                    source,
+                })?;
+            Ok((t - m.tcp) * 1e6)
+        })
+        .collect();
+    // The first failing measurement is the error, as when validated one by one.
+    let errors: Vec<Vec3> = errors.into_iter().collect::<Result<_, _>>()?;
     let n = errors.len() as f64;
     let rms_um = (errors.iter().map(|e| e.norm_squared()).sum::<f64>() / n).sqrt();
     let max_um = errors.iter().map(|e| e.norm()).fold(0.0, f64::max);

@@ -111,3 +111,58 @@ fn validation_of_a_shifted_machine_is_the_shift() {
         ValidateError::NoMeasurements
     );
 }
+
+/// `f` run on a pool of `threads` rayon threads.
+fn on_threads<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap()
+        .install(f)
+}
+
+#[test]
+fn simulation_and_validation_give_the_same_bits_on_1_and_2_threads() {
+    let truth = Kinematics::links_nominal();
+    let poses = box_poses(5, 3000);
+    let noise = Noise::isotropic(10e-6, 1e-6);
+    let ms = on_threads(1, || simulate(&truth, &poses, &noise, 9).unwrap());
+    let ms2 = on_threads(2, || simulate(&truth, &poses, &noise, 9).unwrap());
+    // Debug prints every f64 in its shortest exact form, so equal text is equal bits.
+    assert_eq!(format!("{ms:?}"), format!("{ms2:?}"));
+    // The noise is drawn in pose order: a prefix of the poses gets a prefix of the result.
+    let head = on_threads(2, || simulate(&truth, &poses[..1234], &noise, 9).unwrap());
+    assert_eq!(head[..], ms[..1234]);
+
+    let mut g = tau_kin::links::LinkGeometry::nominal();
+    g.tracks[0].origin += Vec3::new(20e-6, 0.0, -50e-6);
+    let model = links(g);
+    let v1 = on_threads(1, || validate(&model, &ms).unwrap());
+    let v2 = on_threads(2, || validate(&model, &ms).unwrap());
+    assert_eq!(format!("{v1:?}"), format!("{v2:?}"));
+    assert!(v1.rms_um > 10.0, "{}", v1.rms_um);
+}
+
+#[test]
+fn the_first_failing_pose_is_the_error_on_2_threads() {
+    let truth = Kinematics::links_nominal();
+    let mut poses = box_poses(6, 3000);
+    for k in [2500, 1000] {
+        poses[k].tcp = Vec3::new(10.0, 10.0, 10.0);
+    }
+    let e = on_threads(2, || {
+        simulate(&truth, &poses, &Noise::none(), 0).unwrap_err()
+    });
+    assert!(e.to_string().starts_with("pose 1001 at "), "{e}");
+
+    let mut ms = simulate(&truth, &box_poses(6, 3000), &Noise::none(), 0).unwrap();
+    for k in [2900, 1700] {
+        ms[k].q = Vec3::new(50.0, -50.0, 50.0);
+    }
+    ms[1700].id = Some("P1701".into());
+    let e = on_threads(2, || validate(&truth, &ms).unwrap_err());
+    assert!(
+        e.to_string().starts_with("measurement 1701 (id P1701): "),
+        "{e}"
+    );
+}
