@@ -3,6 +3,7 @@
 use crate::cli::{AngleArg, FkArgs, Format, IkArgs, ModelArgs, ModelKind};
 use crate::output::{JobFailed, emit, kin_error_is_input, num};
 use anyhow::Context;
+use rayon::prelude::*;
 use serde_json::{Value, json};
 use std::process::ExitCode;
 use tau_error::{Column, Table};
@@ -307,26 +308,31 @@ pub fn ik(a: &IkArgs) -> anyhow::Result<ExitCode> {
             ];
             let table = Table::read(path, &COLUMNS)?;
             table.require_rows(1, "")?;
-            let mut rows = Vec::new();
-            for row in table.rows() {
-                let t = Vec3::new(
-                    table.number(row, "x", None)?,
-                    table.number(row, "y", None)?,
-                    table.number(row, "z", None)?,
-                );
-                let config = Config::new([
-                    table.bit(row, "c1", 1)?,
-                    table.bit(row, "c2", 1)?,
-                    table.bit(row, "c3", 1)?,
-                ])?;
-                rows.push(Solved {
-                    input: t,
-                    config,
-                    result: model.ik(&t, config),
-                    distance: None,
-                });
-            }
-            rows
+            // Rows are independent: solved in parallel, in file order, the first bad row's
+            // error reported as when read one by one.
+            let rows: Vec<anyhow::Result<Solved>> = table
+                .rows()
+                .par_iter()
+                .map(|row| {
+                    let t = Vec3::new(
+                        table.number(row, "x", None)?,
+                        table.number(row, "y", None)?,
+                        table.number(row, "z", None)?,
+                    );
+                    let config = Config::new([
+                        table.bit(row, "c1", 1)?,
+                        table.bit(row, "c2", 1)?,
+                        table.bit(row, "c3", 1)?,
+                    ])?;
+                    Ok(Solved {
+                        input: t,
+                        config,
+                        result: model.ik(&t, config),
+                        distance: None,
+                    })
+                })
+                .collect();
+            rows.into_iter().collect::<anyhow::Result<_>>()?
         }
     };
     let layout = Layout {
@@ -375,78 +381,89 @@ pub fn fk(a: &FkArgs) -> anyhow::Result<ExitCode> {
                     table.file()
                 );
             }
-            for row in table.rows() {
-                let q = Vec3::new(
-                    table.number(row, "q1", None)?,
-                    table.number(row, "q2", None)?,
-                    table.number(row, "q3", None)?,
-                );
-                let config = Config::new([
-                    table.bit(row, "c1", 1)?,
-                    table.bit(row, "c2", 1)?,
-                    table.bit(row, "c3", 1)?,
-                ])?;
-                let near = if has_near[0] {
-                    Some(Vec3::new(
-                        table.number(row, "near_x", None)?,
-                        table.number(row, "near_y", None)?,
-                        table.number(row, "near_z", None)?,
-                    ))
-                } else {
-                    None
-                };
-                inputs.push((q, config, near.or(global_near)));
-            }
+            let parsed: Vec<anyhow::Result<(Vec3, Config, Option<Vec3>)>> = table
+                .rows()
+                .par_iter()
+                .map(|row| {
+                    let q = Vec3::new(
+                        table.number(row, "q1", None)?,
+                        table.number(row, "q2", None)?,
+                        table.number(row, "q3", None)?,
+                    );
+                    let config = Config::new([
+                        table.bit(row, "c1", 1)?,
+                        table.bit(row, "c2", 1)?,
+                        table.bit(row, "c3", 1)?,
+                    ])?;
+                    let near = if has_near[0] {
+                        Some(Vec3::new(
+                            table.number(row, "near_x", None)?,
+                            table.number(row, "near_y", None)?,
+                            table.number(row, "near_z", None)?,
+                        ))
+                    } else {
+                        None
+                    };
+                    Ok((q, config, near.or(global_near)))
+                })
+                .collect();
+            inputs = parsed.into_iter().collect::<anyhow::Result<_>>()?;
         }
     }
-    let mut rows = Vec::new();
     // Each row starts from its own guess, else the previous row's solution, else the model's
-    // documented start.
-    let mut previous: Option<Vec3> = None;
-    for (q, config, near) in inputs {
+    // documented start. With --all, or a guess on every row, no row depends on the one before
+    // and the rows are solved in parallel (in file order).
+    let solve = |&(q, config, near): &(Vec3, Config, Option<Vec3>), previous: Option<Vec3>| {
         let guess = near.or(previous).unwrap_or_else(|| model.default_near());
-        if a.all {
-            let sols = match model.fk_all(&q, config, Some(&guess)) {
-                Ok(s) => s,
-                Err(e) => {
-                    rows.push(Solved {
-                        input: q,
-                        config,
-                        result: Err(e),
-                        distance: None,
-                    });
-                    continue;
-                }
-            };
-            if sols.is_empty() {
-                rows.push(Solved {
-                    input: q,
-                    config,
-                    result: model.fk(&q, config, Some(&guess)),
-                    distance: None,
-                });
-            }
-            for (t, d) in sols {
-                rows.push(Solved {
+        if !a.all {
+            return vec![Solved {
+                input: q,
+                config,
+                result: model.fk(&q, config, Some(&guess)),
+                distance: None,
+            }];
+        }
+        match model.fk_all(&q, config, Some(&guess)) {
+            Err(e) => vec![Solved {
+                input: q,
+                config,
+                result: Err(e),
+                distance: None,
+            }],
+            Ok(sols) if sols.is_empty() => vec![Solved {
+                input: q,
+                config,
+                result: model.fk(&q, config, Some(&guess)),
+                distance: None,
+            }],
+            Ok(sols) => sols
+                .into_iter()
+                .map(|(t, d)| Solved {
                     input: q,
                     config,
                     result: Ok(t),
                     distance: Some(d),
-                });
-            }
-        } else {
-            let result = model.fk(&q, config, Some(&guess));
-            if let Ok(s) = &result {
+                })
+                .collect(),
+        }
+    };
+    let rows: Vec<Solved> = if a.all || inputs.iter().all(|i| i.2.is_some()) {
+        inputs
+            .par_iter()
+            .flat_map_iter(|input| solve(input, None))
+            .collect()
+    } else {
+        let mut rows = Vec::with_capacity(inputs.len());
+        let mut previous: Option<Vec3> = None;
+        for input in &inputs {
+            let solved = solve(input, previous);
+            if let Ok(s) = &solved[0].result {
                 previous = Some(s.values);
             }
-            rows.push(Solved {
-                input: q,
-                config,
-                result,
-                distance: None,
-            });
+            rows.extend(solved);
         }
-    }
+        rows
+    };
     if let (None, Err(e)) = (&a.input, &rows[0].result) {
         return Err(single_failure(e));
     }
