@@ -4,7 +4,11 @@
 //! tables (Eq. 5.1-5.5), Tables 6.1-6.3 and Figures 6.1-6.9, adds seeded statistics and the
 //! other solvers, and writes `target/reproduction/tables.json`, the SVG figures there and
 //! `docs/reproduction.md` (with copies of the figures in `docs/reproduction/`).
+//!
+//! `cargo xtask bench-scale` times the `tau` commands on 1k / 10k / 100k-row inputs
+//! (`xtask/src/bench_scale.rs`).
 
+mod bench_scale;
 mod figures;
 mod markdown;
 mod reproduce;
@@ -121,6 +125,7 @@ fn main() -> Result<()> {
                 None => run(),
             }
         }
+        Some("bench-scale") => bench_scale::main(&argv[1..], &workspace_root()),
         _ => {
             eprintln!("{USAGE}");
             std::process::exit(2);
