@@ -3,6 +3,7 @@
 use crate::flags::{AngleArg, FkArgs, Format, IkArgs, ModelArgs, ModelKind};
 use crate::output::{JobFailed, emit, kin_error_is_input, num};
 use anyhow::Context;
+use rayon::prelude::*;
 use serde_json::{Value, json};
 use std::process::ExitCode;
 use tau_error::{Column, Table};
@@ -241,26 +242,31 @@ pub fn ik(a: &IkArgs) -> anyhow::Result<ExitCode> {
             ];
             let table = Table::read(path, &COLUMNS)?;
             table.require_rows(1, "")?;
-            let mut rows = Vec::new();
-            for row in table.rows() {
-                let t = Vec3::new(
-                    table.number(row, "x", None)?,
-                    table.number(row, "y", None)?,
-                    table.number(row, "z", None)?,
-                );
-                let config = Config::new([
-                    table.bit(row, "c1", 1)?,
-                    table.bit(row, "c2", 1)?,
-                    table.bit(row, "c3", 1)?,
-                ])?;
-                rows.push(Solved {
-                    input: t,
-                    config,
-                    result: ik(&t, config),
-                    distance: None,
-                });
-            }
-            rows
+            // Rows are independent: solved in parallel, in file order, the first bad row's
+            // error reported as when read one by one.
+            let rows: Vec<anyhow::Result<Solved>> = table
+                .rows()
+                .par_iter()
+                .map(|row| {
+                    let t = Vec3::new(
+                        table.number(row, "x", None)?,
+                        table.number(row, "y", None)?,
+                        table.number(row, "z", None)?,
+                    );
+                    let config = Config::new([
+                        table.bit(row, "c1", 1)?,
+                        table.bit(row, "c2", 1)?,
+                        table.bit(row, "c3", 1)?,
+                    ])?;
+                    Ok(Solved {
+                        input: t,
+                        config,
+                        result: ik(&t, config),
+                        distance: None,
+                    })
+                })
+                .collect();
+            rows.into_iter().collect::<anyhow::Result<_>>()?
         }
     };
     let layout = Layout {
@@ -309,35 +315,39 @@ pub fn fk(a: &FkArgs) -> anyhow::Result<ExitCode> {
                     table.file()
                 );
             }
-            for row in table.rows() {
-                let q = Vec3::new(
-                    table.number(row, "q1", None)?,
-                    table.number(row, "q2", None)?,
-                    table.number(row, "q3", None)?,
-                );
-                let config = Config::new([
-                    table.bit(row, "c1", 1)?,
-                    table.bit(row, "c2", 1)?,
-                    table.bit(row, "c3", 1)?,
-                ])?;
-                let near = if has_near[0] {
-                    Some(Vec3::new(
-                        table.number(row, "near_x", None)?,
-                        table.number(row, "near_y", None)?,
-                        table.number(row, "near_z", None)?,
-                    ))
-                } else {
-                    None
-                };
-                inputs.push((q, config, near.or(global_near)));
-            }
+            let parsed: Vec<anyhow::Result<(Vec3, Config, Option<Vec3>)>> = table
+                .rows()
+                .par_iter()
+                .map(|row| {
+                    let q = Vec3::new(
+                        table.number(row, "q1", None)?,
+                        table.number(row, "q2", None)?,
+                        table.number(row, "q3", None)?,
+                    );
+                    let config = Config::new([
+                        table.bit(row, "c1", 1)?,
+                        table.bit(row, "c2", 1)?,
+                        table.bit(row, "c3", 1)?,
+                    ])?;
+                    let near = if has_near[0] {
+                        Some(Vec3::new(
+                            table.number(row, "near_x", None)?,
+                            table.number(row, "near_y", None)?,
+                            table.number(row, "near_z", None)?,
+                        ))
+                    } else {
+                        None
+                    };
+                    Ok((q, config, near.or(global_near)))
+                })
+                .collect();
+            inputs = parsed.into_iter().collect::<anyhow::Result<_>>()?;
         }
     }
-    let mut rows = Vec::new();
     // Each row starts from its own guess, else the previous row's solution, else the model's
-    // documented start.
-    let mut previous: Option<Vec3> = None;
-    for (q, config, near) in inputs {
+    // documented start. With --all, or a guess on every row, no row depends on the one before
+    // and the rows are solved in parallel (in file order).
+    let solve = |&(q, config, near): &(Vec3, Config, Option<Vec3>), previous: Option<Vec3>| {
         // The q typed or read are encoder readings; the kinematics take true cart positions.
         let positions = machine.positions_from_readings(&q);
         let guess = near
@@ -348,48 +358,39 @@ pub fn fk(a: &FkArgs) -> anyhow::Result<ExitCode> {
                 .fk_pose(&positions, config, &guess)
                 .map(Printed::from)
         };
-        if a.all {
-            let sols = match machine.fk_all(&positions, config, &guess) {
-                Ok(s) => s,
-                Err(e) => {
-                    rows.push(Solved {
-                        input: q,
-                        config,
-                        result: Err(e),
-                        distance: None,
-                    });
-                    continue;
-                }
-            };
-            if sols.is_empty() {
-                rows.push(Solved {
-                    input: q,
-                    config,
-                    result: fk(),
-                    distance: None,
-                });
-            }
-            for (pose, d) in sols {
-                rows.push(Solved {
-                    input: q,
-                    config,
-                    result: Ok(pose.into()),
-                    distance: Some(d),
-                });
-            }
-        } else {
-            let result = fk();
-            if let Ok(s) = &result {
+        let row = |result, distance| Solved {
+            input: q,
+            config,
+            result,
+            distance,
+        };
+        if !a.all {
+            return vec![row(fk(), None)];
+        }
+        match machine.fk_all(&positions, config, &guess) {
+            Err(e) => vec![row(Err(e), None)],
+            Ok(sols) if sols.is_empty() => vec![row(fk(), None)],
+            Ok(sols) => sols
+                .into_iter()
+                .map(|(pose, d)| row(Ok(pose.into()), Some(d)))
+                .collect(),
+        }
+    };
+    let rows: Vec<Solved> = if a.all || inputs.iter().all(|i| i.2.is_some()) {
+        let solved: Vec<Vec<Solved>> = inputs.par_iter().map(|i| solve(i, None)).collect();
+        solved.into_iter().flatten().collect()
+    } else {
+        let mut rows = Vec::with_capacity(inputs.len());
+        let mut previous: Option<Vec3> = None;
+        for i in &inputs {
+            let solved = solve(i, previous);
+            if let Some(Ok(s)) = solved.last().map(|s| &s.result) {
                 previous = Some(s.values);
             }
-            rows.push(Solved {
-                input: q,
-                config,
-                result,
-                distance: None,
-            });
+            rows.extend(solved);
         }
-    }
+        rows
+    };
     if let (None, Err(e)) = (&a.input, &rows[0].result) {
         return Err(single_failure(e));
     }
