@@ -14,8 +14,8 @@ use tau_error::thesis::{
 };
 use tau_kin::{AngleReading, Config, KinError, ThesisModel, Vec3};
 use tau_opt::{
-    ComplexOptions, ComplexRfOptions, LmOptions, Population, SolverResult, complex, complex_rf,
-    levenberg_marquardt, run_seed, splitmix64,
+    ComplexOptions, ComplexRfOptions, LmOptions, Population, SolverResult, Stream, complex,
+    complex_rf, levenberg_marquardt, run_seed,
 };
 
 use crate::stats::{Cluster, clusters, median, percentile};
@@ -410,13 +410,11 @@ fn complex_seeds(
     (runs, st)
 }
 
-/// Uniforms for the LM starts and box samples: `(splitmix64(seed + j) >> 11) 2^-53`.
-fn uniform3(seed: u64) -> [f64; 3] {
-    std::array::from_fn(|j| (splitmix64(seed.wrapping_add(j as u64)) >> 11) as f64 / 2f64.powi(53))
-}
-
-fn in_box(sim: &Simulation, u: [f64; 3]) -> [f64; 3] {
-    std::array::from_fn(|j| sim.lower[j] + (sim.upper[j] - sim.lower[j]) * u[j])
+/// A uniform point of the simulation's box for the LM starts and box samples: coordinate j
+/// from uniform j of `Stream::counter(seed)` (`(splitmix64(seed + j) >> 11) 2^-53`).
+fn in_box(sim: &Simulation, seed: u64) -> [f64; 3] {
+    let mut u = Stream::counter(seed);
+    std::array::from_fn(|j| u.uniform_in(sim.lower[j], sim.upper[j]))
 }
 
 fn lm_options() -> LmOptions {
@@ -537,7 +535,7 @@ fn other_solvers(sim: &Simulation, reading: AngleReading, seeds: usize) -> Vec<S
 
     let master = LM_MASTER + id;
     let (runs, secs) = par_runs(seeds, |i| {
-        let x0 = in_box(sim, uniform3(run_seed(master, i)));
+        let x0 = in_box(sim, run_seed(master, i));
         lm_run(sim, &ls, x0, 0)
     });
     let lm = solver_report(
@@ -854,7 +852,7 @@ fn findings(sims: &[SimReport], sim1_share: BTreeMap<String, f64>) -> Findings {
             let (a, b): (usize, usize) = (0..BOX_SAMPLES)
                 .into_par_iter()
                 .map(|i| {
-                    let x = in_box(sim, uniform3(run_seed(BOX_MASTER + sim.id as u64, i)));
+                    let x = in_box(sim, run_seed(BOX_MASTER + sim.id as u64, i));
                     (
                         usize::from(honest.predict(&x).iter().any(|(_, fail)| *fail != 0)),
                         usize::from(thesis.value(&x) >= 1e9),
@@ -874,7 +872,7 @@ fn findings(sims: &[SimReport], sim1_share: BTreeMap<String, f64>) -> Findings {
         let hits: usize = (0..BOX_SAMPLES)
             .into_par_iter()
             .map(|i| {
-                let x = in_box(sim7, uniform3(run_seed(BOX_MASTER + 7, i)));
+                let x = in_box(sim7, run_seed(BOX_MASTER + 7, i));
                 let (_, not_real) =
                     thesis_invkin(&model.with_lengths(x), &p4, Config::THESIS_DEFAULT);
                 usize::from(!not_real[1])

@@ -11,16 +11,15 @@
 //!
 //! with `n_k` independent standard normal numbers and the tracker sigma either constant
 //! (isotropic) or growing with the distance from the tracker as a tracker's specification
-//! states it: `sigma_t = a + b * |t - tracker|`. The normals come from a
-//! `ChaCha8Rng::seed_from_u64(seed)` by the Box-Muller transform, six per pose in pose order,
-//! so the result depends on the seed only.
+//! states it: `sigma_t = a + b * |t - tracker|`. The normals come from the uniforms of
+//! [`tau_opt::Stream::chacha8`]`(seed)` by the Box-Muller transform, six per pose in pose
+//! order, so the result depends on the seed only.
 
 use crate::measurement::{Measurement, PoseSpec};
 use crate::model::Kinematics;
-use rand::{RngExt, SeedableRng};
-use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 use tau_kin::{KinError, Point, Vec3};
+use tau_opt::Stream;
 
 /// Why a simulation cannot be run.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -163,7 +162,7 @@ impl Noise {
 
 /// Standard normal numbers by the Box-Muller transform, two per pair of uniforms.
 pub(crate) struct Normals {
-    rng: ChaCha8Rng,
+    rng: Stream,
     spare: Option<f64>,
 }
 
@@ -171,7 +170,7 @@ impl Normals {
     /// A stream seeded with `seed`.
     pub(crate) fn new(seed: u64) -> Normals {
         Normals {
-            rng: ChaCha8Rng::seed_from_u64(seed),
+            rng: Stream::chacha8(seed),
             spare: None,
         }
     }
@@ -182,8 +181,8 @@ impl Normals {
             return z;
         }
         // 1 - u lies in (0, 1], so the logarithm is finite.
-        let u1 = 1.0 - self.rng.random::<f64>();
-        let u2 = self.rng.random::<f64>();
+        let u1 = 1.0 - self.rng.uniform();
+        let u2 = self.rng.uniform();
         let r = (-2.0 * u1.ln()).sqrt();
         let (s, c) = (std::f64::consts::TAU * u2).sin_cos();
         self.spare = Some(r * s);

@@ -6,19 +6,19 @@ use tau_error::thesis::{
     ThesisLeastSquares, thesis_invkin,
 };
 use tau_kin::{AngleReading, Config, KinError, ThesisModel, Vec3};
-use tau_opt::{LeastSquares, Objective, numerical_jacobian, splitmix64};
+use tau_opt::{LeastSquares, Objective, Stream, numerical_jacobian};
 
 const READINGS: [AngleReading; 2] = [AngleReading::Radians, AngleReading::ThesisDegrees];
 
-/// Uniforms in [0, 1) from SplitMix64 (a fixed, documented stream).
-struct Uniform(u64);
+/// Uniforms from tau-opt's counter stream `splitmix64(s + 1), splitmix64(s + 2), ...` (a
+/// fixed, documented stream), three per point of a box.
+struct Uniform(Stream);
 impl Uniform {
-    fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(1);
-        (splitmix64(self.0) >> 11) as f64 / (1u64 << 53) as f64
+    fn new(s: u64) -> Uniform {
+        Uniform(Stream::counter(s + 1))
     }
     fn in_box(&mut self, lo: [f64; 3], hi: [f64; 3]) -> [f64; 3] {
-        std::array::from_fn(|j| lo[j] + (hi[j] - lo[j]) * self.next())
+        std::array::from_fn(|j| self.0.uniform_in(lo[j], hi[j]))
     }
 }
 
@@ -51,7 +51,7 @@ fn invkin_with_sentinel_equals_thesis_model_ik_bit_for_bit() {
     // Random lengths inside the widest bounds and random TCPs around the paths, both readings:
     // where ik succeeds the values are identical; where it fails, the arm it names (or all
     // three, for a platform angle) carries the sentinel.
-    let mut u = Uniform(11);
+    let mut u = Uniform::new(11);
     let (mut reached, mut unreachable, mut angle) = (0, 0, 0);
     for angles in READINGS {
         let nominal = ThesisModel::thesis(angles);
@@ -94,7 +94,7 @@ fn invkin_with_sentinel_equals_thesis_model_ik_bit_for_bit() {
 
 #[test]
 fn fitness_equals_the_direct_formula_at_random_points() {
-    let mut u = Uniform(5);
+    let mut u = Uniform::new(5);
     let mut compared = 0;
     for angles in READINGS {
         for kind in [PathKind::Line, PathKind::Circle] {
@@ -219,7 +219,7 @@ fn the_sentinel_hides_arm_2_at_the_circles_fourth_point() {
 fn on_the_line_both_modes_are_the_same_fitness() {
     // Nothing is unreachable with the nominal lengths, so nothing is hidden or excluded, and
     // a trial that cannot reach gets the sentinel penalty in both modes.
-    let mut u = Uniform(9);
+    let mut u = Uniform::new(9);
     for angles in READINGS {
         let line = PathKind::Line.poses();
         let model = ThesisModel::thesis(angles);
@@ -242,7 +242,7 @@ fn on_the_line_both_modes_are_the_same_fitness() {
 
 #[test]
 fn least_squares_residuals_and_jacobian() {
-    let mut u = Uniform(3);
+    let mut u = Uniform::new(3);
     for angles in READINGS {
         for (kind, m) in [(PathKind::Line, 24), (PathKind::Circle, 9)] {
             let ls =
@@ -286,7 +286,7 @@ fn least_squares_residuals_and_jacobian() {
 fn blocked_evaluation_equals_the_scalar_one_bit_for_bit() {
     // rmse() evaluates 4 poses at a time without branches; rmse_scalar() pose by pose through
     // the IK with early returns. Inside and outside the reachable region, both modes.
-    let mut u = Uniform(21);
+    let mut u = Uniform::new(21);
     for angles in READINGS {
         for kind in [PathKind::Line, PathKind::Circle] {
             for sentinel in [Sentinel::Thesis9e9, Sentinel::Exclude] {

@@ -32,8 +32,6 @@
 //! - The optional `target` (not in the thesis) stops the run after the first evaluation whose
 //!   value is `<= target`.
 
-use rand::{RngExt, SeedableRng};
-use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use crate::common::{
@@ -42,6 +40,7 @@ use crate::common::{
 };
 use crate::error::OptError;
 use crate::problem::{Bounds, Objective, clamp1};
+use crate::random::Stream;
 use crate::result::{SolverResult, StopReason};
 
 /// Options of [`complex`].
@@ -60,7 +59,7 @@ pub struct ComplexOptions {
     pub initial_population: Option<Vec<Vec<f64>>>,
     /// Stop as soon as a value `<= target` is evaluated (not in the thesis).
     pub target: Option<f64>,
-    /// Seed of the `ChaCha8Rng` that draws the uniforms.
+    /// Seed of the [`Stream::chacha8`] that draws the uniforms.
     pub seed: u64,
     /// Record one trace entry per evaluation.
     pub record_trace: bool,
@@ -97,7 +96,7 @@ pub fn retraction_epsilon(n_r: f64, k_r: usize) -> f64 {
 }
 
 /// Minimises `obj` over `bounds` with the thesis's Complex method (see the module docs),
-/// drawing uniforms from `ChaCha8Rng::seed_from_u64(opts.seed)`.
+/// drawing uniforms from [`Stream::chacha8`]`(opts.seed)`.
 ///
 /// `iterations` counts reflections; the trace has one entry per evaluation.
 pub fn complex(
@@ -105,8 +104,8 @@ pub fn complex(
     bounds: &Bounds,
     opts: &ComplexOptions,
 ) -> Result<SolverResult, OptError> {
-    let mut rng = ChaCha8Rng::seed_from_u64(opts.seed);
-    complex_with_uniforms(obj, bounds, opts, || rng.random::<f64>())
+    let mut rng = Stream::chacha8(opts.seed);
+    complex_with_uniforms(obj, bounds, opts, || rng.uniform())
 }
 
 /// [`complex`] with the uniform random numbers taken from `uniform` instead of the seeded

@@ -41,8 +41,6 @@
 //! Random stream: the start design (see [`Sampling`]) first, then n uniforms per reflection and
 //! per retraction, in coordinate order.
 
-use rand::{RngExt, SeedableRng};
-use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use crate::common::{
@@ -51,6 +49,7 @@ use crate::common::{
 };
 use crate::error::OptError;
 use crate::problem::{Bounds, Objective, clamp1};
+use crate::random::Stream;
 use crate::result::{SolverResult, StopReason};
 
 /// Options of [`complex_rf`].
@@ -76,7 +75,7 @@ pub struct ComplexRfOptions {
     pub spread_tolerance: f64,
     /// Stop as soon as a value `<= target` is evaluated.
     pub target: Option<f64>,
-    /// Seed of the `ChaCha8Rng` that draws the uniforms.
+    /// Seed of the [`Stream::chacha8`] that draws the uniforms.
     pub seed: u64,
     /// Record one trace entry per evaluation.
     pub record_trace: bool,
@@ -122,14 +121,14 @@ pub fn forgetting_constant(alpha: f64, gamma: f64, k: usize) -> f64 {
 }
 
 /// Minimises `obj` over `bounds` with Complex-RF (see the module docs), drawing uniforms from
-/// `ChaCha8Rng::seed_from_u64(opts.seed)`. `iterations` counts reflections.
+/// [`Stream::chacha8`]`(opts.seed)`. `iterations` counts reflections.
 pub fn complex_rf(
     obj: &impl Objective,
     bounds: &Bounds,
     opts: &ComplexRfOptions,
 ) -> Result<SolverResult, OptError> {
-    let mut rng = ChaCha8Rng::seed_from_u64(opts.seed);
-    complex_rf_with_uniforms(obj, bounds, opts, || rng.random::<f64>())
+    let mut rng = Stream::chacha8(opts.seed);
+    complex_rf_with_uniforms(obj, bounds, opts, || rng.uniform())
 }
 
 /// [`complex_rf`] with the uniforms in [0, 1) taken from `uniform` (a test hook).

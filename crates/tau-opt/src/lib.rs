@@ -7,6 +7,7 @@ mod error;
 mod hybrid;
 mod lm;
 mod problem;
+pub mod random;
 mod restarts;
 mod result;
 
@@ -19,5 +20,6 @@ pub use error::{EvalError, OptError};
 pub use hybrid::{GlobalMethod, HybridOptions, HybridResult, hybrid};
 pub use lm::{LmOptions, LmResult, levenberg_marquardt, numerical_jacobian};
 pub use problem::{Bounds, FnObjective, LeastSquares, Objective, SumOfSquares};
-pub use restarts::{RestartsResult, RunStats, restarts, run_seed, splitmix64};
+pub use random::{Stream, run_seed, splitmix64};
+pub use restarts::{RestartsResult, RunStats, restarts};
 pub use result::{SolverResult, StopReason, Trace};

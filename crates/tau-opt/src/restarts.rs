@@ -4,6 +4,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::error::OptError;
+use crate::random::run_seed;
 use crate::result::{SolverResult, StopReason, sanitize};
 
 /// One run of [`restarts`].
@@ -38,22 +39,6 @@ pub struct RestartsResult {
     pub successes: Option<usize>,
     /// Sum of the runs' evaluations.
     pub total_evaluations: usize,
-}
-
-/// SplitMix64 (Steele, Lea and Flood, "Fast splittable pseudorandom number generators",
-/// OOPSLA 2014): the finaliser of the generator's state.
-pub fn splitmix64(mut z: u64) -> u64 {
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^ (z >> 31)
-}
-
-/// Seed of run `index`: the `(index + 1)`-th output of a SplitMix64 generator started at
-/// `master_seed`, i.e. `splitmix64(master_seed + (index + 1) * 0x9E3779B97F4A7C15)` (wrapping).
-/// Distinct indices give distinct seeds (the map is a bijection of the state).
-pub fn run_seed(master_seed: u64, index: usize) -> u64 {
-    const GOLDEN_GAMMA: u64 = 0x9E37_79B9_7F4A_7C15;
-    splitmix64(master_seed.wrapping_add((index as u64).wrapping_add(1).wrapping_mul(GOLDEN_GAMMA)))
 }
 
 /// Runs `solve(run_seed(master_seed, i))` for i in 0..runs on the current rayon pool (so
@@ -119,15 +104,6 @@ where
 mod tests {
     use super::*;
     use crate::result::Trace;
-
-    #[test]
-    fn splitmix64_matches_the_reference_stream() {
-        // Reference: SplitMix64 seeded with 0 yields 0xE220A8397B1DCDAF, 0x6E789E6AA1B965F4,
-        // 0x06C45D188009454F (the published first outputs of the Java/C reference code).
-        assert_eq!(run_seed(0, 0), 0xE220_A839_7B1D_CDAF);
-        assert_eq!(run_seed(0, 1), 0x6E78_9E6A_A1B9_65F4);
-        assert_eq!(run_seed(0, 2), 0x06C4_5D18_8009_454F);
-    }
 
     fn fake(value: f64, evaluations: usize) -> SolverResult {
         SolverResult {

@@ -4,12 +4,10 @@
 use super::problem::{Problem, ThesisFitness};
 use super::{IdentifyError, IdentifyOptions, SolverKind, SolverStats};
 use faer::linalg::solvers::SolveLstsq;
-use rand::{RngExt, SeedableRng};
-use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use tau_opt::{
-    Bounds, ComplexOptions, HybridOptions, LeastSquares, LmOptions, LmResult, OptError, complex,
-    hybrid, levenberg_marquardt, restarts, run_seed,
+    Bounds, ComplexOptions, HybridOptions, LeastSquares, LmOptions, LmResult, OptError, Stream,
+    complex, hybrid, levenberg_marquardt, restarts, run_seed,
 };
 
 /// The solver's answer: the free parameters and its statistics.
@@ -150,13 +148,11 @@ pub(super) fn solve(
                     let start = if run == 0 {
                         x0.clone()
                     } else {
-                        let mut rng = ChaCha8Rng::seed_from_u64(run_seed(opts.seed, run));
-                        (0..x0.len())
-                            .map(|k| {
-                                let j = problem.free[k];
-                                let (lo, hi) = (bounds.lower()[j], bounds.upper()[j]);
-                                lo + (hi - lo) * rng.random::<f64>()
-                            })
+                        let mut u = Stream::chacha8(run_seed(opts.seed, run));
+                        problem
+                            .free
+                            .iter()
+                            .map(|&j| u.uniform_in(bounds.lower()[j], bounds.upper()[j]))
                             .collect()
                     };
                     lm_restarted(problem, &start, &opts.lm)

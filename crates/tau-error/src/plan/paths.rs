@@ -4,11 +4,10 @@
 use super::PlanError;
 use crate::measurement::PoseSpec;
 use crate::model::Kinematics;
-use rand::{RngExt, SeedableRng};
-use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 use tau_kin::thesis::{thesis_circle_points, thesis_line_points};
 use tau_kin::{Config, KinError, ThesisModel, Vec3};
+use tau_opt::Stream;
 
 /// The condition number of `dq/dt` above which planning rejects a pose by default.
 pub const DEFAULT_MAX_CONDITION: f64 = 100.0;
@@ -214,7 +213,7 @@ pub fn keep_valid(
 }
 
 /// `n` seeded random valid poses in `region` in configuration `config`: points uniform in the
-/// box (`ChaCha8Rng::seed_from_u64(seed)`, three uniforms per point, x, y, z), kept when
+/// box ([`tau_opt::Stream::chacha8`]`(seed)`, three uniforms per point, x, y, z), kept when
 /// `kin.check_pose(t, config, max_condition)` accepts them, until `n` are kept;
 /// `TooFewValid` after `100 n + 1000` draws.
 pub fn random(
@@ -232,7 +231,7 @@ pub fn random(
             reason: "is NaN".to_string(),
         });
     }
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut rng = Stream::chacha8(seed);
     let budget = 100 * n + 1000;
     let mut out = Vec::with_capacity(n);
     let mut tried = 0;
@@ -245,7 +244,7 @@ pub fn random(
             });
         }
         tried += 1;
-        let f: [f64; 3] = std::array::from_fn(|_| rng.random::<f64>());
+        let f: [f64; 3] = std::array::from_fn(|_| rng.uniform());
         let t = region.at(f);
         if kin.check_pose(&t, config, max_condition).is_ok() {
             out.push(PoseSpec::new(t, config));

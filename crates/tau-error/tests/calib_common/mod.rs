@@ -2,22 +2,21 @@
 
 #![allow(dead_code)]
 
-use rand::{RngExt, SeedableRng};
-use rand_chacha::ChaCha8Rng;
 use tau_error::{Kinematics, PoseSpec};
 use tau_kin::links::{LinkGeometry, LinkModel};
 use tau_kin::{AngleReading, Config, ThesisModel, Vec3};
+use tau_opt::Stream;
 
-/// A seeded generator of uniform numbers.
-pub struct Rng(pub ChaCha8Rng);
+/// A seeded generator of uniform numbers (tau-opt's ChaCha8 stream).
+pub struct Rng(pub Stream);
 
 impl Rng {
     pub fn new(seed: u64) -> Rng {
-        Rng(ChaCha8Rng::seed_from_u64(seed))
+        Rng(Stream::chacha8(seed))
     }
     /// Uniform in [lo, hi).
     pub fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.0.random::<f64>()
+        self.0.uniform_in(lo, hi)
     }
     pub fn vec(&mut self, half: f64) -> Vec3 {
         Vec3::new(
