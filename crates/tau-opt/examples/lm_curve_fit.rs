@@ -44,14 +44,19 @@ fn main() -> Result<(), tau_opt::OptError> {
         .collect();
     let problem = Decay { t, y };
     let r = levenberg_marquardt(&problem, &[1.0, 1.0, 0.0], None, &LmOptions::default())?;
-    let cov = r.covariance.clone().unwrap_or_default();
+    let c = r
+        .solution
+        .covariance
+        .clone()
+        .expect("LM reports its covariance");
+    let cov = c.matrix.clone().unwrap_or_default();
     for (k, name) in ["a", "b", "c"].iter().enumerate() {
         let std = cov.get(4 * k).map(|v| v.sqrt()).unwrap_or(f64::NAN);
         println!("{name} = {:.5} +- {:.5}", r.solution.x[k], std);
     }
     println!(
         "sigma^2 = {:.3e}, rank {}, {} evaluations, stop {:?}",
-        r.sigma2, r.rank, r.solution.evaluations, r.solution.stop
+        c.sigma2, c.rank, r.solution.evaluations, r.solution.stop
     );
     Ok(())
 }

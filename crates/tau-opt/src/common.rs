@@ -3,9 +3,10 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::counter::Counter;
 use crate::error::OptError;
 use crate::problem::{Bounds, Objective};
-use crate::result::{Trace, sanitize};
+use crate::result::sanitize;
 
 /// How many points the complex has.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
@@ -203,12 +204,11 @@ pub(crate) fn sample_latin_hypercube(
     pop
 }
 
-/// Counts evaluations, records the trace and remembers the best point ever evaluated.
+/// Counts evaluations and records the trace (through the one [`Counter`]) and remembers the
+/// best point ever evaluated.
 pub(crate) struct Tracker<'a, O: ?Sized> {
     obj: &'a O,
-    pub evaluations: usize,
-    pub trace: Trace,
-    record: bool,
+    pub counter: Counter,
     pub best_value: f64,
     pub best_x: Vec<f64>,
     target: Option<f64>,
@@ -218,13 +218,7 @@ impl<'a, O: Objective + ?Sized> Tracker<'a, O> {
     pub fn new(obj: &'a O, n: usize, capacity: usize, record: bool, target: Option<f64>) -> Self {
         Self {
             obj,
-            evaluations: 0,
-            trace: if record {
-                Trace::with_capacity(capacity)
-            } else {
-                Trace::default()
-            },
-            record,
+            counter: Counter::new(capacity, record),
             best_value: f64::INFINITY,
             best_x: vec![f64::NAN; n],
             target,
@@ -235,15 +229,18 @@ impl<'a, O: Objective + ?Sized> Tracker<'a, O> {
     /// (so the first of equal values is kept). The first evaluation always sets the best.
     pub fn eval(&mut self, x: &[f64]) -> f64 {
         let v = sanitize(self.obj.value(x));
-        self.evaluations += 1;
-        if self.record {
-            self.trace.push(v);
-        }
-        if v < self.best_value || self.evaluations == 1 {
+        self.counter.count(1);
+        self.counter.record(v);
+        if v < self.best_value || self.counter.evaluations == 1 {
             self.best_value = v;
             self.best_x.copy_from_slice(x);
         }
         v
+    }
+
+    /// Evaluations so far.
+    pub fn evaluations(&self) -> usize {
+        self.counter.evaluations
     }
 
     /// Whether the best value so far is at or below the target.

@@ -139,10 +139,11 @@ pub fn complex_with_uniforms(
     let finish = |tr: Tracker<'_, _>, x: Vec<f64>, value: f64, iterations, stop| SolverResult {
         x,
         value,
-        evaluations: tr.evaluations,
+        evaluations: tr.counter.evaluations,
         iterations,
         stop,
-        trace: tr.trace,
+        trace: tr.counter.trace,
+        covariance: None,
     };
 
     // for i=1:n_pop  fit_pop(i) = f(x_pop(i,:)); gen = gen+1; end

@@ -176,7 +176,7 @@ pub fn complex_rf_with_uniforms(
         if spread < opts.spread_tolerance {
             break StopReason::SpreadBelowTolerance;
         }
-        if tr.evaluations >= opts.max_evaluations {
+        if tr.evaluations() >= opts.max_evaluations {
             break StopReason::MaxEvaluations;
         }
         iterations += 1;
@@ -231,7 +231,7 @@ pub fn complex_rf_with_uniforms(
             if spread < opts.spread_tolerance {
                 break 'outer StopReason::SpreadBelowTolerance;
             }
-            if tr.evaluations >= opts.max_evaluations {
+            if tr.evaluations() >= opts.max_evaluations {
                 break 'outer StopReason::MaxEvaluations;
             }
             let a1 = 1.0 - (-(m as f64) / 5.0).exp();
@@ -256,10 +256,11 @@ pub fn complex_rf_with_uniforms(
     Ok(SolverResult {
         x: tr.best_x.clone(),
         value: tr.best_value,
-        evaluations: tr.evaluations,
+        evaluations: tr.counter.evaluations,
         iterations,
         stop,
-        trace: tr.trace,
+        trace: tr.counter.trace,
+        covariance: None,
     })
 }
 

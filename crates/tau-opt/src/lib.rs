@@ -3,6 +3,8 @@
 mod common;
 mod complex;
 mod complex_rf;
+mod counter;
+mod covariance;
 mod error;
 mod hybrid;
 mod lm;
@@ -16,6 +18,7 @@ pub use complex::{ComplexOptions, complex, complex_with_uniforms, retraction_eps
 pub use complex_rf::{
     ComplexRfOptions, NoiseScale, complex_rf, complex_rf_with_uniforms, forgetting_constant,
 };
+pub use covariance::{Covariance, covariance, variance_factor};
 pub use error::{EvalError, OptError};
 pub use hybrid::{GlobalMethod, HybridOptions, HybridResult, hybrid};
 pub use lm::{LmOptions, LmResult, levenberg_marquardt, numerical_jacobian};

@@ -29,20 +29,20 @@
 //! Jacobians: the problem's analytic Jacobian where it provides one, else central differences
 //! with step `h_j = fd_step * max(|x_j|, 1)`, one-sided (or shortened) at the bounds.
 //!
-//! At the solution: `σ² = |r|² / (m - n)` and the covariance `σ² (JᵀJ)⁻¹`, computed as
-//! `σ² E⁻¹ V_k S_k⁻² V_kᵀ E⁻¹` from the SVD of the column-equilibrated Jacobian `J E⁻¹`
-//! (`E` = column norms) truncated to its numerical rank k (`s_i > rank_rtol * s_1`). At full
-//! rank this is exactly `σ² (JᵀJ)⁻¹`; at lower rank it is the pseudo-inverse on the numerical
-//! range of the equilibrated Jacobian, which does not depend on the parameters' units. The
-//! rank and the singular values of the unscaled Jacobian are reported so the caller can decide
-//! what a rank deficiency means.
+//! At the solution: the covariance `σ² (JᵀJ)⁻¹` and the numerical rank by
+//! [`covariance`](crate::covariance()) (σ² = |r|² / (m - n); the pseudo-inverse on the
+//! numerical range of the column-equilibrated Jacobian, cut at `rank_rtol`), carried in the
+//! result's [`SolverResult::covariance`]; the singular values of the unscaled Jacobian are
+//! reported beside it so the caller can decide what a rank deficiency means.
 
 use faer::Mat;
 use serde::{Deserialize, Serialize};
 
+use crate::counter::Counter;
+use crate::covariance::{Covariance, covariance, variance_factor};
 use crate::error::{EvalError, OptError};
 use crate::problem::{Bounds, LeastSquares, clamp1, sum_sq};
-use crate::result::{SolverResult, StopReason, Trace};
+use crate::result::{SolverResult, StopReason};
 
 /// Options of [`levenberg_marquardt`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -93,18 +93,14 @@ impl Default for LmOptions {
 /// What [`levenberg_marquardt`] returns.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct LmResult {
-    /// Best point, `|r|²`, counts, stop reason and trace. `evaluations` counts residual-vector
-    /// evaluations, finite-difference ones and the final Jacobian included; `iterations` counts
-    /// Jacobian evaluations (outer iterations); the trace has one entry per trial point (x₀
-    /// first), not per finite-difference evaluation.
+    /// Best point, `|r|²`, counts, stop reason, trace and covariance. `evaluations` counts
+    /// residual-vector evaluations, finite-difference ones and the final Jacobian included;
+    /// `iterations` counts Jacobian evaluations (outer iterations); the trace has one entry per
+    /// trial point (x₀ first), not per finite-difference evaluation. The covariance
+    /// (`σ² (JᵀJ)⁻¹`, pseudo-inverse on the numerical range, with σ² and the numerical rank of
+    /// the equilibrated Jacobian) is always `Some`; its matrix is `None` when m <= n or the
+    /// Jacobian is zero or could not be computed at the solution.
     pub solution: SolverResult,
-    /// `σ² (JᵀJ)⁻¹` (pseudo-inverse on the numerical range), n x n row-major; `None` when
-    /// m <= n or the Jacobian is zero or could not be computed at the solution.
-    pub covariance: Option<Vec<f64>>,
-    /// `|r|² / (m - n)`; NaN when m <= n.
-    pub sigma2: f64,
-    /// Numerical rank of the equilibrated Jacobian at the solution.
-    pub rank: usize,
     /// Singular values of the unscaled Jacobian at the solution, largest first.
     pub singular_values: Vec<f64>,
     /// Jacobian at the solution, m x n row-major (empty if it could not be computed).
@@ -129,8 +125,15 @@ pub fn numerical_jacobian(
     p.residuals(x, &mut r0)?;
     check_finite(&r0)?;
     let mut jac = vec![0.0; m * x.len()];
-    let mut count = 0;
-    fd_jacobian(p, x, &r0, bounds, rel_step, &mut jac, &mut count)?;
+    fd_jacobian(
+        p,
+        x,
+        &r0,
+        bounds,
+        rel_step,
+        &mut jac,
+        &mut Counter::new(0, false),
+    )?;
     Ok(jac)
 }
 
@@ -148,7 +151,7 @@ fn fd_jacobian(
     bounds: Option<&Bounds>,
     rel_step: f64,
     jac: &mut [f64],
-    count: &mut usize,
+    counter: &mut Counter,
 ) -> Result<(), EvalError> {
     let n = x.len();
     let m = r0.len();
@@ -169,21 +172,21 @@ fn fd_jacobian(
                 p.residuals(&xt, &mut rm)?;
                 xt[j] = b;
                 p.residuals(&xt, &mut rp)?;
-                *count += 2;
+                counter.count(2);
                 (&rm, &rp)
             }
             (false, true) => {
                 a = x[j];
                 xt[j] = b;
                 p.residuals(&xt, &mut rp)?;
-                *count += 1;
+                counter.count(1);
                 (r0, &rp)
             }
             (true, false) => {
                 b = x[j];
                 xt[j] = a;
                 p.residuals(&xt, &mut rm)?;
-                *count += 1;
+                counter.count(1);
                 (&rm, r0)
             }
             (false, false) => {
@@ -204,22 +207,26 @@ fn fd_jacobian(
     Ok(())
 }
 
-/// Counts and dispatches evaluations of the problem.
+/// Dispatches evaluations of the problem and counts them in the run's [`Counter`].
 struct Evaluator<'a, P> {
     p: &'a P,
     bounds: Option<&'a Bounds>,
     fd_step: f64,
-    evaluations: usize,
-    jacobian_evaluations: usize,
+    counter: Counter,
     /// Whether the problem has an analytic Jacobian; known after the first call.
     analytic: Option<bool>,
 }
 
 impl<P: LeastSquares> Evaluator<'_, P> {
     fn residuals(&mut self, x: &[f64], r: &mut [f64]) -> Result<(), EvalError> {
-        self.evaluations += 1;
+        self.counter.count(1);
         self.p.residuals(x, r)?;
         check_finite(r)
+    }
+
+    /// Residual evaluations so far.
+    fn evaluations(&self) -> usize {
+        self.counter.evaluations
     }
 
     /// Residual evaluations the next Jacobian will cost: 2n by finite differences, 0 with an
@@ -238,7 +245,7 @@ impl<P: LeastSquares> Evaluator<'_, P> {
         self.analytic = Some(analytic.is_some());
         match analytic {
             Some(res) => {
-                self.jacobian_evaluations += 1;
+                self.counter.count_jacobian();
                 res?;
                 check_finite(jac)
             }
@@ -249,7 +256,7 @@ impl<P: LeastSquares> Evaluator<'_, P> {
                 self.bounds,
                 self.fd_step,
                 jac,
-                &mut self.evaluations,
+                &mut self.counter,
             ),
         }
     }
@@ -427,20 +434,16 @@ pub fn levenberg_marquardt(
         p,
         bounds,
         fd_step: opts.fd_step,
-        evaluations: 0,
-        jacobian_evaluations: 0,
+        counter: Counter::new(0, opts.record_trace),
         analytic: None,
     };
-    let mut trace = Trace::default();
     let mut x = x0.to_vec();
     let mut r = vec![0.0; m];
     if let Err(source) = ev.residuals(&x, &mut r) {
         return Err(OptError::StartNotEvaluable { source });
     }
     let mut fnorm = sum_sq(&r).sqrt();
-    if opts.record_trace {
-        trace.push(fnorm * fnorm);
-    }
+    ev.counter.record(fnorm * fnorm);
 
     let epsmch = f64::EPSILON;
     let mut jac = vec![0.0; m * n];
@@ -459,7 +462,7 @@ pub fn levenberg_marquardt(
         if opts.target.is_some_and(|t| fnorm * fnorm <= t) {
             break StopReason::TargetReached;
         }
-        if ev.evaluations + ev.jacobian_cost() >= opts.max_evaluations {
+        if ev.evaluations() + ev.jacobian_cost() >= opts.max_evaluations {
             break StopReason::MaxEvaluations;
         }
         if ev.jacobian(&x, &r, &mut jac).is_err() {
@@ -558,16 +561,14 @@ pub fn levenberg_marquardt(
             if iterations == 1 {
                 delta = delta.min(pnorm);
             }
-            if ev.evaluations >= opts.max_evaluations {
+            if ev.evaluations() >= opts.max_evaluations {
                 break 'outer StopReason::MaxEvaluations;
             }
             let fnorm1 = match ev.residuals(&x_trial, &mut r_trial) {
                 Ok(()) => sum_sq(&r_trial).sqrt(),
                 Err(_) => f64::INFINITY,
             };
-            if opts.record_trace {
-                trace.push(fnorm1 * fnorm1);
-            }
+            ev.counter.record(fnorm1 * fnorm1);
             let actred = if 0.1 * fnorm1 < fnorm {
                 1.0 - (fnorm1 / fnorm).powi(2)
             } else {
@@ -620,7 +621,7 @@ pub fn levenberg_marquardt(
             if opts.target.is_some_and(|t| fnorm * fnorm <= t) {
                 break 'outer StopReason::TargetReached;
             }
-            if ev.evaluations >= opts.max_evaluations {
+            if ev.evaluations() >= opts.max_evaluations {
                 break 'outer StopReason::MaxEvaluations;
             }
             if (actred.abs() <= epsmch && prered <= epsmch && 0.5 * ratio <= 1.0)
@@ -637,32 +638,34 @@ pub fn levenberg_marquardt(
 
     let jac_ok = jac_current || ev.jacobian(&x, &r, &mut jac).is_ok();
     let value = fnorm * fnorm;
-    let sigma2 = if m > n {
-        value / (m - n) as f64
+    let (cov, singular_values) = if jac_ok {
+        let raw = Mat::<f64>::from_fn(m, n, |i, j| jac[i * n + j])
+            .singular_values()
+            .unwrap_or_default();
+        (covariance(&jac, m, n, value, opts.rank_rtol), raw)
     } else {
-        f64::NAN
-    };
-    let (covariance, rank, singular_values) = if jac_ok {
-        covariance_at(&jac, m, n, sigma2, opts.rank_rtol)
-    } else {
-        (None, 0, Vec::new())
+        let none = Covariance {
+            sigma2: variance_factor(value, m, n),
+            matrix: None,
+            rank: 0,
+            scaled_singular_values: Vec::new(),
+        };
+        (none, Vec::new())
     };
     Ok(LmResult {
         solution: SolverResult {
             x,
             value,
-            evaluations: ev.evaluations,
+            evaluations: ev.counter.evaluations,
             iterations,
             stop,
-            trace,
+            trace: ev.counter.trace,
+            covariance: Some(cov),
         },
-        covariance,
-        sigma2,
-        rank,
         singular_values,
         jacobian: if jac_ok { jac } else { Vec::new() },
         residuals: r,
-        jacobian_evaluations: ev.jacobian_evaluations,
+        jacobian_evaluations: ev.counter.jacobian_evaluations,
     })
 }
 
@@ -672,43 +675,6 @@ fn scaled_norm(d: &[f64], v: &[f64]) -> f64 {
         .map(|(a, b)| (a * b).powi(2))
         .sum::<f64>()
         .sqrt()
-}
-
-/// (covariance, numerical rank, singular values of the unscaled J); see the module docs.
-fn covariance_at(
-    jac: &[f64],
-    m: usize,
-    n: usize,
-    sigma2: f64,
-    rtol: f64,
-) -> (Option<Vec<f64>>, usize, Vec<f64>) {
-    let raw = Mat::<f64>::from_fn(m, n, |i, j| jac[i * n + j])
-        .singular_values()
-        .unwrap_or_default();
-    let e: Vec<f64> = (0..n)
-        .map(|j| {
-            let c = (0..m).map(|i| jac[i * n + j].powi(2)).sum::<f64>().sqrt();
-            if c == 0.0 { 1.0 } else { c }
-        })
-        .collect();
-    let Some(svd) = truncated_svd(m, n, rtol, |i, j| jac[i * n + j] / e[j]) else {
-        return (None, 0, raw);
-    };
-    let k = svd.s.len();
-    if k == 0 || !sigma2.is_finite() {
-        return (None, k, raw);
-    }
-    let mut cov = vec![0.0; n * n];
-    for l in 0..k {
-        let w = sigma2 / (svd.s[l] * svd.s[l]);
-        for a in 0..n {
-            let va = svd.v[l * n + a] / e[a];
-            for b in 0..n {
-                cov[a * n + b] += w * va * svd.v[l * n + b] / e[b];
-            }
-        }
-    }
-    (Some(cov), k, raw)
 }
 
 #[cfg(test)]
@@ -768,9 +734,10 @@ mod tests {
                 s.x
             );
             assert!((s.value - 1.8).abs() < 1e-12);
-            assert!((res.sigma2 - 0.9).abs() < 1e-12);
-            assert_eq!(res.rank, 2);
-            let c = res.covariance.unwrap();
+            let cov = s.covariance.as_ref().unwrap();
+            assert!((cov.sigma2 - 0.9).abs() < 1e-12);
+            assert_eq!(cov.rank, 2);
+            let c = cov.matrix.clone().unwrap();
             for (got, want) in c.iter().zip([0.63, -0.27, -0.27, 0.18]) {
                 assert!((got - want).abs() < 1e-10, "{c:?}");
             }
@@ -816,10 +783,11 @@ mod tests {
             s.x
         );
         assert!((s.value - 5.0).abs() < 1e-12);
-        assert_eq!(res.rank, 1);
+        let cov = s.covariance.as_ref().unwrap();
+        assert_eq!(cov.rank, 1);
         assert!((res.singular_values[0] - 12f64.sqrt()).abs() < 1e-12);
         assert!(res.singular_values[1].abs() < 1e-12);
-        let c = res.covariance.unwrap();
+        let c = cov.matrix.clone().unwrap();
         for v in c {
             assert!((v - 5.0 / 24.0).abs() < 1e-12);
         }

@@ -113,6 +113,7 @@ mod tests {
             iterations: 1,
             stop: StopReason::MaxEvaluations,
             trace: Trace::default(),
+            covariance: None,
         }
     }
 

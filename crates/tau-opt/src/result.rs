@@ -2,6 +2,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::covariance::Covariance;
+
 /// Why a solver stopped.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[non_exhaustive]
@@ -85,6 +87,9 @@ pub struct SolverResult {
     pub stop: StopReason,
     /// Per-evaluation history for plots.
     pub trace: Trace,
+    /// Least squares: the uncertainty at `x` ([`levenberg_marquardt`](crate::levenberg_marquardt)
+    /// fills it); `None` for the direct searches.
+    pub covariance: Option<Covariance>,
 }
 
 /// Maps NaN to +infinity so that an undefined value always counts as the worst.

@@ -1320,7 +1320,13 @@ fn levenberg_marquardt_reaches_the_published_minima() {
         let hit = matched(&p, s.value);
         report.push(format!(
             "{:>2} {:<50} f = {:<24e} stop {:?}, {} evaluations, {} Jacobians, rank {}",
-            p.number, p.name, s.value, s.stop, s.evaluations, res.jacobian_evaluations, res.rank
+            p.number,
+            p.name,
+            s.value,
+            s.stop,
+            s.evaluations,
+            res.jacobian_evaluations,
+            s.covariance.as_ref().unwrap().rank
         ));
         let expected = EXPECTED_MINIMUM.iter().find(|(name, _)| *name == p.name);
         match (hit, expected) {
@@ -1393,5 +1399,5 @@ fn hybrid_reaches_the_osborne_1_minimum_from_a_box() {
     let f = res.local.solution.value;
     assert!((f - 5.46489e-5).abs() <= 1e-10, "{f:e}");
     assert!(res.local.solution.value <= res.global.best.value);
-    assert_eq!(res.local.rank, 5);
+    assert_eq!(res.local.solution.covariance.as_ref().unwrap().rank, 5);
 }

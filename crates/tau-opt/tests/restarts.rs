@@ -149,7 +149,15 @@ fn hybrid_is_bit_identical_on_one_and_two_threads() {
     // Debug prints every f64 in its shortest round-trip form, so equal strings mean equal bits
     // (and NaN, here sigma² for m = n, compares equal to itself).
     assert_eq!(format!("{one:?}"), format!("{two:?}"));
-    assert!(one.local.sigma2.is_nan());
+    assert!(
+        one.local
+            .solution
+            .covariance
+            .as_ref()
+            .unwrap()
+            .sigma2
+            .is_nan()
+    );
     let x = &one.local.solution.x;
     assert!(
         (x[0] - 2.0).abs() < 1e-9 && x[1] == 0.0 && (x[2] - 4.0).abs() < 1e-8,

@@ -2,12 +2,14 @@
 //! singular values and condition number of the scaled Jacobian.
 //!
 //! With `J` the weighted Jacobian of the free parameters (m x k) and `r` the weighted
-//! residuals at the estimate:
+//! residuals at the estimate, the variance factor, the covariance and the singular values of
+//! the column-scaled Jacobian are [`tau_opt::covariance`]'s (one formula for the workspace),
+//! at full rank only:
 //!
 //! ```text
 //! s^2 = |r|^2 / (m - k)                               variance factor (a posteriori)
 //! J E^-1 = U S V^T,  E = diag(|J_j|)                  column-scaled SVD
-//! Cov  = s^2 (J^T J)^-1 = s^2 E^-1 V S^-2 V^T E^-1
+//! Cov  = s^2 (J^T J)^-1 = s^2 E^-1 V S^-2 V^T E^-1    (None unless every s_i > 0)
 //! std_i = sqrt(Cov_ii),  corr_ij = Cov_ij / (std_i std_j)
 //! ```
 //!
@@ -55,48 +57,18 @@ pub(crate) fn unit_columns(a: &DMatrix<f64>) -> DMatrix<f64> {
 /// norm squared `rss` (see the module docs).
 pub(crate) fn stats(jac: &DMatrix<f64>, rss: f64) -> Stats {
     let (m, k) = jac.shape();
-    let sigma2 = if m > k {
-        rss / (m - k) as f64
-    } else {
-        f64::NAN
-    };
-    let e: Vec<f64> = (0..k)
-        .map(|j| {
-            let c = jac.column(j).norm();
-            if c > 0.0 { c } else { 1.0 }
-        })
+    let rows: Vec<f64> = (0..m)
+        .flat_map(|i| (0..k).map(move |j| jac[(i, j)]))
         .collect();
-    let scaled = Mat::<f64>::from_fn(m, k, |i, j| jac[(i, j)] / e[j]);
-    let Ok(svd) = scaled.thin_svd() else {
-        return Stats {
-            sigma2,
-            covariance: None,
-            singular_values: Vec::new(),
-        };
-    };
-    let s = svd.S().column_vector();
-    let v = svd.V();
-    let p = m.min(k);
-    let sv: Vec<f64> = (0..p).map(|i| s[i]).collect();
-    let full_rank = p == k && sv.last().is_some_and(|&x| x > 0.0);
-    let covariance = if full_rank && sigma2.is_finite() {
-        let mut cov = DMatrix::zeros(k, k);
-        for l in 0..k {
-            let w = sigma2 / (sv[l] * sv[l]);
-            for a in 0..k {
-                let va = v[(a, l)] / e[a];
-                for b in 0..k {
-                    cov[(a, b)] += w * va * v[(b, l)] / e[b];
-                }
-            }
-        }
-        Some(cov)
-    } else {
-        None
+    // Relative cut-off 0: the inverse on the full space, or no covariance at all.
+    let c = tau_opt::covariance(&rows, m, k, rss, 0.0);
+    let covariance = match c.matrix {
+        Some(cov) if c.rank == k => Some(DMatrix::from_row_slice(k, k, &cov)),
+        _ => None,
     };
     Stats {
-        sigma2,
+        sigma2: c.sigma2,
         covariance,
-        singular_values: sv,
+        singular_values: c.scaled_singular_values,
     }
 }
