@@ -14,8 +14,9 @@ use tau_error::thesis::{
 };
 use tau_kin::{AngleReading, Config, KinError, ThesisModel, Vec3};
 use tau_opt::{
-    ComplexOptions, ComplexRfOptions, LmOptions, Population, SolverResult, Stream, complex,
-    complex_rf, levenberg_marquardt, run_seed,
+    ComplexOptions, ComplexRfOptions, GlobalMethod, LmOptions, LmResult, OptError, Population,
+    SolverResult, Stream, best_index, complex, complex_rf, global_then_local, levenberg_marquardt,
+    par_indexed, run_seed,
 };
 
 use crate::stats::{Cluster, clusters, median, percentile};
@@ -380,10 +381,11 @@ fn stats(runs: &[RunSummary], master_seed: u64, seconds: f64) -> SeedStats {
     }
 }
 
-/// Runs `f(i)` for i in 0..n on the rayon pool, results in index order.
+/// Runs `f(i)` for i in 0..n on the rayon pool (`tau_opt::par_indexed`, results in index
+/// order), with the wall time in seconds.
 fn par_runs<F: Fn(usize) -> RunSummary + Sync + Send>(n: usize, f: F) -> (Vec<RunSummary>, f64) {
     let t = Instant::now();
-    let runs: Vec<RunSummary> = (0..n).into_par_iter().map(f).collect();
+    let runs = par_indexed(n, f);
     (runs, t.elapsed().as_secs_f64())
 }
 
@@ -424,15 +426,15 @@ fn lm_options() -> LmOptions {
     }
 }
 
-/// LM from `x0` on the honest least-squares problem; an infeasible start is a failed run.
-fn lm_run(
-    sim: &Simulation,
+/// An LM run from `x0` on the honest least-squares problem, after `extra_evaluations` of an
+/// earlier stage; an infeasible start is a failed run.
+fn lm_summary(
     ls: &tau_error::thesis::ThesisLeastSquares,
     x0: [f64; 3],
+    lm: Result<LmResult, OptError>,
     extra_evaluations: usize,
 ) -> RunSummary {
-    let bounds = sim.bounds();
-    match levenberg_marquardt(ls, &x0, Some(&bounds), &lm_options()) {
+    match lm {
         Ok(r) => {
             let x = x3(&r.solution.x);
             let value = ls.fitness().value(&x);
@@ -455,7 +457,7 @@ fn lm_run(
             evals_to_success: None,
             curve: Vec::new(),
             stop: match e {
-                tau_opt::OptError::StartNotEvaluable { .. } => "StartNotEvaluable".to_string(),
+                OptError::StartNotEvaluable { .. } => "StartNotEvaluable".to_string(),
                 other => format!("{other}"),
             },
             infeasible_start: true,
@@ -472,10 +474,8 @@ fn solver_report(
     secs: f64,
     with_jacobians: bool,
 ) -> SolverReport {
-    let best = runs
-        .iter()
-        .min_by(|a, b| a.value.total_cmp(&b.value))
-        .expect("at least one run");
+    let values: Vec<f64> = runs.iter().map(|r| r.value).collect();
+    let best = &runs[best_index(&values).expect("at least one run")];
     let mut stops = BTreeMap::new();
     for r in runs {
         *stops.entry(r.stop.clone()).or_insert(0) += 1;
@@ -536,7 +536,8 @@ fn other_solvers(sim: &Simulation, reading: AngleReading, seeds: usize) -> Vec<S
     let master = LM_MASTER + id;
     let (runs, secs) = par_runs(seeds, |i| {
         let x0 = in_box(sim, run_seed(master, i));
-        lm_run(sim, &ls, x0, 0)
+        let lm = levenberg_marquardt(&ls, &x0, Some(&bounds), &lm_options());
+        lm_summary(&ls, x0, lm, 0)
     });
     let lm = solver_report(
         "lm",
@@ -554,15 +555,22 @@ fn other_solvers(sim: &Simulation, reading: AngleReading, seeds: usize) -> Vec<S
     );
 
     let master = HYBRID_MASTER + id;
+    let global = GlobalMethod::ComplexRf(ComplexRfOptions {
+        max_evaluations: HYBRID_GLOBAL_EVALUATIONS,
+        record_trace: false,
+        ..ComplexRfOptions::default()
+    });
     let (runs, secs) = par_runs(seeds, |i| {
-        let opts = ComplexRfOptions {
-            max_evaluations: HYBRID_GLOBAL_EVALUATIONS,
-            seed: run_seed(master, i),
-            record_trace: false,
-            ..ComplexRfOptions::default()
-        };
-        let g = complex_rf(&fitness, &bounds, &opts).expect("valid options");
-        lm_run(sim, &ls, x3(&g.x), g.evaluations)
+        let h = global_then_local(
+            &fitness,
+            &ls,
+            &bounds,
+            &global,
+            run_seed(master, i),
+            &lm_options(),
+        )
+        .expect("valid options");
+        lm_summary(&ls, x3(&h.global.x), h.local, h.global.evaluations)
     });
     let hybrid = solver_report(
         "hybrid",

@@ -8,6 +8,7 @@ mod covariance;
 mod error;
 mod hybrid;
 mod lm;
+mod polish;
 mod problem;
 pub mod random;
 mod restarts;
@@ -20,9 +21,12 @@ pub use complex_rf::{
 };
 pub use covariance::{Covariance, covariance, variance_factor};
 pub use error::{EvalError, OptError};
-pub use hybrid::{GlobalMethod, HybridOptions, HybridResult, hybrid};
+pub use hybrid::{
+    GlobalLocal, GlobalMethod, HybridOptions, HybridResult, global_then_local, hybrid,
+};
 pub use lm::{LmOptions, LmResult, levenberg_marquardt, numerical_jacobian};
+pub use polish::{gauss_newton_polish, lm_restarted};
 pub use problem::{Bounds, FnObjective, LeastSquares, Objective, SumOfSquares};
 pub use random::{Stream, run_seed, splitmix64};
-pub use restarts::{RestartsResult, RunStats, restarts};
+pub use restarts::{RestartsResult, RunStats, best_index, par_indexed, restarts, restarts_indexed};
 pub use result::{SolverResult, StopReason, Trace};

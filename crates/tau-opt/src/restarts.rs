@@ -31,7 +31,7 @@ pub struct RunStats {
 pub struct RestartsResult {
     /// The best run's full result (trace included).
     pub best: SolverResult,
-    /// Index of the best run: smallest value, ties to the smallest index.
+    /// Index of the best run ([`best_index`]: smallest value, ties to the smallest index).
     pub best_index: usize,
     /// Per-run statistics in index order.
     pub runs: Vec<RunStats>,
@@ -41,13 +41,37 @@ pub struct RestartsResult {
     pub total_evaluations: usize,
 }
 
+/// Runs `job(i)` for i in 0..n on the current rayon pool and returns the results in index
+/// order, so the result does not depend on the number of threads when each job depends only
+/// on its index.
+pub fn par_indexed<T, F>(n: usize, job: F) -> Vec<T>
+where
+    T: Send,
+    F: Fn(usize) -> T + Sync + Send,
+{
+    (0..n).into_par_iter().map(job).collect()
+}
+
+/// The best of several runs' values: the smallest, NaN counted as +infinity, ties to the lowest
+/// index; `None` for no values. Every best-of-runs choice in the workspace uses this rule.
+pub fn best_index(values: &[f64]) -> Option<usize> {
+    let mut best = 0;
+    for (i, &v) in values.iter().enumerate().skip(1) {
+        // Strictly smaller only, so ties keep the smaller index.
+        if sanitize(v) < sanitize(values[best]) {
+            best = i;
+        }
+    }
+    (!values.is_empty()).then_some(best)
+}
+
 /// Runs `solve(run_seed(master_seed, i))` for i in 0..runs on the current rayon pool (so
 /// `RAYON_NUM_THREADS` or an enclosing `ThreadPool::install` decides the threads) and returns
 /// the best run and per-run statistics.
 ///
 /// The result is bit-identical for any number of threads: each run depends only on its seed,
-/// the results are collected in index order, and the best is chosen by (value, index) with NaN
-/// counted as +infinity. If any run fails, the error of the lowest failing index is returned.
+/// the results are collected in index order, and the best is chosen by [`best_index`]. If any
+/// run fails, the error of the lowest failing index is returned.
 pub fn restarts<F>(
     runs: usize,
     master_seed: u64,
@@ -57,24 +81,32 @@ pub fn restarts<F>(
 where
     F: Fn(u64) -> Result<SolverResult, OptError> + Sync,
 {
+    restarts_indexed(runs, master_seed, target, |_, seed| solve(seed))
+}
+
+/// [`restarts`] with the run index passed to `solve` beside its seed, for runs that differ by
+/// more than their seed (e.g. run 0 from a given start, the others from random ones). A run
+/// that should count as failed rather than stop the restarts returns
+/// [`SolverResult::not_started`].
+pub fn restarts_indexed<F>(
+    runs: usize,
+    master_seed: u64,
+    target: Option<f64>,
+    solve: F,
+) -> Result<RestartsResult, OptError>
+where
+    F: Fn(usize, u64) -> Result<SolverResult, OptError> + Sync,
+{
     if runs == 0 {
         return Err(OptError::NoRuns);
     }
-    let results: Vec<Result<SolverResult, OptError>> = (0..runs)
-        .into_par_iter()
-        .map(|i| solve(run_seed(master_seed, i)))
-        .collect();
+    let results = par_indexed(runs, |i| solve(i, run_seed(master_seed, i)));
     let mut ok = Vec::with_capacity(runs);
     for r in results {
         ok.push(r?);
     }
-    let mut best_index = 0;
-    for (i, r) in ok.iter().enumerate().skip(1) {
-        // Strictly smaller only, so ties keep the smaller index.
-        if sanitize(r.value) < sanitize(ok[best_index].value) {
-            best_index = i;
-        }
-    }
+    let values: Vec<f64> = ok.iter().map(|r| r.value).collect();
+    let best_index = best_index(&values).ok_or(OptError::NoRuns)?;
     let stats: Vec<RunStats> = ok
         .iter()
         .enumerate()
@@ -98,6 +130,19 @@ where
         successes,
         total_evaluations,
     })
+}
+
+impl RestartsResult {
+    /// The best run replaced by `refine(best)`, a stage that continues it (a polish, a local
+    /// solver from its point) and counts the best run's evaluations with its own: those
+    /// replace the best run's in `total_evaluations`. The per-run statistics stay those the
+    /// runs ended with.
+    pub fn refine_best(mut self, refine: impl FnOnce(SolverResult) -> SolverResult) -> Self {
+        let others = self.total_evaluations - self.best.evaluations;
+        self.best = refine(self.best);
+        self.total_evaluations = others + self.best.evaluations;
+        self
+    }
 }
 
 #[cfg(test)]
@@ -136,5 +181,47 @@ mod tests {
             restarts(0, 7, None, |_| Ok(fake(0.0, 1))),
             Err(OptError::NoRuns)
         );
+    }
+
+    #[test]
+    fn best_index_counts_nan_as_infinity_and_keeps_the_first_tie() {
+        assert_eq!(best_index(&[]), None);
+        assert_eq!(best_index(&[f64::NAN]), Some(0));
+        assert_eq!(best_index(&[f64::NAN, f64::INFINITY]), Some(0));
+        assert_eq!(best_index(&[f64::INFINITY, f64::NAN, 5.0]), Some(2));
+        assert_eq!(best_index(&[2.0, -1.0, 0.0, -1.0]), Some(1));
+    }
+
+    #[test]
+    fn par_indexed_keeps_index_order() {
+        assert_eq!(
+            par_indexed(100, |i| i * i),
+            (0..100).map(|i| i * i).collect::<Vec<_>>()
+        );
+        assert!(par_indexed(0, |i| i).is_empty());
+    }
+
+    #[test]
+    fn indexed_restarts_keep_failed_starts_and_refine_the_best() {
+        // Run 1 cannot start; run 2 is best; refining it adds 5 evaluations to it and the total.
+        let r = restarts_indexed(3, 1, None, |i, _| {
+            Ok(match i {
+                1 => SolverResult::not_started(vec![9.0]),
+                _ => fake(3.0 - i as f64, 10),
+            })
+        })
+        .unwrap();
+        assert_eq!(r.best_index, 2);
+        assert_eq!(r.runs[1].value, f64::INFINITY);
+        assert_eq!(r.runs[1].stop, StopReason::StartNotEvaluable);
+        assert_eq!(r.total_evaluations, 20);
+        let r = r.refine_best(|mut b| {
+            b.value = 0.5;
+            b.evaluations += 5;
+            b
+        });
+        assert_eq!((r.best.value, r.best.evaluations), (0.5, 15));
+        assert_eq!(r.total_evaluations, 25);
+        assert_eq!(r.runs[2].value, 1.0);
     }
 }

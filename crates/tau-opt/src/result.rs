@@ -26,6 +26,9 @@ pub enum StopReason {
     EvaluationFailed,
     /// LM: the singular value decomposition of the Jacobian did not converge.
     LinearAlgebraFailure,
+    /// The run could not start: the problem cannot be evaluated at its start point
+    /// ([`SolverResult::not_started`]).
+    StartNotEvaluable,
 }
 
 /// Per-evaluation history: what was evaluated and the best value so far.
@@ -69,6 +72,14 @@ impl Trace {
     pub fn is_empty(&self) -> bool {
         self.evaluated.is_empty()
     }
+
+    /// Appends the values evaluated in `other` (a later stage of the same run), keeping the
+    /// running minimum over both.
+    pub fn append(&mut self, other: &Trace) {
+        for &v in &other.evaluated {
+            self.push(v);
+        }
+    }
 }
 
 /// What every solver returns.
@@ -92,6 +103,35 @@ pub struct SolverResult {
     pub covariance: Option<Covariance>,
 }
 
+impl SolverResult {
+    /// A run that could not start at `x` (its problem cannot be evaluated there): value
+    /// +infinity, no evaluations counted, [`StopReason::StartNotEvaluable`]. Restarts keep it as
+    /// a failed run instead of failing as a whole.
+    pub fn not_started(x: Vec<f64>) -> SolverResult {
+        SolverResult {
+            x,
+            value: f64::INFINITY,
+            evaluations: 0,
+            iterations: 0,
+            stop: StopReason::StartNotEvaluable,
+            trace: Trace::default(),
+            covariance: None,
+        }
+    }
+
+    /// This run continued by `next`, a solver started at this run's point: `next`'s point,
+    /// value, iterations, stop reason and covariance, the evaluations of both, and this run's
+    /// trace followed by `next`'s.
+    pub fn continued_by(mut self, next: SolverResult) -> SolverResult {
+        self.trace.append(&next.trace);
+        SolverResult {
+            evaluations: self.evaluations + next.evaluations,
+            trace: self.trace,
+            ..next
+        }
+    }
+}
+
 /// Maps NaN to +infinity so that an undefined value always counts as the worst.
 #[inline]
 pub(crate) fn sanitize(v: f64) -> f64 {
@@ -110,5 +150,36 @@ mod tests {
         }
         assert_eq!(t.evaluated, vec![3.0, 5.0, 1.0, f64::INFINITY, 2.0]);
         assert_eq!(t.best, vec![3.0, 3.0, 1.0, 1.0, 1.0]);
+        let mut later = Trace::default();
+        for v in [4.0, 0.5] {
+            later.push(v);
+        }
+        t.append(&later);
+        assert_eq!(
+            t.evaluated,
+            vec![3.0, 5.0, 1.0, f64::INFINITY, 2.0, 4.0, 0.5]
+        );
+        assert_eq!(t.best, vec![3.0, 3.0, 1.0, 1.0, 1.0, 1.0, 0.5]);
+    }
+
+    #[test]
+    fn a_continued_run_adds_evaluations_and_traces() {
+        let mut first = SolverResult::not_started(vec![0.0]);
+        first.value = 2.0;
+        first.evaluations = 10;
+        first.iterations = 4;
+        first.trace.push(2.0);
+        let mut next = SolverResult::not_started(vec![1.0]);
+        next.value = 1.0;
+        next.evaluations = 3;
+        next.iterations = 2;
+        next.stop = StopReason::FtolConverged;
+        next.trace.push(1.5);
+        next.trace.push(1.0);
+        let r = first.continued_by(next);
+        assert_eq!((r.x, r.value), (vec![1.0], 1.0));
+        assert_eq!((r.evaluations, r.iterations), (13, 2));
+        assert_eq!(r.stop, StopReason::FtolConverged);
+        assert_eq!(r.trace.evaluated, vec![2.0, 1.5, 1.0]);
     }
 }
