@@ -3,10 +3,14 @@
 mod common;
 mod complex;
 mod complex_rf;
+mod counter;
+mod covariance;
 mod error;
 mod hybrid;
 mod lm;
+mod polish;
 mod problem;
+pub mod random;
 mod restarts;
 mod result;
 
@@ -15,9 +19,14 @@ pub use complex::{ComplexOptions, complex, complex_with_uniforms, retraction_eps
 pub use complex_rf::{
     ComplexRfOptions, NoiseScale, complex_rf, complex_rf_with_uniforms, forgetting_constant,
 };
+pub use covariance::{Covariance, covariance, variance_factor};
 pub use error::{EvalError, OptError};
-pub use hybrid::{GlobalMethod, HybridOptions, HybridResult, hybrid};
+pub use hybrid::{
+    GlobalLocal, GlobalMethod, HybridOptions, HybridResult, global_then_local, hybrid,
+};
 pub use lm::{LmOptions, LmResult, levenberg_marquardt, numerical_jacobian};
+pub use polish::{gauss_newton_polish, lm_restarted};
 pub use problem::{Bounds, FnObjective, LeastSquares, Objective, SumOfSquares};
-pub use restarts::{RestartsResult, RunStats, restarts, run_seed, splitmix64};
+pub use random::{Stream, run_seed, splitmix64};
+pub use restarts::{RestartsResult, RunStats, best_index, par_indexed, restarts, restarts_indexed};
 pub use result::{SolverResult, StopReason, Trace};

@@ -4,6 +4,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::error::OptError;
+use crate::random::run_seed;
 use crate::result::{SolverResult, StopReason, sanitize};
 
 /// One run of [`restarts`].
@@ -30,7 +31,7 @@ pub struct RunStats {
 pub struct RestartsResult {
     /// The best run's full result (trace included).
     pub best: SolverResult,
-    /// Index of the best run: smallest value, ties to the smallest index.
+    /// Index of the best run ([`best_index`]: smallest value, ties to the smallest index).
     pub best_index: usize,
     /// Per-run statistics in index order.
     pub runs: Vec<RunStats>,
@@ -40,20 +41,28 @@ pub struct RestartsResult {
     pub total_evaluations: usize,
 }
 
-/// SplitMix64 (Steele, Lea and Flood, "Fast splittable pseudorandom number generators",
-/// OOPSLA 2014): the finaliser of the generator's state.
-pub fn splitmix64(mut z: u64) -> u64 {
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^ (z >> 31)
+/// Runs `job(i)` for i in 0..n on the current rayon pool and returns the results in index
+/// order, so the result does not depend on the number of threads when each job depends only
+/// on its index.
+pub fn par_indexed<T, F>(n: usize, job: F) -> Vec<T>
+where
+    T: Send,
+    F: Fn(usize) -> T + Sync + Send,
+{
+    (0..n).into_par_iter().map(job).collect()
 }
 
-/// Seed of run `index`: the `(index + 1)`-th output of a SplitMix64 generator started at
-/// `master_seed`, i.e. `splitmix64(master_seed + (index + 1) * 0x9E3779B97F4A7C15)` (wrapping).
-/// Distinct indices give distinct seeds (the map is a bijection of the state).
-pub fn run_seed(master_seed: u64, index: usize) -> u64 {
-    const GOLDEN_GAMMA: u64 = 0x9E37_79B9_7F4A_7C15;
-    splitmix64(master_seed.wrapping_add((index as u64).wrapping_add(1).wrapping_mul(GOLDEN_GAMMA)))
+/// The best of several runs' values: the smallest, NaN counted as +infinity, ties to the lowest
+/// index; `None` for no values. Every best-of-runs choice in the workspace uses this rule.
+pub fn best_index(values: &[f64]) -> Option<usize> {
+    let mut best = 0;
+    for (i, &v) in values.iter().enumerate().skip(1) {
+        // Strictly smaller only, so ties keep the smaller index.
+        if sanitize(v) < sanitize(values[best]) {
+            best = i;
+        }
+    }
+    (!values.is_empty()).then_some(best)
 }
 
 /// Runs `solve(run_seed(master_seed, i))` for i in 0..runs on the current rayon pool (so
@@ -61,8 +70,8 @@ pub fn run_seed(master_seed: u64, index: usize) -> u64 {
 /// the best run and per-run statistics.
 ///
 /// The result is bit-identical for any number of threads: each run depends only on its seed,
-/// the results are collected in index order, and the best is chosen by (value, index) with NaN
-/// counted as +infinity. If any run fails, the error of the lowest failing index is returned.
+/// the results are collected in index order, and the best is chosen by [`best_index`]. If any
+/// run fails, the error of the lowest failing index is returned.
 pub fn restarts<F>(
     runs: usize,
     master_seed: u64,
@@ -72,24 +81,32 @@ pub fn restarts<F>(
 where
     F: Fn(u64) -> Result<SolverResult, OptError> + Sync,
 {
+    restarts_indexed(runs, master_seed, target, |_, seed| solve(seed))
+}
+
+/// [`restarts`] with the run index passed to `solve` beside its seed, for runs that differ by
+/// more than their seed (e.g. run 0 from a given start, the others from random ones). A run
+/// that should count as failed rather than stop the restarts returns
+/// [`SolverResult::not_started`].
+pub fn restarts_indexed<F>(
+    runs: usize,
+    master_seed: u64,
+    target: Option<f64>,
+    solve: F,
+) -> Result<RestartsResult, OptError>
+where
+    F: Fn(usize, u64) -> Result<SolverResult, OptError> + Sync,
+{
     if runs == 0 {
         return Err(OptError::NoRuns);
     }
-    let results: Vec<Result<SolverResult, OptError>> = (0..runs)
-        .into_par_iter()
-        .map(|i| solve(run_seed(master_seed, i)))
-        .collect();
+    let results = par_indexed(runs, |i| solve(i, run_seed(master_seed, i)));
     let mut ok = Vec::with_capacity(runs);
     for r in results {
         ok.push(r?);
     }
-    let mut best_index = 0;
-    for (i, r) in ok.iter().enumerate().skip(1) {
-        // Strictly smaller only, so ties keep the smaller index.
-        if sanitize(r.value) < sanitize(ok[best_index].value) {
-            best_index = i;
-        }
-    }
+    let values: Vec<f64> = ok.iter().map(|r| r.value).collect();
+    let best_index = best_index(&values).ok_or(OptError::NoRuns)?;
     let stats: Vec<RunStats> = ok
         .iter()
         .enumerate()
@@ -115,19 +132,23 @@ where
     })
 }
 
+impl RestartsResult {
+    /// The best run replaced by `refine(best)`, a stage that continues it (a polish, a local
+    /// solver from its point) and counts the best run's evaluations with its own: those
+    /// replace the best run's in `total_evaluations`. The per-run statistics stay those the
+    /// runs ended with.
+    pub fn refine_best(mut self, refine: impl FnOnce(SolverResult) -> SolverResult) -> Self {
+        let others = self.total_evaluations - self.best.evaluations;
+        self.best = refine(self.best);
+        self.total_evaluations = others + self.best.evaluations;
+        self
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::result::Trace;
-
-    #[test]
-    fn splitmix64_matches_the_reference_stream() {
-        // Reference: SplitMix64 seeded with 0 yields 0xE220A8397B1DCDAF, 0x6E789E6AA1B965F4,
-        // 0x06C45D188009454F (the published first outputs of the Java/C reference code).
-        assert_eq!(run_seed(0, 0), 0xE220_A839_7B1D_CDAF);
-        assert_eq!(run_seed(0, 1), 0x6E78_9E6A_A1B9_65F4);
-        assert_eq!(run_seed(0, 2), 0x06C4_5D18_8009_454F);
-    }
 
     fn fake(value: f64, evaluations: usize) -> SolverResult {
         SolverResult {
@@ -137,6 +158,7 @@ mod tests {
             iterations: 1,
             stop: StopReason::MaxEvaluations,
             trace: Trace::default(),
+            covariance: None,
         }
     }
 
@@ -159,5 +181,47 @@ mod tests {
             restarts(0, 7, None, |_| Ok(fake(0.0, 1))),
             Err(OptError::NoRuns)
         );
+    }
+
+    #[test]
+    fn best_index_counts_nan_as_infinity_and_keeps_the_first_tie() {
+        assert_eq!(best_index(&[]), None);
+        assert_eq!(best_index(&[f64::NAN]), Some(0));
+        assert_eq!(best_index(&[f64::NAN, f64::INFINITY]), Some(0));
+        assert_eq!(best_index(&[f64::INFINITY, f64::NAN, 5.0]), Some(2));
+        assert_eq!(best_index(&[2.0, -1.0, 0.0, -1.0]), Some(1));
+    }
+
+    #[test]
+    fn par_indexed_keeps_index_order() {
+        assert_eq!(
+            par_indexed(100, |i| i * i),
+            (0..100).map(|i| i * i).collect::<Vec<_>>()
+        );
+        assert!(par_indexed(0, |i| i).is_empty());
+    }
+
+    #[test]
+    fn indexed_restarts_keep_failed_starts_and_refine_the_best() {
+        // Run 1 cannot start; run 2 is best; refining it adds 5 evaluations to it and the total.
+        let r = restarts_indexed(3, 1, None, |i, _| {
+            Ok(match i {
+                1 => SolverResult::not_started(vec![9.0]),
+                _ => fake(3.0 - i as f64, 10),
+            })
+        })
+        .unwrap();
+        assert_eq!(r.best_index, 2);
+        assert_eq!(r.runs[1].value, f64::INFINITY);
+        assert_eq!(r.runs[1].stop, StopReason::StartNotEvaluable);
+        assert_eq!(r.total_evaluations, 20);
+        let r = r.refine_best(|mut b| {
+            b.value = 0.5;
+            b.evaluations += 5;
+            b
+        });
+        assert_eq!((r.best.value, r.best.evaluations), (0.5, 15));
+        assert_eq!(r.total_evaluations, 25);
+        assert_eq!(r.runs[2].value, 1.0);
     }
 }

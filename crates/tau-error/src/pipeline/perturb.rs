@@ -5,10 +5,10 @@
 //! zero): per link 1..6 its length, then base and platform joint per axis (`base.x`,
 //! `platform.x`, `base.y`, ...); per track 1..3 its encoder offset; then per track its origin
 //! (x, y, z) and its raw direction (x, y, z). `tau demo` measures such a machine, so this order
-//! and the stream are part of its output.
+//! and the stream ([`tau_opt::Stream::splitmix`]) are part of its output.
 
 use tau_kin::links::LinkGeometry;
-use tau_opt::splitmix64;
+use tau_opt::Stream;
 
 /// Half-widths of the uniform errors of a perturbed machine (metres; all zero by default).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -41,27 +41,10 @@ impl Perturbation {
     };
 }
 
-/// A seeded stream of uniform numbers in [0, 1).
-struct Uniform(u64);
-
-impl Uniform {
-    // The SplitMix64 generator (state += golden gamma, output splitmix64(state), top 53 bits):
-    // the stream of `tau demo`; to be replaced by tau-opt's named stream of the same numbers.
-    fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        (splitmix64(self.0) >> 11) as f64 / (1u64 << 53) as f64
-    }
-
-    /// Uniform in [-h, h].
-    fn symmetric(&mut self, h: f64) -> f64 {
-        (2.0 * self.next() - 1.0) * h
-    }
-}
-
 /// The nominal 6-link geometry with the seeded errors `errors` (see the module docs for the
 /// order of the draws); the name is the nominal's.
 pub fn perturbed_machine(seed: u64, errors: &Perturbation) -> LinkGeometry {
-    let mut u = Uniform(seed);
+    let mut u = Stream::splitmix(seed);
     let mut g = LinkGeometry::nominal();
     let mut arm_length_error: [Option<f64>; 3] = [None; 3];
     for l in g.links.iter_mut() {
@@ -92,21 +75,6 @@ pub fn perturbed_machine(seed: u64, errors: &Perturbation) -> LinkGeometry {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn the_stream_is_splitmix64() {
-        // The first outputs of SplitMix64 from state 0 (Vigna's reference splitmix64.c):
-        // 0xE220A8397B1DCDAF, 0x6E789E6AA1B965F4; as [0, 1) numbers, their top 53 bits / 2^53.
-        let mut u = Uniform(0);
-        assert_eq!(
-            u.next(),
-            (0xE220_A839_7B1D_CDAF_u64 >> 11) as f64 / (1u64 << 53) as f64
-        );
-        assert_eq!(
-            u.next(),
-            (0x6E78_9E6A_A1B9_65F4_u64 >> 11) as f64 / (1u64 << 53) as f64
-        );
-    }
 
     #[test]
     fn errors_stay_within_their_half_widths_and_zero_means_nominal() {
