@@ -1,5 +1,6 @@
-//! Round trips and Jacobians of the thesis model.
+//! Round trips and Jacobians of the thesis model, and its IK's two layouts against each other.
 
+use tau_kin::thesis::{LANES, PoseBlock, PoseTerms, SENTINEL_M, thesis_invkin};
 use tau_kin::{AngleReading, Config, Mat3, ThesisModel, Vec3};
 
 /// A grid over the thesis workspace (x 0.6..2.2, y -0.2..0.5, z 0.5..1.5), metres.
@@ -197,4 +198,74 @@ fn jacobians_match_central_differences() {
         }
     }
     assert!(checked > 2000, "only {checked} poses checked");
+}
+
+#[test]
+fn the_one_pose_and_blocked_layouts_of_the_ik_agree_bit_for_bit() {
+    // The grid, plus points where LauxXZ is imaginary (|Y - Db.y| > 1.248 m) with the platform
+    // angle real once the listing clamps LauxXZ to 0 (Z near Db.z) and not real (Z far from it).
+    let mut pts = grid();
+    pts.extend([
+        Vec3::new(1.2, 1.4, 0.2),
+        Vec3::new(1.5, -1.15, 0.17),
+        Vec3::new(1.2, 1.4, 1.0),
+    ]);
+    let (mut reached, mut failed, mut clamped) = (0, 0, 0);
+    for angles in [AngleReading::Radians, AngleReading::ThesisDegrees] {
+        let nominal = ThesisModel::thesis(angles);
+        for lengths in [
+            [1.25, 1.09, 1.25],
+            [1.16, 1.00, 1.16],
+            [1.34, 1.18, 1.34],
+            [1.0, 0.9, 1.0],
+        ] {
+            let m = nominal.with_lengths(lengths);
+            let terms = m.terms();
+            let reach_sq = terms.reach_sq(lengths[2]);
+            for config in Config::all() {
+                let poses: Vec<PoseTerms> = pts.iter().map(|t| terms.pose(t, config)).collect();
+                let blocks = PoseBlock::pack(&poses);
+                assert_eq!(blocks.len(), poses.len().div_ceil(LANES));
+                for clamp in [false, true] {
+                    for (b, block) in blocks.iter().enumerate() {
+                        let q = block.q(terms, &lengths, reach_sq, clamp);
+                        for lane in 0..block.poses() {
+                            let i = b * LANES + lane;
+                            let (one, fail) = terms.pose_q(&poses[i], &lengths, reach_sq, clamp);
+                            for k in 0..3 {
+                                assert_eq!(q[k][lane].to_bits(), one[k].to_bits(), "{:?}", pts[i]);
+                                assert_eq!(fail & (1 << k) != 0, one[k] == SENTINEL_M);
+                            }
+                        }
+                    }
+                }
+                for (t, p) in pts.iter().zip(&poses) {
+                    let (one, fail) = terms.pose_q(p, &lengths, reach_sq, false);
+                    let (listing, not_real) = thesis_invkin(&m, t, config);
+                    match m.ik(t, config) {
+                        Ok(q) => {
+                            reached += 1;
+                            assert_eq!(fail, 0);
+                            assert_eq!(not_real, [false; 3]);
+                            for k in 0..3 {
+                                assert_eq!(q[k].to_bits(), one[k].to_bits(), "{t:?}");
+                                assert_eq!(q[k].to_bits(), listing[k].to_bits(), "{t:?}");
+                            }
+                        }
+                        Err(_) => {
+                            failed += 1;
+                            assert_ne!(fail, 0, "{t:?}");
+                            if listing != one {
+                                clamped += 1;
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+    assert!(
+        reached > 5000 && failed > 1000 && clamped > 0,
+        "{reached} {failed} {clamped}"
+    );
 }

@@ -1,50 +1,11 @@
 //! The thesis's printed path tables (Eq. 5.1-5.3 and the appendix `op.tracker`, `op.enc`,
 //! `op.C`), reproduced by the thesis model in the thesis-degrees reading.
 
-use tau_kin::thesis::{thesis_circle_points, thesis_line_points};
+use tau_kin::thesis::{
+    PRINTED_LINE_CONFIG as CONFIG, PRINTED_LINE_ENC as ENC, PRINTED_LINE_TRACKER as TRACKER,
+    thesis_circle_points, thesis_line_points,
+};
 use tau_kin::{AngleReading, Config, KinError, ThesisModel, Vec3};
-
-/// Appendix `op.tracker` (N = 10), as printed.
-const TRACKER: [[f64; 3]; 10] = [
-    [2.1000, 0.0, 1.4500],
-    [1.9600, 0.0600, 1.3850],
-    [1.8200, 0.1200, 1.3200],
-    [1.6800, 0.1800, 1.2550],
-    [1.5400, 0.2400, 1.1900],
-    [1.4000, 0.3000, 1.1250],
-    [1.2600, 0.3600, 1.0600],
-    [1.1200, 0.4200, 0.9950],
-    [0.9800, 0.4800, 0.9300],
-    [0.8400, 0.5400, 0.8650],
-];
-
-/// Appendix `op.enc`, as printed (the first 8 rows are Eq. 5.2).
-const ENC: [[f64; 3]; 10] = [
-    [1.2316, 1.2611, 1.5972],
-    [1.0388, 1.1325, 1.2883],
-    [1.0231, 0.9338, 1.2141],
-    [0.7710, 0.8978, 0.8240],
-    [0.2959, 0.6004, 0.7293],
-    [0.4357, 0.2118, 0.8090],
-    [0.3537, 0.6327, 0.2256],
-    [0.0305, 0.0271, 0.3545],
-    [0.1878, 0.5606, 1.7909],
-    [1.6422, 1.5605, 0.0081],
-];
-
-/// Appendix `op.C`, as printed.
-const CONFIG: [[u8; 3]; 10] = [
-    [1, 1, 1],
-    [1, 1, 1],
-    [1, 1, 1],
-    [1, 1, 1],
-    [1, 1, 1],
-    [1, 1, 1],
-    [1, 1, 1],
-    [1, 1, 1],
-    [1, 1, 0],
-    [0, 0, 1],
-];
 
 /// Rounds to 4 decimals as MATLAB's short format prints.
 fn round4(v: f64) -> f64 {
