@@ -3,8 +3,8 @@
 
 use std::fmt::Write;
 
-use tau_error::thesis::PathRow;
 use tau_kin::AngleReading;
+use tau_kin::thesis::PathRow;
 
 use crate::reproduce::{
     COMPLEX_MASTER, COMPLEX_RF_MASTER, HYBRID_MASTER, LM_MASTER, Report, SeedStats, SimReport,

@@ -7,10 +7,12 @@ use serde::Serialize;
 use std::collections::BTreeMap;
 use std::time::Instant;
 use tau_error::thesis::{
-    LINE_POINTS_PRINTED, NOMINAL_LENGTHS, PRINTED_CIRCLE_CONFIG, PRINTED_CIRCLE_TRACKER,
-    PRINTED_LINE_CONFIG, PRINTED_LINE_ENC, PRINTED_LINE_TRACKER, PathKind, PathRow, Printed,
-    SIMULATIONS, Sentinel, Simulation, ThesisFitness, circle_table, line_table, optimalpath_row,
-    thesis_invkin,
+    NOMINAL_LENGTHS, PathKind, Printed, SIMULATIONS, Sentinel, Simulation, ThesisFitness,
+    circle_table, line_table,
+};
+use tau_kin::thesis::{
+    LINE_POINTS_PRINTED, PRINTED_CIRCLE_CONFIG, PRINTED_CIRCLE_TRACKER, PRINTED_LINE_CONFIG,
+    PRINTED_LINE_ENC, PRINTED_LINE_TRACKER, PathRow, optimalpath_row, thesis_invkin,
 };
 use tau_kin::{AngleReading, Config, KinError, ThesisModel, Vec3};
 use tau_opt::{

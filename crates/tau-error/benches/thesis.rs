@@ -6,7 +6,8 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
-use tau_error::thesis::{PathKind, Sentinel, ThesisFitness, thesis_invkin};
+use tau_error::thesis::{PathKind, Sentinel, ThesisFitness};
+use tau_kin::thesis::thesis_invkin;
 use tau_kin::{AngleReading, Config, ThesisModel, Vec3};
 
 /// Trial lengths near the truth, as a converging search evaluates them, metres.

@@ -2,9 +2,9 @@
 //! `ThesisModel::ik`, its sentinel semantics on the circle path, and its least-squares form.
 
 use tau_error::thesis::{
-    NOMINAL_LENGTHS, PathKind, SENTINEL_M, SIMULATIONS, Sentinel, ThesisFitness,
-    ThesisLeastSquares, thesis_invkin,
+    NOMINAL_LENGTHS, PathKind, SIMULATIONS, Sentinel, ThesisFitness, ThesisLeastSquares,
 };
+use tau_kin::thesis::{SENTINEL_M, thesis_invkin};
 use tau_kin::{AngleReading, Config, KinError, ThesisModel, Vec3};
 use tau_opt::{LeastSquares, Objective, numerical_jacobian, splitmix64};
 

@@ -2,10 +2,10 @@
 //! computed by `tau_error::thesis` in both angle readings; only the thesis-degrees reading is
 //! compared with the print (ERRATA item 1).
 
-use tau_error::thesis::{
+use tau_error::thesis::{PathKind, circle_table, line_table};
+use tau_kin::thesis::{
     LINE_POINTS_CALIBRATION, LINE_POINTS_PRINTED, PRINTED_CIRCLE_CONFIG, PRINTED_CIRCLE_TRACKER,
-    PRINTED_LINE_CONFIG, PRINTED_LINE_ENC, PRINTED_LINE_TRACKER, PathKind, SENTINEL_M,
-    circle_table, line_table, optimalpath_row,
+    PRINTED_LINE_CONFIG, PRINTED_LINE_ENC, PRINTED_LINE_TRACKER, SENTINEL_M, optimalpath_row,
 };
 use tau_kin::{AngleReading, Config, ThesisModel, Vec3};
 

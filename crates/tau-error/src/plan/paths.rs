@@ -7,7 +7,7 @@ use crate::model::Kinematics;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
-use tau_kin::thesis::{thesis_circle_points, thesis_line_points};
+use tau_kin::thesis::ThesisPath;
 use tau_kin::{Config, KinError, ThesisModel, Vec3};
 
 /// The condition number of `dq/dt` above which planning rejects a pose by default.
@@ -75,32 +75,33 @@ fn finite(name: &'static str, v: &Vec3) -> Result<(), PlanError> {
 }
 
 /// The thesis's line path (appendix `optimalpath`): `n` points of
-/// [`thesis_line_points`], each in the configuration of the thesis's rule
-/// ([`ThesisModel::thesis_configuration`]) for `model`. A point the model cannot reach is an
-/// error naming it.
+/// [`thesis_line_points`](tau_kin::thesis::thesis_line_points), each in the configuration of
+/// the thesis's rule ([`ThesisModel::thesis_configuration`]) for `model`, from tau-kin's path
+/// builder ([`ThesisPath`]). A point the model cannot reach is an error naming it.
 pub fn thesis_line(model: &ThesisModel, n: usize) -> Result<Vec<PoseSpec>, PlanError> {
     count("points", n, 1)?;
-    thesis_line_points(n)
+    ThesisPath::Line { points: n }
+        .poses(model)
         .into_iter()
         .enumerate()
-        .map(|(i, t)| {
-            let (config, _) = model
-                .thesis_configuration(&t)
-                .map_err(|source| PlanError::Pose {
-                    index: i + 1,
-                    source,
-                })?;
+        .map(|(i, (t, config))| {
+            let config = config.map_err(|source| PlanError::Pose {
+                index: i + 1,
+                source,
+            })?;
             Ok(PoseSpec::new(t, config))
         })
         .collect()
 }
 
-/// The thesis's circle path (Eq. 5.4-5.5): the four points of [`thesis_circle_points`], each
-/// in configuration 1,1,1.
+/// The thesis's circle path (Eq. 5.4-5.5): the four points of
+/// [`thesis_circle_points`](tau_kin::thesis::thesis_circle_points), each in configuration
+/// 1,1,1 ([`ThesisPath::CIRCLE_CONFIG`]).
 pub fn thesis_circle() -> Vec<PoseSpec> {
-    thesis_circle_points()
+    ThesisPath::Circle
+        .points()
         .into_iter()
-        .map(|t| PoseSpec::new(t, Config::THESIS_DEFAULT))
+        .map(|t| PoseSpec::new(t, ThesisPath::CIRCLE_CONFIG))
         .collect()
 }
 

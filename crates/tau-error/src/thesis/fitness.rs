@@ -1,0 +1,309 @@
+//! The appendix `fitness_function` on a path ([`ThesisFitness`], see the module docs of
+//! [`crate::thesis`]), evaluated through tau-kin's blocked thesis IK ([`PoseBlock`]).
+
+use super::Pose;
+use serde::{Deserialize, Serialize};
+use std::fmt;
+use tau_kin::thesis::{LANES, ModelTerms, PoseBlock, PoseTerms, lanes};
+use tau_kin::{AngleReading, KinError, ThesisModel};
+use tau_opt::Objective;
+
+/// How cart positions that are not real are treated.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Sentinel {
+    /// As the appendix code: a non-real `q` becomes `9e9` in the measured and in the predicted
+    /// values alike, so that a cell where both are `9e9` drops out of the fitness.
+    #[default]
+    Thesis9e9,
+    /// Poses the nominal machine cannot reach are excluded up front; a trial that cannot reach
+    /// a kept pose gets the sentinel in `zhat` (a penalty against a real measured value).
+    Exclude,
+}
+
+impl Sentinel {
+    /// The name used in files.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Sentinel::Thesis9e9 => "thesis-9e9",
+            Sentinel::Exclude => "exclude",
+        }
+    }
+}
+
+impl fmt::Display for Sentinel {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+/// Why a thesis fitness cannot be built.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum ThesisError {
+    /// The path has no poses.
+    #[error("the calibration path has no poses")]
+    EmptyPath,
+    /// With [`Sentinel::Exclude`], no pose of the path is reachable with the nominal lengths.
+    #[error("none of the {poses} poses is reachable with the nominal lengths; the first: {first}")]
+    NoReachablePose {
+        /// Number of poses of the path.
+        poses: usize,
+        /// Why the first pose is unreachable.
+        first: KinError,
+    },
+    /// A pose has a TCP coordinate that is not finite.
+    #[error("pose {index}: {source}")]
+    InvalidPose {
+        /// Pose index, 0-based.
+        index: usize,
+        /// What is wrong.
+        source: KinError,
+    },
+}
+
+/// A pose left out of the measured set by [`Sentinel::Exclude`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct ExcludedPose {
+    /// Index in the path, 0-based.
+    pub index: usize,
+    /// TCP position, metres.
+    pub tcp: [f64; 3],
+    /// Why the nominal machine cannot reach it.
+    pub reason: KinError,
+}
+
+/// [`LANES`] poses of the fitness: the poses for tau-kin's blocked IK and their measured `z`.
+#[derive(Clone, Debug, PartialEq)]
+struct Block {
+    poses: PoseBlock,
+    /// Measured `z[arm][lane]`, padded as the poses are.
+    measured: [[f64; LANES]; 3],
+}
+
+/// The appendix `fitness_function` on a path, minimised as `f = E_1 + E_2 + E_3` (metres).
+///
+/// See the module docs for the equation and the two [`Sentinel`] modes.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ThesisFitness {
+    pub(super) terms: ModelTerms,
+    sentinel: Sentinel,
+    pub(super) poses: Vec<PoseTerms>,
+    /// The same poses in blocks of [`LANES`], structure of arrays, for [`Self::rmse`].
+    blocks: Vec<Block>,
+    /// Indices (in the path) of the poses used.
+    pub(super) kept: Vec<usize>,
+    /// Measured `z`, one row per kept pose (`9e9` in not-real cells with `Thesis9e9`).
+    pub(super) measured: Vec<[f64; 3]>,
+    excluded: Vec<ExcludedPose>,
+    /// `(pose index in the path, arm 0..3)` where the measured value is the sentinel.
+    hidden: Vec<(usize, usize)>,
+    pub(super) path: Vec<Pose>,
+}
+
+impl ThesisFitness {
+    /// The fitness of a simulated calibration: the "measured" `z` is the IK of `nominal` (the
+    /// true lengths and the angle reading) on `poses`.
+    pub fn simulated(
+        nominal: &ThesisModel,
+        poses: &[Pose],
+        sentinel: Sentinel,
+    ) -> Result<ThesisFitness, ThesisError> {
+        if poses.is_empty() {
+            return Err(ThesisError::EmptyPath);
+        }
+        let terms = *nominal.terms();
+        let lengths = nominal.lengths();
+        let reach_sq = terms.reach_sq(lengths[2]);
+        let mut out = ThesisFitness {
+            terms,
+            sentinel,
+            poses: Vec::new(),
+            blocks: Vec::new(),
+            kept: Vec::new(),
+            measured: Vec::new(),
+            excluded: Vec::new(),
+            hidden: Vec::new(),
+            path: poses.to_vec(),
+        };
+        for (index, pose) in poses.iter().enumerate() {
+            let nonfinite = pose.tcp.iter().find(|v| !v.is_finite());
+            if let Some(&value) = nonfinite {
+                return Err(ThesisError::InvalidPose {
+                    index,
+                    source: KinError::NotFinite {
+                        what: "TCP position",
+                        value,
+                    },
+                });
+            }
+            let pc = terms.pose(&pose.tcp, pose.config);
+            match sentinel {
+                Sentinel::Thesis9e9 => {
+                    let (q, fail) = terms.pose_q(&pc, &lengths, reach_sq, true);
+                    for k in 0..3 {
+                        if fail & (1 << k) != 0 {
+                            out.hidden.push((index, k));
+                        }
+                    }
+                    out.poses.push(pc);
+                    out.kept.push(index);
+                    out.measured.push(q);
+                }
+                Sentinel::Exclude => match nominal.ik(&pose.tcp, pose.config) {
+                    Ok(q) => {
+                        out.poses.push(pc);
+                        out.kept.push(index);
+                        out.measured.push([q.x, q.y, q.z]);
+                    }
+                    Err(reason) => out.excluded.push(ExcludedPose {
+                        index,
+                        tcp: [pose.tcp.x, pose.tcp.y, pose.tcp.z],
+                        reason,
+                    }),
+                },
+            }
+        }
+        out.blocks = PoseBlock::pack(&out.poses)
+            .into_iter()
+            .zip(lanes(&out.measured))
+            .map(|(poses, measured)| Block { poses, measured })
+            .collect();
+        if out.poses.is_empty() {
+            return Err(ThesisError::NoReachablePose {
+                poses: poses.len(),
+                first: out.excluded[0].reason.clone(),
+            });
+        }
+        Ok(out)
+    }
+
+    /// The angle reading of the model.
+    pub fn angles(&self) -> AngleReading {
+        self.terms.angles()
+    }
+
+    /// The sentinel mode.
+    pub fn sentinel(&self) -> Sentinel {
+        self.sentinel
+    }
+
+    /// The whole path given to the constructor.
+    pub fn path(&self) -> &[Pose] {
+        &self.path
+    }
+
+    /// Indices (in the path) of the poses in the fitness.
+    pub fn kept(&self) -> &[usize] {
+        &self.kept
+    }
+
+    /// Poses excluded up front ([`Sentinel::Exclude`] only).
+    pub fn excluded(&self) -> &[ExcludedPose] {
+        &self.excluded
+    }
+
+    /// `(pose index, arm 0..3)` whose measured value is the sentinel ([`Sentinel::Thesis9e9`]).
+    pub fn hidden_cells(&self) -> &[(usize, usize)] {
+        &self.hidden
+    }
+
+    /// The measured `z`, one row per kept pose, metres.
+    pub fn measured(&self) -> &[[f64; 3]] {
+        &self.measured
+    }
+
+    /// Number of poses in the fitness (`n` of the mean).
+    pub fn len(&self) -> usize {
+        self.poses.len()
+    }
+
+    /// Whether the fitness has no pose (never true for a constructed fitness).
+    pub fn is_empty(&self) -> bool {
+        self.poses.is_empty()
+    }
+
+    /// The predicted `zhat`, one row per kept pose, with the sentinel in not-real cells, and
+    /// the bit mask of not-real arms per pose (bit k for arm k + 1).
+    pub fn predict(&self, lengths: &[f64; 3]) -> Vec<([f64; 3], u8)> {
+        let reach_sq = self.terms.reach_sq(lengths[2]);
+        let clamp = self.sentinel == Sentinel::Thesis9e9;
+        self.poses
+            .iter()
+            .map(|p| self.terms.pose_q(p, lengths, reach_sq, clamp))
+            .collect()
+    }
+
+    /// The per-actuator RMSE `[E_1, E_2, E_3]`, metres (with the sentinel in `zhat` where a
+    /// trial cannot reach).
+    #[inline]
+    pub fn rmse(&self, lengths: &[f64; 3]) -> [f64; 3] {
+        let reach_sq = self.terms.reach_sq(lengths[2]);
+        let clamp = self.sentinel == Sentinel::Thesis9e9;
+        let mut s = [0.0f64; 3];
+        for b in &self.blocks {
+            let zhat = b.poses.q(&self.terms, lengths, reach_sq, clamp);
+            let mut d = [[0.0f64; LANES]; 3];
+            for k in 0..3 {
+                for i in 0..LANES {
+                    d[k][i] = b.measured[k][i] - zhat[k][i];
+                }
+            }
+            // Summed pose by pose, in path order, as the scalar definition.
+            for k in 0..3 {
+                for v in &d[k][..b.poses.poses()] {
+                    s[k] += v * v;
+                }
+            }
+        }
+        let n = self.poses.len() as f64;
+        s.map(|v| (v / n).sqrt())
+    }
+
+    /// [`Self::rmse`] pose by pose through the scalar IK (the reference for the blocked form).
+    pub fn rmse_scalar(&self, lengths: &[f64; 3]) -> [f64; 3] {
+        let reach_sq = self.terms.reach_sq(lengths[2]);
+        let clamp = self.sentinel == Sentinel::Thesis9e9;
+        let mut s = [0.0f64; 3];
+        for (p, z) in self.poses.iter().zip(&self.measured) {
+            let (q, _) = self.terms.pose_q(p, lengths, reach_sq, clamp);
+            for k in 0..3 {
+                let d = z[k] - q[k];
+                s[k] += d * d;
+            }
+        }
+        let n = self.poses.len() as f64;
+        s.map(|v| (v / n).sqrt())
+    }
+
+    /// `f = E_1 + E_2 + E_3`, metres (the printed "Final RMSE" at the best point).
+    #[inline]
+    pub fn value(&self, lengths: &[f64; 3]) -> f64 {
+        let e = self.rmse(lengths);
+        e[0] + e[1] + e[2]
+    }
+
+    /// The appendix's `fitness = -f`.
+    pub fn thesis_fitness(&self, lengths: &[f64; 3]) -> f64 {
+        -self.value(lengths)
+    }
+}
+
+impl Objective for ThesisFitness {
+    fn dim(&self) -> usize {
+        3
+    }
+    fn value(&self, x: &[f64]) -> f64 {
+        ThesisFitness::value(self, &[x[0], x[1], x[2]])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_print() {
+        assert_eq!(Sentinel::Thesis9e9.to_string(), "thesis-9e9");
+    }
+}
