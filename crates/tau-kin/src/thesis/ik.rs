@@ -143,6 +143,7 @@ impl ModelTerms {
     }
 
     /// The angle reading.
+    #[inline]
     pub fn angles(&self) -> AngleReading {
         self.angles
     }
@@ -279,6 +280,7 @@ impl PoseBlock {
     }
 
     /// Number of poses in the block (the lanes after them are padding).
+    #[inline]
     pub fn poses(&self) -> usize {
         self.poses
     }
