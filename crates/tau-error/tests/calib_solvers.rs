@@ -215,11 +215,16 @@ fn the_result_file_has_the_issue_fields_and_the_geometry_round_trips() {
         encoder_offset: 0.5e-3,
         ..Perturbation::default()
     };
-    // Seed 12: the calibrated geometries of seeds 5..11 do not pass the exact round trip at
-    // the end, because serde_json's default float parser (no `float_roundtrip`) can read the
-    // shortest decimal of a double one ulp off. That is a defect of the geometry reader, to be
-    // fixed on its own (the fix changes the numbers read from geometry files).
-    let truth = links(perturbed_machine(12, &e));
+    // Seeds 5..=11 once failed the exact geometry round trip at the end (a float parser that
+    // read the shortest decimal of a double one ulp off); serde_json's `float_roundtrip` reads
+    // them exactly.
+    for seed in 5..=12 {
+        round_trip_case(seed, &e);
+    }
+}
+
+fn round_trip_case(seed: u64, e: &Perturbation) {
+    let truth = links(perturbed_machine(seed, e));
     let ms = simulate(&truth, &box_poses(6, 20), &Noise::isotropic(5e-6, 1e-6), 1).unwrap();
     let model = ErrorModel::new(ErrorModelKind::Link6Enc, &Machine::links_nominal()).unwrap();
     let cal = identify(&model, &ms, &IdentifyOptions::default()).unwrap();

@@ -1,6 +1,8 @@
 //! The 6-link geometry file: the nominal values, round trips, the flat parameter vector, and a
 //! typed error naming the field for every kind of malformed file.
 
+mod common;
+
 use tau_kin::KinError;
 use tau_kin::Vec3;
 use tau_kin::links::{LinkGeometry, N_PARAMS, NOMINAL_LINKS_JSON};
@@ -119,6 +121,30 @@ fn to_json_string_round_trips_exactly() {
         0
     );
     assert_eq!(text.matches("encoder_offset").count(), 1);
+}
+
+/// Every number of a written geometry reads back to the same bits: 500 seeded geometries with
+/// every length, joint, track and offset perturbed (without correctly rounded float parsing,
+/// about 4 % of such numbers came back one ulp off).
+#[test]
+fn perturbed_geometries_round_trip_to_the_bit() {
+    let mut rng = common::Rng(20261217);
+    for _ in 0..500 {
+        let mut g = LinkGeometry::nominal();
+        for l in g.links.iter_mut() {
+            l.length += rng.uniform(-2e-3, 2e-3);
+            l.base += rng.vec(1e-3);
+            l.platform += rng.vec(1e-3);
+        }
+        for t in g.tracks.iter_mut() {
+            t.origin += rng.vec(1e-3);
+            t.direction += rng.vec(1e-3);
+            t.encoder_offset = rng.uniform(-5e-4, 5e-4);
+        }
+        let back = LinkGeometry::from_json_str(&g.to_json_string()).unwrap();
+        let bits = |g: &LinkGeometry| g.params().iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&back), bits(&g));
+    }
 }
 
 #[test]
