@@ -12,7 +12,9 @@ pub mod thesis;
 pub mod validate;
 
 pub use atomic::{WriteError, write_atomic};
-pub use table::{Column, DataError, Row, Table};
+pub use table::{
+    Column, DataError, Row, STDIN_NAME, Table, input_name, is_stdin, read_input, read_input_text,
+};
 
 pub use identify::{
     Calibration, FixedParameter, IdentifyError, IdentifyOptions, ParameterEstimate, SolverKind,

@@ -14,7 +14,7 @@
 //! caller writes files atomically); numbers are written in the shortest form that reads back
 //! to the same `f64`, so a write-read round trip is exact.
 
-use crate::table::{Column, DataError, Table};
+use crate::table::{Column, DataError, Table, input_name, read_input};
 use std::fmt::Write as _;
 use std::path::Path;
 use tau_kin::{Config, Vec3};
@@ -129,14 +129,10 @@ pub fn parse_poses(file: &str, bytes: &[u8]) -> Result<Vec<PoseSpec>, DataError>
         .collect()
 }
 
-/// Reads a poses file.
+/// Reads a poses file (standard input for `-`).
 pub fn read_poses(path: &Path) -> Result<Vec<PoseSpec>, DataError> {
-    let file = path.display().to_string();
-    let bytes = std::fs::read(path).map_err(|source| DataError::Io {
-        file: file.clone(),
-        source,
-    })?;
-    parse_poses(&file, &bytes)
+    let bytes = read_input(path)?;
+    parse_poses(&input_name(path), &bytes)
 }
 
 /// Parses a measurements file's bytes (`file` names it in messages).
@@ -164,14 +160,10 @@ pub fn parse_measurements(file: &str, bytes: &[u8]) -> Result<Vec<Measurement>, 
         .collect()
 }
 
-/// Reads a measurements file.
+/// Reads a measurements file (standard input for `-`).
 pub fn read_measurements(path: &Path) -> Result<Vec<Measurement>, DataError> {
-    let file = path.display().to_string();
-    let bytes = std::fs::read(path).map_err(|source| DataError::Io {
-        file: file.clone(),
-        source,
-    })?;
-    parse_measurements(&file, &bytes)
+    let bytes = read_input(path)?;
+    parse_measurements(&input_name(path), &bytes)
 }
 
 /// The poses as CSV text with header `x,y,z,c1,c2,c3`.

@@ -3,18 +3,65 @@
 //!
 //! A header line names the columns; every required column must be present, optional ones may
 //! be, nothing else may (so a misspelt column is an error, not a silently ignored one). A UTF-8
-//! byte-order mark and CRLF line ends are accepted; blank lines are skipped.
+//! byte-order mark and CRLF line ends are accepted; blank lines are skipped. Fields are
+//! separated by commas and numbers use a decimal point: a file separated by `;` or tabs, or
+//! with decimal commas, is refused with a message that says how to convert it (a `;` file
+//! usually has decimal commas too, so reading it as it stands would be a guess).
+//!
+//! The path `-` means standard input ([`read_input`]); messages name it `<stdin>`.
 
 use std::collections::HashMap;
 use std::fmt;
+use std::io::Read;
 use std::path::Path;
+
+/// How messages name standard input (the path `-`).
+pub const STDIN_NAME: &str = "<stdin>";
+
+/// Whether `path` stands for standard input (it is `-`).
+pub fn is_stdin(path: &Path) -> bool {
+    path.as_os_str() == "-"
+}
+
+/// How messages name the input `path`: `<stdin>` for `-`, else the path as given.
+pub fn input_name(path: &Path) -> String {
+    if is_stdin(path) {
+        STDIN_NAME.to_string()
+    } else {
+        path.display().to_string()
+    }
+}
+
+/// Reads all of the file `path`, or standard input where `path` is `-`.
+pub fn read_input(path: &Path) -> Result<Vec<u8>, DataError> {
+    let mut bytes = Vec::new();
+    let read = if is_stdin(path) {
+        std::io::stdin().lock().read_to_end(&mut bytes).map(|_| ())
+    } else {
+        std::fs::read(path).map(|b| bytes = b)
+    };
+    read.map_err(|source| DataError::Io {
+        file: input_name(path),
+        source,
+    })?;
+    Ok(bytes)
+}
+
+/// Reads all of the file `path`, or standard input where `path` is `-`, as UTF-8 text.
+pub fn read_input_text(path: &Path) -> Result<String, DataError> {
+    let bytes = read_input(path)?;
+    String::from_utf8(bytes).map_err(|e| DataError::Io {
+        file: input_name(path),
+        source: std::io::Error::new(std::io::ErrorKind::InvalidData, e),
+    })
+}
 
 /// Why a data file cannot be used.
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum DataError {
-    /// The file cannot be read.
-    #[error("{file}: cannot read: {source}")]
+    /// The file cannot be read (the OS's reason is the source, so a chain prints it once).
+    #[error("{file}: cannot read")]
     Io {
         /// The file.
         file: String,
@@ -119,6 +166,42 @@ impl Column {
     }
 }
 
+/// A field separator other than the comma, as a message names it and a hint converts it.
+struct Separator {
+    /// How a message names it.
+    name: &'static str,
+    /// The command that turns a file separated by it into CSV.
+    convert: &'static str,
+}
+
+/// The separator other than the comma that a field holds, if any (`;` or tab).
+fn foreign_separator(field: &str) -> Option<Separator> {
+    if field.contains('\t') {
+        Some(Separator {
+            name: "tabs",
+            convert: "tr '\\t' ','",
+        })
+    } else if field.contains(';') {
+        Some(Separator {
+            name: "`;`",
+            convert: "tr ';' ','",
+        })
+    } else {
+        None
+    }
+}
+
+/// The message for a header field that holds a `;` or a tab: the file is not comma-separated.
+fn separator_message(field: &str) -> Option<String> {
+    let sep = foreign_separator(field)?;
+    Some(format!(
+        "the header is separated by {}, but tau reads comma-separated values with a decimal \
+         point; convert the file with `{}`, or, if its numbers have decimal commas (\"1,25\"), \
+         with `sed 's/,/./g' | {}`",
+        sep.name, sep.convert, sep.convert
+    ))
+}
+
 struct Names<'a>(&'a [Column]);
 
 impl fmt::Display for Names<'_> {
@@ -139,14 +222,10 @@ impl fmt::Display for Names<'_> {
 }
 
 impl Table {
-    /// Reads `path` with the given columns.
+    /// Reads `path` (standard input for `-`) with the given columns.
     pub fn read(path: &Path, columns: &[Column]) -> Result<Table, DataError> {
-        let file = path.display().to_string();
-        let bytes = std::fs::read(path).map_err(|source| DataError::Io {
-            file: file.clone(),
-            source,
-        })?;
-        Table::parse(&file, &bytes, columns)
+        let bytes = read_input(path)?;
+        Table::parse(&input_name(path), &bytes, columns)
     }
 
     /// Parses the bytes of a file named `file` (used in messages) with the given columns.
@@ -202,6 +281,9 @@ impl Table {
         let mut index = HashMap::new();
         for (i, name) in names.iter().enumerate() {
             if !columns.iter().any(|c| c.name == name) {
+                if let Some(message) = separator_message(name) {
+                    return Err(header_error(message));
+                }
                 return Err(header_error(format!(
                     "unknown column `{name}` (the columns are {})",
                     Names(columns)
@@ -228,15 +310,22 @@ impl Table {
                 continue;
             }
             if r.len() != names.len() {
+                let mut message = format!(
+                    "{} fields, but the header has {} columns ({})",
+                    r.len(),
+                    names.len(),
+                    names.join(",")
+                );
+                if let Some(sep) = r.iter().find_map(foreign_separator) {
+                    message += &format!(
+                        "; this line is separated by {}, but fields must be separated by commas",
+                        sep.name
+                    );
+                }
                 return Err(DataError::Line {
                     file: file.to_string(),
                     line,
-                    message: format!(
-                        "{} fields, but the header has {} columns ({})",
-                        r.len(),
-                        names.len(),
-                        names.join(",")
-                    ),
+                    message,
                 });
             }
             rows.push(Row {
@@ -313,6 +402,13 @@ impl Table {
             Ok(v) if v.is_finite() => Ok(v),
             Ok(_) => Err(self.field_error(row, column, text, "is not a finite number")),
             Err(_) if text.is_empty() => Err(self.field_error(row, column, text, "is empty")),
+            Err(_) if text.contains(',') && text.replace(',', ".").parse::<f64>().is_ok() => {
+                let reason = format!(
+                    "is not a number: write it with a decimal point ({}), not a decimal comma",
+                    text.replace(',', ".")
+                );
+                Err(self.field_error(row, column, text, &reason))
+            }
             Err(_) => Err(self.field_error(row, column, text, "is not a number")),
         }
     }
@@ -436,5 +532,62 @@ mod tests {
             t.require_rows(1, "").unwrap_err().to_string(),
             "p.csv: 0 data rows, at least 1 needed"
         );
+    }
+
+    #[test]
+    fn a_semicolon_or_tab_separated_file_is_refused_with_a_conversion_hint() {
+        let e = parse("x;y\n1,25;2,5\n").unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "p.csv:1: the header is separated by `;`, but tau reads comma-separated values with \
+             a decimal point; convert the file with `tr ';' ','`, or, if its numbers have \
+             decimal commas (\"1,25\"), with `sed 's/,/./g' | tr ';' ','`"
+        );
+        let e = parse("\n\nx\ty\n1\t2\n").unwrap_err().to_string();
+        assert!(
+            e.starts_with("p.csv:3: the header is separated by tabs,"),
+            "{e}"
+        );
+        assert!(e.contains("`tr '\\t' ','`"), "{e}");
+    }
+
+    #[test]
+    fn a_line_separated_otherwise_than_its_header_says_so() {
+        let e = parse("x,y\n1;2\n").unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "p.csv:2: 1 fields, but the header has 2 columns (x,y); this line is separated by \
+             `;`, but fields must be separated by commas"
+        );
+    }
+
+    #[test]
+    fn a_decimal_comma_is_named_with_its_decimal_point_form() {
+        let t = parse("x,y\n\"1,25\",2\n\"1,2,3\",2\n").unwrap();
+        assert_eq!(
+            t.number(&t.rows()[0], "x", None).unwrap_err().to_string(),
+            "p.csv:2: column `x`: \"1,25\" is not a number: write it with a decimal point \
+             (1.25), not a decimal comma"
+        );
+        assert_eq!(
+            t.number(&t.rows()[1], "x", None).unwrap_err().to_string(),
+            "p.csv:3: column `x`: \"1,2,3\" is not a number"
+        );
+    }
+
+    #[test]
+    fn a_read_error_names_the_file_and_leaves_the_reason_to_the_source() {
+        let e = Table::read(Path::new("/nonexistent/p.csv"), &POSES).unwrap_err();
+        assert_eq!(e.to_string(), "/nonexistent/p.csv: cannot read");
+        let source = std::error::Error::source(&e).unwrap();
+        let io = source.downcast_ref::<std::io::Error>().unwrap();
+        assert_eq!(io.kind(), std::io::ErrorKind::NotFound);
+    }
+
+    #[test]
+    fn standard_input_is_named_stdin() {
+        assert_eq!(input_name(Path::new("-")), "<stdin>");
+        assert_eq!(input_name(Path::new("./-")), "./-");
+        assert!(is_stdin(Path::new("-")) && !is_stdin(Path::new("./-")));
     }
 }
