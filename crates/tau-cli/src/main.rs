@@ -22,9 +22,11 @@ fn main() -> ExitCode {
     }
 }
 
-/// Runs the parsed command: its flags become values, the command runs on them. The exit code
-/// is for success or a partly failed batch.
+/// Runs the parsed command: the one check of the files it reads and writes (no output replaces
+/// an input), then its flags become values and the command runs on them. The exit code is for
+/// success or a partly failed batch.
 fn run(cli: Cli) -> anyhow::Result<ExitCode> {
+    values::files(&cli.command).check()?;
     match cli.command {
         Command::Ik(a) => kinematics::ik(&a),
         Command::Fk(a) => kinematics::fk(&a),

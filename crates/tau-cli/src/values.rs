@@ -1,15 +1,19 @@
 //! Flags become values once: the machine, the error model, the identification options, the
 //! measurements and the settings each command runs with, read and checked here. The commands
-//! take these values and see no flag.
+//! take these values and see no flag. [`files`] lists what each command reads and writes, so
+//! that one check keeps every output off every input before anything is read.
 
 use crate::flags::{
-    AngleArg, CalibrateArgs, DemoArgs, Format, ReportArgs, SimulateArgs, ValidateArgs,
+    AngleArg, CalibrateArgs, Command, DemoArgs, Format, PathKind, ReportArgs, SimulateArgs,
+    ValidateArgs,
 };
+use crate::output::report::report_files;
 use anyhow::Context;
 use std::path::{Path, PathBuf};
 use tau_error::{
     ErrorModel, ErrorModelKind, IdentifyOptions, Measurement, Noise, PoseSpec, ResultFile,
-    default_error_model, read_bounds, read_measurements, read_poses,
+    default_error_model, input_name, is_stdin, read_bounds, read_input_text, read_measurements,
+    read_poses,
 };
 use tau_kin::AngleReading;
 use tau_kin::Machine;
@@ -20,10 +24,9 @@ pub fn machine(path: Option<&Path>, angles: Option<AngleArg>) -> anyhow::Result<
     match path {
         None => Ok(Machine::links_nominal()),
         Some(p) => {
-            let text = std::fs::read_to_string(p)
-                .with_context(|| format!("cannot read {}", p.display()))?;
+            let text = read_input_text(p)?;
             Machine::from_json_str(&text, angles)
-                .with_context(|| format!("{}: unusable geometry", p.display()))
+                .with_context(|| format!("{}: unusable geometry", input_name(p)))
         }
     }
 }
@@ -38,7 +41,7 @@ pub fn error_model(kind: Option<ErrorModelKind>, machine: &Machine) -> anyhow::R
 pub fn measurements(path: &Path) -> anyhow::Result<Vec<Measurement>> {
     let ms = read_measurements(path)?;
     if ms.is_empty() {
-        anyhow::bail!("{}: 0 data rows, at least 1 needed", path.display());
+        anyhow::bail!("{}: 0 data rows, at least 1 needed", input_name(path));
     }
     Ok(ms)
 }
@@ -47,7 +50,7 @@ pub fn measurements(path: &Path) -> anyhow::Result<Vec<Measurement>> {
 pub fn poses(path: &Path) -> anyhow::Result<Vec<PoseSpec>> {
     let poses = read_poses(path)?;
     if poses.is_empty() {
-        anyhow::bail!("{}: 0 data rows, at least 1 needed", path.display());
+        anyhow::bail!("{}: 0 data rows, at least 1 needed", input_name(path));
     }
     Ok(poses)
 }
@@ -59,10 +62,9 @@ pub fn noise_from_um(tracker_sigma_um: f64, encoder_sigma_um: f64, resolution_um
     n
 }
 
-/// A path for the inputs of a result, or `default`.
+/// A path for the inputs of a result (`<stdin>` for `-`), or `default`.
 fn path_or(p: Option<&Path>, default: &str) -> String {
-    p.map(|p| p.display().to_string())
-        .unwrap_or_else(|| default.to_string())
+    p.map(input_name).unwrap_or_else(|| default.to_string())
 }
 
 /// `tau simulate`: the machine, the poses, the noise and where the measurements go.
@@ -181,7 +183,7 @@ fn identify_options(a: &CalibrateArgs, model: &ErrorModel) -> anyhow::Result<Ide
 fn calibrate_inputs(a: &CalibrateArgs, model: &ErrorModel) -> Vec<(String, String)> {
     vec![
         ("command".into(), "tau calibrate".into()),
-        ("measurements".into(), a.measurements.display().to_string()),
+        ("measurements".into(), input_name(&a.measurements)),
         (
             "geometry".into(),
             path_or(a.geometry.as_deref(), "built-in nominal 6-link geometry"),
@@ -245,12 +247,11 @@ pub struct ReportJob {
 impl ReportJob {
     /// Reads the result file the flags name.
     pub fn new(a: &ReportArgs) -> anyhow::Result<ReportJob> {
-        let text = std::fs::read_to_string(&a.result)
-            .with_context(|| format!("cannot read {}", a.result.display()))?;
+        let text = read_input_text(&a.result)?;
         let result = ResultFile::from_json_str(&text).map_err(|e| {
             anyhow::anyhow!(
                 "{}:{}: not a calibration result: {e}",
-                a.result.display(),
+                input_name(&a.result),
                 e.line()
             )
         })?;
@@ -298,5 +299,202 @@ impl DemoJob {
             quiet: a.quiet,
             format: a.format,
         }
+    }
+}
+
+/// A file a command reads, by the flag that names it.
+struct Input {
+    flag: &'static str,
+    path: PathBuf,
+}
+
+/// A file a command writes, by the flag that names it (a report folder names several).
+struct Output {
+    flag: &'static str,
+    given: PathBuf,
+    file: PathBuf,
+}
+
+impl Output {
+    /// How a message names the output: `--output r.json`, or `--report out (out/report.html)`.
+    fn label(&self) -> String {
+        if self.given == self.file {
+            format!("{} {}", self.flag, self.given.display())
+        } else {
+            format!(
+                "{} {} (its {})",
+                self.flag,
+                self.given.display(),
+                self.file.display()
+            )
+        }
+    }
+}
+
+/// What a command reads and writes: every input, by flag, and every file it writes.
+#[derive(Default)]
+pub struct Files {
+    inputs: Vec<Input>,
+    outputs: Vec<Output>,
+}
+
+impl Files {
+    fn input(mut self, flag: &'static str, path: Option<&Path>) -> Files {
+        if let Some(p) = path {
+            self.inputs.push(Input {
+                flag,
+                path: p.to_path_buf(),
+            });
+        }
+        self
+    }
+
+    fn output(mut self, flag: &'static str, path: Option<&Path>) -> Files {
+        if let Some(p) = path {
+            self.outputs.push(Output {
+                flag,
+                given: p.to_path_buf(),
+                file: p.to_path_buf(),
+            });
+        }
+        self
+    }
+
+    fn report(mut self, flag: &'static str, dir: Option<&Path>) -> Files {
+        if let Some(d) = dir {
+            for file in report_files(d) {
+                self.outputs.push(Output {
+                    flag,
+                    given: d.to_path_buf(),
+                    file,
+                });
+            }
+        }
+        self
+    }
+
+    /// Refuses (exit 2, before anything is read or written) two inputs on standard input, an
+    /// output that is one of the inputs, and two outputs that are one file; a file is the same
+    /// however its path is spelt: relative or absolute, through a symbolic or a hard link.
+    pub fn check(&self) -> anyhow::Result<()> {
+        let stdin: Vec<&Input> = self.inputs.iter().filter(|i| is_stdin(&i.path)).collect();
+        if let [first, second, ..] = stdin.as_slice() {
+            anyhow::bail!(
+                "{} and {} both read standard input (`-`); at most one input can",
+                first.flag,
+                second.flag
+            );
+        }
+        for o in &self.outputs {
+            for i in &self.inputs {
+                let read = if is_stdin(&i.path) {
+                    // Standard input redirected from a file is that file.
+                    Path::new("/dev/stdin")
+                } else {
+                    &i.path
+                };
+                if std::fs::metadata(read).is_ok_and(|m| m.is_file()) && same_file(read, &o.file) {
+                    anyhow::bail!(
+                        "{} is the input {} {}: writing it would replace the input; nothing was \
+                         written, choose another output",
+                        o.label(),
+                        i.flag,
+                        input_name(&i.path)
+                    );
+                }
+            }
+        }
+        for (k, a) in self.outputs.iter().enumerate() {
+            if let Some(b) = self.outputs[k + 1..]
+                .iter()
+                .find(|b| same_file(&a.file, &b.file))
+            {
+                anyhow::bail!(
+                    "{} and {} are the same file: one would replace the other; nothing was \
+                     written, choose another output",
+                    a.label(),
+                    b.label()
+                );
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Whether `a` and `b` name one file: the same (device, inode) where both exist, or the same
+/// path once made absolute with symbolic links resolved.
+fn same_file(a: &Path, b: &Path) -> bool {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt;
+        if let (Ok(ma), Ok(mb)) = (std::fs::metadata(a), std::fs::metadata(b))
+            && (ma.dev(), ma.ino()) == (mb.dev(), mb.ino())
+        {
+            return true;
+        }
+    }
+    matches!((resolved(a), resolved(b)), (Some(x), Some(y)) if x == y)
+}
+
+/// `p` absolute with symbolic links resolved; for a file that does not exist yet, its folder
+/// resolved and its name. `None` where not even the folder exists.
+fn resolved(p: &Path) -> Option<PathBuf> {
+    if let Ok(c) = std::fs::canonicalize(p) {
+        return Some(c);
+    }
+    let name = p.file_name()?;
+    let dir = match p.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    Some(std::fs::canonicalize(dir).ok()?.join(name))
+}
+
+/// The files the command reads and writes (`tau demo` reads none).
+pub(crate) fn files(command: &Command) -> Files {
+    let f = Files::default();
+    match command {
+        Command::Ik(a) => f
+            .input("--geometry", a.model.geometry.as_deref())
+            .input("--input", a.input.as_deref())
+            .output("--output", a.output.as_deref()),
+        Command::Fk(a) => f
+            .input("--geometry", a.model.geometry.as_deref())
+            .input("--input", a.input.as_deref())
+            .output("--output", a.output.as_deref()),
+        Command::Simulate(a) => f
+            .input("--geometry", a.geometry.as_deref())
+            .input("--poses", Some(&a.poses))
+            .output("--output", a.output.as_deref()),
+        Command::Calibrate(a) => f
+            .input("--measurements", Some(&a.measurements))
+            .input("--geometry", a.geometry.as_deref())
+            .input("--bounds", a.bounds.as_deref())
+            .input("--validation", a.validation.as_deref())
+            .output("--output", a.output.as_deref())
+            .output("--output-geometry", a.output_geometry.as_deref())
+            .report("--report", a.report.as_deref()),
+        Command::Validate(a) => f
+            .input("--geometry", a.geometry.as_deref())
+            .input("--measurements", Some(&a.measurements))
+            .output("--output", a.output.as_deref()),
+        Command::Report(a) => f
+            .input("RESULT", Some(&a.result))
+            .report("--out", Some(&a.out)),
+        Command::Demo(_) => f,
+        Command::Path(a) => {
+            let geometry = match &a.kind {
+                PathKind::Random { geometry, .. } => geometry.as_deref(),
+                _ => None,
+            };
+            f.input("--geometry", geometry)
+                .output("--output", a.output.as_deref())
+        }
+        Command::Plan(a) => f
+            .input("--geometry", a.geometry.as_deref())
+            .output("--output", a.output.as_deref()),
+        Command::Observability(a) => f
+            .input("--poses", Some(&a.poses))
+            .input("--geometry", a.geometry.as_deref()),
     }
 }

@@ -14,21 +14,30 @@ pub struct Figure {
     pub svg: String,
 }
 
+/// The file stems of the figures, in the order [`figures`] draws them.
+pub const FIGURE_STEMS: [&str; 5] = [
+    "correlation",
+    "singular-values",
+    "residuals",
+    "validation-histogram",
+    "convergence",
+];
+
 /// Draws every figure of the report.
 pub fn figures(data: &ReportData) -> Result<Vec<Figure>, ReportError> {
     Ok(vec![
         Figure {
-            stem: "correlation",
+            stem: FIGURE_STEMS[0],
             heading: "Correlation matrix",
             svg: plots::heatmap(&data.correlation_names, &data.correlation)?,
         },
         Figure {
-            stem: "singular-values",
+            stem: FIGURE_STEMS[1],
             heading: "Singular values of the identification Jacobian",
             svg: plots::singular_values(&data.singular_values, data.condition_number)?,
         },
         Figure {
-            stem: "residuals",
+            stem: FIGURE_STEMS[2],
             heading: "Residuals per pose, before and after",
             svg: plots::before_after_bars(
                 &data.residuals_before_um,
@@ -38,7 +47,7 @@ pub fn figures(data: &ReportData) -> Result<Vec<Figure>, ReportError> {
             )?,
         },
         Figure {
-            stem: "validation-histogram",
+            stem: FIGURE_STEMS[3],
             heading: "Validation TCP errors, nominal and calibrated",
             svg: plots::histogram(
                 &data.validation_before_um,
@@ -47,7 +56,7 @@ pub fn figures(data: &ReportData) -> Result<Vec<Figure>, ReportError> {
             )?,
         },
         Figure {
-            stem: "convergence",
+            stem: FIGURE_STEMS[4],
             heading: "Solver convergence",
             svg: plots::convergence(&data.trace, "Objective against evaluation")?,
         },

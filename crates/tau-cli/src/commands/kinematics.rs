@@ -5,7 +5,7 @@ use crate::output::{JobFailed, emit, kin_error_is_input, num};
 use anyhow::Context;
 use serde_json::{Value, json};
 use std::process::ExitCode;
-use tau_error::{Column, Table};
+use tau_error::{Column, Table, input_name, read_input_text};
 use tau_kin::links::{LinkGeometry, LinkModel};
 use tau_kin::{
     Config, KinError, Machine, MachineJoints, MachinePose, ThesisGeometry, ThesisModel, Vec3,
@@ -38,13 +38,13 @@ impl From<MachinePose> for Printed {
 }
 
 fn read_text(path: &std::path::Path) -> anyhow::Result<String> {
-    std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))
+    Ok(read_input_text(path)?)
 }
 
 /// The machine of `--model`, `--geometry` and `--angles`: the family the flag names (not the
 /// one the file looks like), the built-in geometry without `--geometry`.
 fn load_machine(args: &ModelArgs) -> anyhow::Result<Machine> {
-    let unusable = |path: &std::path::Path| format!("{}: unusable geometry", path.display());
+    let unusable = |path: &std::path::Path| format!("{}: unusable geometry", input_name(path));
     match args.model {
         ModelKind::Thesis => {
             let angles = args.angles.unwrap_or(AngleArg::Radians).into();

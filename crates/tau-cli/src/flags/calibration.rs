@@ -83,13 +83,14 @@ Writes report/report.html (self-contained, opens from disk) and one SVG per figu
 #[derive(Debug, Args)]
 #[command(allow_negative_numbers = true)]
 pub struct SimulateArgs {
-    /// The true machine's geometry (JSON); default: the built-in nominal 6-link geometry.
+    /// The true machine's geometry (JSON; `-`: standard input); default: the built-in nominal
+    /// 6-link geometry.
     #[arg(long, value_name = "FILE")]
     pub geometry: Option<PathBuf>,
     /// Angle reading, for a thesis geometry.
     #[arg(long, value_enum)]
     pub angles: Option<AngleArg>,
-    /// Poses CSV (header `x,y,z[,c1,c2,c3]`).
+    /// Poses CSV (header `x,y,z[,c1,c2,c3]`; `-`: standard input).
     #[arg(long, value_name = "FILE")]
     pub poses: PathBuf,
     /// Tracker noise, standard deviation per axis, micrometres.
@@ -113,10 +114,11 @@ pub struct SimulateArgs {
 #[derive(Debug, Args)]
 #[command(allow_negative_numbers = true)]
 pub struct CalibrateArgs {
-    /// Measurements CSV (header `x,y,z,q1,q2,q3,c1,c2,c3[,id][,weight]`).
+    /// Measurements CSV (header `x,y,z,q1,q2,q3,c1,c2,c3[,id][,weight]`; `-`: standard input).
     #[arg(long, value_name = "FILE")]
     pub measurements: PathBuf,
-    /// Nominal geometry (JSON); default: the built-in nominal 6-link geometry.
+    /// Nominal geometry (JSON; `-`: standard input); default: the built-in nominal 6-link
+    /// geometry.
     #[arg(long, value_name = "FILE")]
     pub geometry: Option<PathBuf>,
     /// Angle reading, for a thesis geometry.
@@ -137,7 +139,7 @@ pub struct CalibrateArgs {
     /// Master seed of the runs.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
-    /// Bounds file (CSV name,lower,upper) for complex and hybrid.
+    /// Bounds file (CSV name,lower,upper; `-`: standard input) for complex and hybrid.
     #[arg(long, value_name = "FILE")]
     pub bounds: Option<PathBuf>,
     /// Half-width of the default bounds around nominal, millimetres (milliradians).
@@ -149,7 +151,7 @@ pub struct CalibrateArgs {
     /// Encoder noise for the weighting, micrometres.
     #[arg(long, value_parser = non_negative)]
     pub encoder_sigma_um: Option<f64>,
-    /// A separate measurement set to validate the result on.
+    /// A separate measurement set to validate the result on (`-`: standard input).
     #[arg(long, value_name = "FILE")]
     pub validation: Option<PathBuf>,
     /// Write the result as JSON to FILE.
@@ -176,13 +178,14 @@ pub struct CalibrateArgs {
 #[derive(Debug, Args)]
 #[command(allow_negative_numbers = true)]
 pub struct ValidateArgs {
-    /// Geometry to validate (JSON); default: the built-in nominal 6-link geometry.
+    /// Geometry to validate (JSON; `-`: standard input); default: the built-in nominal 6-link
+    /// geometry.
     #[arg(long, value_name = "FILE")]
     pub geometry: Option<PathBuf>,
     /// Angle reading, for a thesis geometry.
     #[arg(long, value_enum)]
     pub angles: Option<AngleArg>,
-    /// Measurements CSV.
+    /// Measurements CSV (`-`: standard input).
     #[arg(long, value_name = "FILE")]
     pub measurements: PathBuf,
     /// Output format.
@@ -196,7 +199,7 @@ pub struct ValidateArgs {
 /// Flags of `tau report`.
 #[derive(Debug, Args)]
 pub struct ReportArgs {
-    /// A result file written by `tau calibrate --output`.
+    /// A result file written by `tau calibrate --output` (`-`: standard input).
     pub result: PathBuf,
     /// Folder to write the report into (created if missing).
     #[arg(long, value_name = "DIR")]

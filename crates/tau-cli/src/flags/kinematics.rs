@@ -58,7 +58,7 @@ pub struct ModelArgs {
     /// Kinematic model.
     #[arg(long, value_enum, default_value_t = ModelKind::Links)]
     pub model: ModelKind,
-    /// Geometry file (JSON); default: the built-in geometry of the model.
+    /// Geometry file (JSON; `-`: standard input); default: the built-in geometry of the model.
     #[arg(long, value_name = "FILE")]
     pub geometry: Option<PathBuf>,
     /// Angle reading of the thesis model (default radians; only with --model thesis).
@@ -77,7 +77,7 @@ pub struct IkArgs {
     /// Configuration bits, one per arm (0: + root, 1: - root).
     #[arg(long, value_name = "C1,C2,C3", value_parser = config, conflicts_with = "input")]
     pub config: Option<Config>,
-    /// CSV file of poses (header `x,y,z[,c1,c2,c3]`).
+    /// CSV file of poses (header `x,y,z[,c1,c2,c3]`; `-`: standard input).
     #[arg(long, value_name = "FILE")]
     pub input: Option<PathBuf>,
     /// Write the results to FILE instead of standard output.
@@ -107,7 +107,8 @@ pub struct FkArgs {
     /// List every solution found from a documented set of starts, nearest to the guess first.
     #[arg(long)]
     pub all: bool,
-    /// CSV file of cart positions (header `q1,q2,q3[,c1,c2,c3][,near_x,near_y,near_z]`).
+    /// CSV file of cart positions (header `q1,q2,q3[,c1,c2,c3][,near_x,near_y,near_z]`; `-`:
+    /// standard input).
     #[arg(long, value_name = "FILE")]
     pub input: Option<PathBuf>,
     /// Write the results to FILE instead of standard output.

@@ -19,6 +19,11 @@ Examples:
   tau ik --input poses.csv --output q.csv
   tau fk 0.1852 0.5270 0.5062 --model thesis --near 1.4,0.3,1.1
 
+Any input FILE may be `-`, standard input (one input per command). No output replaces an
+input: an output that is one of the command's inputs (however its path is spelt, through a
+link too) is refused and nothing is written. Outputs are written whole or not at all; a new
+one gets the permissions the umask gives, a replaced one keeps its own.
+
 Exit codes: 0 success, 1 the job could not be done (e.g. a pose is out of reach),
 2 unusable input or flags.";
 

@@ -106,7 +106,8 @@ pub enum PathKind {
         /// Largest condition number of the kinematic Jacobian kept.
         #[arg(long, default_value_t = 100.0, value_parser = positive)]
         max_condition: f64,
-        /// Geometry (JSON) the poses must be valid for; default: the built-in nominal.
+        /// Geometry (JSON; `-`: standard input) the poses must be valid for; default: the
+        /// built-in nominal.
         #[arg(long, value_name = "FILE")]
         geometry: Option<PathBuf>,
     },
@@ -127,7 +128,8 @@ pub enum PathKind {
 #[derive(Debug, Args)]
 #[command(allow_negative_numbers = true)]
 pub struct PlanArgs {
-    /// Nominal geometry (JSON); default: the built-in nominal 6-link geometry.
+    /// Nominal geometry (JSON; `-`: standard input); default: the built-in nominal 6-link
+    /// geometry.
     #[arg(long, value_name = "FILE")]
     pub geometry: Option<PathBuf>,
     /// Error model whose parameters the poses must make observable.
@@ -168,10 +170,11 @@ pub struct PlanArgs {
 /// Flags of `tau observability`.
 #[derive(Debug, Args)]
 pub struct ObservabilityArgs {
-    /// Poses CSV (header `x,y,z[,c1,c2,c3]`).
+    /// Poses CSV (header `x,y,z[,c1,c2,c3]`; `-`: standard input).
     #[arg(long, value_name = "FILE")]
     pub poses: PathBuf,
-    /// Nominal geometry (JSON); default: the built-in nominal 6-link geometry.
+    /// Nominal geometry (JSON; `-`: standard input); default: the built-in nominal 6-link
+    /// geometry.
     #[arg(long, value_name = "FILE")]
     pub geometry: Option<PathBuf>,
     /// Error model.

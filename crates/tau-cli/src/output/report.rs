@@ -132,10 +132,24 @@ pub fn report_data(r: &ResultFile) -> ReportData {
     }
 }
 
+/// The report's page in its folder.
+const PAGE: &str = "report.html";
+
+/// Every file [`write_report`] writes into `dir`: the page and one SVG per figure.
+pub fn report_files(dir: &Path) -> Vec<PathBuf> {
+    std::iter::once(dir.join(PAGE))
+        .chain(
+            html::FIGURE_STEMS
+                .iter()
+                .map(|stem| dir.join(format!("{stem}.svg"))),
+        )
+        .collect()
+}
+
 /// Writes `report.html` and one SVG per figure into `dir` (created if missing); refuses to
 /// overwrite an existing report unless `force`. Returns the page's path.
 pub fn write_report(dir: &Path, result: &ResultFile, force: bool) -> anyhow::Result<PathBuf> {
-    let page = dir.join("report.html");
+    let page = dir.join(PAGE);
     if page.exists() && !force {
         anyhow::bail!("{} exists; add --force to overwrite it", page.display());
     }
