@@ -121,6 +121,37 @@ const POSE_CASES: &[Case] = &[
         expect: &["in.csv:2:", "`c2`", "\"2\"", "0 or 1"],
     },
     Case {
+        name: "semicolon separator and decimal commas",
+        content: "x;y;z\n1,4;0,2;1,1\n",
+        code: 2,
+        expect: &[
+            "in.csv:1:",
+            "separated by `;`",
+            "comma-separated",
+            "`tr ';' ','`",
+            "decimal commas",
+            "`sed 's/,/./g' | tr ';' ','`",
+        ],
+    },
+    Case {
+        name: "tab separator",
+        content: "x\ty\tz\n1.4\t0.2\t1.1\n",
+        code: 2,
+        expect: &["in.csv:1:", "separated by tabs", "`tr '\\t' ','`"],
+    },
+    Case {
+        name: "quoted decimal comma",
+        content: "x,y,z\n\"1,4\",0.2,1.1\n",
+        code: 2,
+        expect: &["in.csv:2:", "`x`", "\"1,4\"", "decimal point (1.4)"],
+    },
+    Case {
+        name: "semicolon line under a comma header",
+        content: "x,y,z\n1.4;0.2;1.1\n",
+        code: 2,
+        expect: &["in.csv:2:", "1 fields", "separated by `;`"],
+    },
+    Case {
         name: "unreachable pose",
         content: "x,y,z\n1.4,0.2,1.1\n1.2,0,-2.5\n",
         code: 1,

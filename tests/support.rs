@@ -66,6 +66,64 @@ pub fn tau_env(dir: &Path, args: &[&str], env: &[(&str, &str)]) -> Run {
     }
 }
 
+/// Runs `tau` with `args` in folder `dir`, with `input` on a pipe as its standard input.
+pub fn tau_piped(dir: &Path, args: &[&str], input: &[u8]) -> Run {
+    use std::io::Write;
+    let mut child = Command::new(tau_bin())
+        .args(args)
+        .current_dir(dir)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("run tau");
+    let mut stdin = child.stdin.take().expect("piped stdin");
+    // tau may stop reading early (a refused flag): a broken pipe is not the test's failure.
+    let _ = stdin.write_all(input);
+    drop(stdin);
+    let out = child.wait_with_output().expect("wait for tau");
+    Run {
+        code: out.status.code().unwrap_or(-1),
+        stdout: String::from_utf8_lossy(&out.stdout).into_owned(),
+        stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
+    }
+}
+
+/// Runs `tau` with `args` in folder `dir`, with the file `input` as its standard input
+/// (as the shell's `< input` does).
+pub fn tau_from_file(dir: &Path, args: &[&str], input: &Path) -> Run {
+    let out = Command::new(tau_bin())
+        .args(args)
+        .current_dir(dir)
+        .stdin(std::fs::File::open(input).expect("open standard input"))
+        .output()
+        .expect("run tau");
+    Run {
+        code: out.status.code().unwrap_or(-1),
+        stdout: String::from_utf8_lossy(&out.stdout).into_owned(),
+        stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
+    }
+}
+
+/// Runs `tau` with `args` in folder `dir` under the given umask (set in a shell for the
+/// child only: the test process's umask stays as it is).
+pub fn tau_umask(dir: &Path, umask: &str, args: &[&str]) -> Run {
+    let out = Command::new("sh")
+        .arg("-c")
+        .arg(format!("umask {umask} && exec \"$0\" \"$@\""))
+        .arg(tau_bin())
+        .args(args)
+        .current_dir(dir)
+        .stdin(Stdio::null())
+        .output()
+        .expect("run tau in sh");
+    Run {
+        code: out.status.code().unwrap_or(-1),
+        stdout: String::from_utf8_lossy(&out.stdout).into_owned(),
+        stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
+    }
+}
+
 /// A fresh temporary folder, removed when dropped.
 pub fn temp_dir() -> tempfile::TempDir {
     tempfile::tempdir().expect("temporary folder")
