@@ -16,8 +16,10 @@
 //! Ties go to the lowest candidate index, so the result depends only on the candidates.
 //! Candidates are grouped by configuration and a set never mixes configurations (no change of
 //! branch within a set): each configuration with at least `count` candidates is planned and
-//! the set of highest O1 is returned. The base set is that of all the candidates of the
-//! configuration.
+//! the set of highest O1 is returned. The search works on the base set of all the candidates
+//! of the configuration; the set's figures ([`Selection::observability`]) are those of the
+//! chosen poses alone, with their own base set, exactly as
+//! [`observability`](super::observability::observability) gives them for the same poses.
 
 use super::PlanError;
 use super::observability::{Observability, base_of, observability_of, scaled_jacobian};
@@ -39,7 +41,7 @@ pub struct Selection {
     pub config: [u8; 3],
     /// Swaps made by the exchange passes.
     pub exchanges: usize,
-    /// The set's observability (base set of the configuration's candidates).
+    /// The set's observability, as [`super::observability()`] gives it for these poses.
     pub observability: Observability,
 }
 
@@ -181,7 +183,7 @@ pub fn select_poses(
             },
             other => other,
         })?;
-        let (base, fixed) = base_of(model, &jac);
+        let (base, _) = base_of(model, &jac);
         let n = base.free.len();
         if 3 * count < n {
             return Err(PlanError::TooFewPoses {
@@ -195,7 +197,11 @@ pub fn select_poses(
         let (chosen, exchanges) = d_optimal(&blocks, count, n);
         let rows: Vec<usize> = chosen.iter().flat_map(|&c| 3 * c..3 * c + 3).collect();
         let sub = DMatrix::from_fn(rows.len(), jac.ncols(), |i, j| jac[(rows[i], j)]);
-        let obs = observability_of(model, &sub, &base.free, fixed, chosen.len());
+        // The figures of the chosen set are those of `observability` for these poses: the
+        // base set of the set itself, not of all the candidates (which can pick other
+        // columns of a dependent group and so give other singular values).
+        let (chosen_base, chosen_fixed) = base_of(model, &sub);
+        let obs = observability_of(model, &sub, &chosen_base.free, chosen_fixed, chosen.len());
         let better = best.as_ref().is_none_or(|b| obs.o1 > b.observability.o1);
         if better {
             best = Some(Selection {
