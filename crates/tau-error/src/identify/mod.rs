@@ -13,8 +13,9 @@
 //! 3. The identifiable base set by QR with column pivoting on the column-scaled weighted
 //!    Jacobian at nominal ([`rank`]); the other parameters are fixed at nominal, each with its
 //!    reason.
-//!    Fewer residuals than identifiable parameters plus one is an error
-//!    ([`IdentifyError::TooFewMeasurements`]); a fixed parameter of a model other than `full`
+//!    Fewer residuals than the model's identifiable parameters at nominal plus one is an
+//!    error ([`IdentifyError::TooFewMeasurements`], the same least number of measurements
+//!    whatever the number given, [`minimum`]); a fixed parameter of a model other than `full`
 //!    is also reported as a warning.
 //! 4. The solver ([`SolverKind`]) on the free parameters:
 //!    - `lm`: Levenberg-Marquardt on `sum_i |W_i r_i|^2` from nominal, unbounded, analytic
@@ -37,6 +38,7 @@
 //! `rms = sqrt(sum_i |r_i|^2 / M)`, `max = max_i |r_i|`, metres (of cart position in joint
 //! space, of TCP position in Cartesian space); per-axis RMS `sqrt(sum_i r_ia^2 / M)`.
 
+pub mod minimum;
 mod problem;
 pub mod rank;
 mod solve;
@@ -82,8 +84,9 @@ pub enum IdentifyError {
     /// Too few residuals for the identifiable parameters.
     #[error(
         "{measurements} measurements give {residuals} residuals, not more than the \
-         {parameters} identifiable parameters of `{model}`: at least {needed} measurements \
-         are needed"
+         {parameters} identifiable parameters of `{model}` at nominal: at least {needed} \
+         measurements are needed (3 residuals each, at least one more residual than \
+         identifiable parameters)"
     )]
     TooFewMeasurements {
         /// The error model.
@@ -92,9 +95,9 @@ pub enum IdentifyError {
         measurements: usize,
         /// Residuals (3 per measurement).
         residuals: usize,
-        /// Identifiable parameters.
+        /// Identifiable parameters of the model at nominal ([`minimum`]).
         parameters: usize,
-        /// The smallest number of measurements that would do.
+        /// The smallest number of measurements that would do: `parameters / 3 + 1`.
         needed: usize,
     },
     /// No parameter has an effect on the residuals.
@@ -496,14 +499,20 @@ pub fn identify(
         });
     }
     let mres = 3 * measurements.len();
-    if mres <= k {
-        return Err(IdentifyError::TooFewMeasurements {
-            model: model.name(),
-            measurements: measurements.len(),
-            residuals: mres,
-            parameters: k,
-            needed: k / 3 + 1,
-        });
+    // The measurements' own rank is at most 3M: the minimum is the model's (see `minimum`),
+    // needed only where 3M might not exceed it.
+    if mres <= n {
+        let parameters =
+            minimum::identifiable_parameters(model, measurements, opts.residual, opts.rank_rtol, k);
+        if mres <= parameters {
+            return Err(IdentifyError::TooFewMeasurements {
+                model: model.name(),
+                measurements: measurements.len(),
+                residuals: mres,
+                parameters,
+                needed: minimum::needed(parameters),
+            });
+        }
     }
     problem.free = base.free.clone();
     let mut solved = solve(&problem, &bounds, opts)?;
