@@ -3,29 +3,35 @@
 //! take these values and see no flag.
 
 use crate::flags::{
-    AngleArg, CalibrateArgs, DemoArgs, Format, ReportArgs, SimulateArgs, ValidateArgs,
+    AngleArg, CalibrateArgs, DemoArgs, ReportArgs, SimulateArgs, SummaryFormat, ValidateArgs,
 };
 use anyhow::Context;
 use std::path::{Path, PathBuf};
 use tau_error::{
     ErrorModel, ErrorModelKind, IdentifyOptions, Measurement, Noise, PoseSpec, ResultFile,
-    default_error_model, read_bounds, read_measurements, read_poses,
+    SolverKind, default_error_model, read_bounds, read_measurements, read_poses,
 };
 use tau_kin::AngleReading;
 use tau_kin::Machine;
 
-/// Reads a geometry file (either format) or the built-in 6-link nominal geometry.
+/// Reads a geometry file (either format) or the built-in 6-link nominal geometry. `--angles`
+/// is refused unless the geometry is a thesis geometry, the only one it applies to.
 pub fn machine(path: Option<&Path>, angles: Option<AngleArg>) -> anyhow::Result<Machine> {
-    let angles: AngleReading = angles.unwrap_or(AngleArg::Radians).into();
-    match path {
-        None => Ok(Machine::links_nominal()),
+    let reading: AngleReading = angles.unwrap_or(AngleArg::Radians).into();
+    let machine = match path {
+        None => Machine::links_nominal(),
         Some(p) => {
             let text = std::fs::read_to_string(p)
                 .with_context(|| format!("cannot read {}", p.display()))?;
-            Machine::from_json_str(&text, angles)
-                .with_context(|| format!("{}: unusable geometry", p.display()))
+            Machine::from_json_str(&text, reading)
+                .with_context(|| format!("{}: unusable geometry", p.display()))?
         }
+    };
+    if angles.is_some() && !matches!(machine, Machine::Thesis(_)) {
+        let what = path_or(path, "the built-in nominal geometry");
+        anyhow::bail!("--angles applies to a thesis geometry only; {what} is a 6-link geometry");
     }
+    Ok(machine)
 }
 
 /// The error model `kind`, or the machine's default, on `machine`.
@@ -126,7 +132,7 @@ pub struct CalibrateJob {
     /// Overwrite an existing report.
     pub force: bool,
     /// Summary as text or the result as JSON.
-    pub format: Format,
+    pub format: SummaryFormat,
     /// No progress spinner.
     pub quiet: bool,
 }
@@ -134,6 +140,7 @@ pub struct CalibrateJob {
 impl CalibrateJob {
     /// Reads the nominal machine, the bounds and the measurements the flags name.
     pub fn new(a: &CalibrateArgs) -> anyhow::Result<CalibrateJob> {
+        check_calibrate_flags(a)?;
         let nominal = machine(a.geometry.as_deref(), a.angles)?;
         let model = error_model(a.error_model, &nominal)?;
         let options = identify_options(a, &model)?;
@@ -159,14 +166,46 @@ impl CalibrateJob {
     }
 }
 
+/// Default of `--seed`.
+const DEFAULT_SEED: u64 = 0;
+/// Default of `--bound-half-width-mm`.
+const DEFAULT_BOUND_HALF_WIDTH_MM: f64 = 20.0;
+
+/// Refuses the flags of `tau calibrate` that would have no effect: a seed or bounds for `lm`
+/// with one run (unbounded, from nominal, no random start), encoder noise without tracker
+/// noise (the weighting is set by `--tracker-sigma-um`).
+fn check_calibrate_flags(a: &CalibrateArgs) -> anyhow::Result<()> {
+    if a.solver == SolverKind::Lm && a.restarts <= 1 {
+        let unused = [
+            (a.seed.is_some(), "--seed"),
+            (a.bounds.is_some(), "--bounds"),
+            (a.bound_half_width_mm.is_some(), "--bound-half-width-mm"),
+        ];
+        if let Some((_, flag)) = unused.iter().find(|(given, _)| *given) {
+            anyhow::bail!(
+                "{flag} has no effect with --solver lm and one run: lm runs unbounded from \
+                 nominal; use --solver complex or hybrid, or --restarts N (N > 1) for lm runs \
+                 from seeded starts inside the bounds"
+            );
+        }
+    }
+    if a.encoder_sigma_um.is_some() && a.tracker_sigma_um.is_none() {
+        anyhow::bail!(
+            "--encoder-sigma-um needs --tracker-sigma-um: the noise weighting is switched on by \
+             the tracker noise (give --tracker-sigma-um 0 for encoder noise alone)"
+        );
+    }
+    Ok(())
+}
+
 /// The options of an identification from the flags (reads the bounds file).
 fn identify_options(a: &CalibrateArgs, model: &ErrorModel) -> anyhow::Result<IdentifyOptions> {
     let mut opts = IdentifyOptions {
         residual: a.residual,
         solver: a.solver,
         restarts: a.restarts,
-        seed: a.seed,
-        bound_half_width: a.bound_half_width_mm * 1e-3,
+        seed: a.seed.unwrap_or(DEFAULT_SEED),
+        bound_half_width: bound_half_width_mm(a) * 1e-3,
         ..IdentifyOptions::default()
     };
     if let Some(p) = &a.bounds {
@@ -176,6 +215,10 @@ fn identify_options(a: &CalibrateArgs, model: &ErrorModel) -> anyhow::Result<Ide
         opts.noise = Some(noise_from_um(s, a.encoder_sigma_um.unwrap_or(0.0), 0.0));
     }
     Ok(opts)
+}
+
+fn bound_half_width_mm(a: &CalibrateArgs) -> f64 {
+    a.bound_half_width_mm.unwrap_or(DEFAULT_BOUND_HALF_WIDTH_MM)
 }
 
 fn calibrate_inputs(a: &CalibrateArgs, model: &ErrorModel) -> Vec<(String, String)> {
@@ -194,12 +237,12 @@ fn calibrate_inputs(a: &CalibrateArgs, model: &ErrorModel) -> Vec<(String, Strin
         ("solver".into(), a.solver.to_string()),
         ("residual".into(), a.residual.as_str().to_string()),
         ("restarts".into(), a.restarts.to_string()),
-        ("seed".into(), a.seed.to_string()),
+        ("seed".into(), a.seed.unwrap_or(DEFAULT_SEED).to_string()),
         (
             "bounds".into(),
             path_or(
                 a.bounds.as_deref(),
-                &format!("nominal +- {} mm", a.bound_half_width_mm),
+                &format!("nominal +- {} mm", bound_half_width_mm(a)),
             ),
         ),
         ("tau version".into(), env!("CARGO_PKG_VERSION").to_string()),
@@ -213,7 +256,7 @@ pub struct ValidateJob {
     /// The measurements.
     pub measurements: Vec<Measurement>,
     /// Text or JSON.
-    pub format: Format,
+    pub format: SummaryFormat,
     /// The figures' file, or standard output.
     pub output: Option<PathBuf>,
 }
@@ -281,7 +324,7 @@ pub struct DemoJob {
     /// No progress bar.
     pub quiet: bool,
     /// Summary as text or JSON.
-    pub format: Format,
+    pub format: SummaryFormat,
 }
 
 impl DemoJob {

@@ -1,6 +1,6 @@
 //! `tau calibrate`.
 
-use crate::flags::Format;
+use crate::flags::SummaryFormat;
 use crate::output::report::write_report;
 use crate::output::summary::summary_text;
 use crate::output::{emit, pipeline_failure, spinner};
@@ -32,8 +32,8 @@ pub fn run(job: CalibrateJob) -> anyhow::Result<ExitCode> {
         eprintln!("report: {}", path.display());
     }
     match job.format {
-        Format::Json => emit(None, &json)?,
-        _ => emit(None, &summary_text(&run))?,
+        SummaryFormat::Json => emit(None, &json)?,
+        SummaryFormat::Text => emit(None, &summary_text(&run))?,
     }
     Ok(ExitCode::SUCCESS)
 }

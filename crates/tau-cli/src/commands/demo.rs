@@ -2,7 +2,7 @@
 //! realistic noise, calibrated with `link6` and `full`, validated on a separate pose set, and
 //! reported.
 
-use crate::flags::Format;
+use crate::flags::SummaryFormat;
 use crate::output::pipeline_failure;
 use crate::output::report::write_report;
 use crate::output::summary::summary_text;
@@ -158,7 +158,7 @@ pub fn run(job: &DemoJob) -> anyhow::Result<ExitCode> {
     );
     out += &summary_text(full_run);
     out += &format!("\nreport: {}\nfiles:  {}\n", page.display(), dir.display());
-    if job.format == Format::Json {
+    if job.format == SummaryFormat::Json {
         let v = serde_json::json!({
             "seed": seed,
             "calibration_poses": ms.len(),

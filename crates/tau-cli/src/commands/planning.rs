@@ -1,6 +1,6 @@
 //! `tau path`, `tau plan`, `tau observability`.
 
-use crate::flags::{Format, ObservabilityArgs, PathArgs, PathKind, PlanArgs};
+use crate::flags::{ObservabilityArgs, PathArgs, PathKind, PlanArgs, SummaryFormat};
 use crate::output::{JobFailed, emit, spinner};
 use crate::values;
 use std::process::ExitCode;
@@ -23,6 +23,19 @@ fn v3(a: [f64; 3]) -> Vec3 {
 
 /// `tau path`.
 pub fn path_cmd(a: &PathArgs) -> anyhow::Result<ExitCode> {
+    if a.config.is_some() {
+        match &a.kind {
+            PathKind::ThesisLine { .. } => anyhow::bail!(
+                "--config has no effect on thesis-line: the thesis's rule picks each point's \
+                 configuration"
+            ),
+            PathKind::ThesisCircle => anyhow::bail!(
+                "--config has no effect on thesis-circle: its points are in configuration \
+                 1,1,1 as the thesis prints them"
+            ),
+            _ => {}
+        }
+    }
     let config = a.config.unwrap_or_default();
     let poses = match &a.kind {
         PathKind::Line { from, to, count } => plan::line(v3(*from), v3(*to), *count, config),
@@ -124,8 +137,8 @@ pub fn observability_cmd(a: &ObservabilityArgs) -> anyhow::Result<ExitCode> {
     let poses = values::poses(&a.poses)?;
     let o = plan::observability(&model, &poses, a.residual).map_err(plan_failure)?;
     let text = match a.format {
-        Format::Json => serde_json::to_string_pretty(&o)? + "\n",
-        _ => observability_text(&o, true),
+        SummaryFormat::Json => serde_json::to_string_pretty(&o)? + "\n",
+        SummaryFormat::Text => observability_text(&o, true),
     };
     emit(None, &text)?;
     Ok(ExitCode::SUCCESS)

@@ -1,6 +1,6 @@
 //! `tau validate`.
 
-use crate::flags::Format;
+use crate::flags::SummaryFormat;
 use crate::output::{emit, validate_failure};
 use crate::values::ValidateJob;
 use std::process::ExitCode;
@@ -10,8 +10,8 @@ use tau_error::validate;
 pub fn run(job: &ValidateJob) -> anyhow::Result<ExitCode> {
     let v = validate(&job.machine, &job.measurements).map_err(validate_failure)?;
     let text = match job.format {
-        Format::Json => serde_json::to_string_pretty(&v)? + "\n",
-        _ => format!(
+        SummaryFormat::Json => serde_json::to_string_pretty(&v)? + "\n",
+        SummaryFormat::Text => format!(
             "{} poses: rms_um {:.3}, max_um {:.3}, mean_um {:.3}\nper axis rms_um x {:.3} y {:.3} z {:.3}; max_um x {:.3} y {:.3} z {:.3}\n",
             v.poses,
             v.rms_um,

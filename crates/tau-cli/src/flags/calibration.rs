@@ -1,7 +1,7 @@
 //! Flags of `tau simulate`, `tau calibrate`, `tau validate`, `tau report` and `tau demo`.
 
 use super::parse::{error_model, non_negative, positive, residual, solver};
-use super::{AngleArg, Format};
+use super::{AngleArg, SummaryFormat};
 use clap::Args;
 use std::path::PathBuf;
 use tau_error::{ErrorModelKind, ResidualKind, SolverKind};
@@ -44,8 +44,8 @@ pub struct DemoArgs {
     #[arg(long)]
     pub quiet: bool,
     /// Print the summary as text or as JSON.
-    #[arg(long, value_enum, default_value_t = Format::Text)]
-    pub format: Format,
+    #[arg(long, value_enum, default_value_t = SummaryFormat::Text)]
+    pub format: SummaryFormat,
 }
 
 pub(super) const SIMULATE_EXAMPLES: &str = "\
@@ -86,7 +86,7 @@ pub struct SimulateArgs {
     /// The true machine's geometry (JSON); default: the built-in nominal 6-link geometry.
     #[arg(long, value_name = "FILE")]
     pub geometry: Option<PathBuf>,
-    /// Angle reading, for a thesis geometry.
+    /// Angle reading of a thesis geometry (default radians; refused for a 6-link geometry).
     #[arg(long, value_enum)]
     pub angles: Option<AngleArg>,
     /// Poses CSV (header `x,y,z[,c1,c2,c3]`).
@@ -119,7 +119,7 @@ pub struct CalibrateArgs {
     /// Nominal geometry (JSON); default: the built-in nominal 6-link geometry.
     #[arg(long, value_name = "FILE")]
     pub geometry: Option<PathBuf>,
-    /// Angle reading, for a thesis geometry.
+    /// Angle reading of a thesis geometry (default radians; refused for a 6-link geometry).
     #[arg(long, value_enum)]
     pub angles: Option<AngleArg>,
     /// Error model (default: link6, or thesis3 for a thesis geometry).
@@ -131,22 +131,28 @@ pub struct CalibrateArgs {
     /// Residuals: joint (measured q minus IK of the measured TCP) or cartesian.
     #[arg(long, default_value = "joint", value_parser = residual)]
     pub residual: ResidualKind,
-    /// Independent runs of the global solver (complex, hybrid).
+    /// Independent runs: of the global solver (complex, hybrid); for lm, runs 2..N start from
+    /// seeded uniform points of the bounds.
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(usize))]
     pub restarts: usize,
-    /// Master seed of the runs.
-    #[arg(long, default_value_t = 0)]
-    pub seed: u64,
-    /// Bounds file (CSV name,lower,upper) for complex and hybrid.
+    /// Master seed of the runs (default 0); not for lm with one run, which uses no seed.
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Bounds file (CSV name,lower,upper) for complex and hybrid, and for the starts of lm's
+    /// runs 2..N; not for lm with one run, which is unbounded.
     #[arg(long, value_name = "FILE")]
     pub bounds: Option<PathBuf>,
-    /// Half-width of the default bounds around nominal, millimetres (milliradians).
-    #[arg(long, default_value_t = 20.0, value_parser = positive)]
-    pub bound_half_width_mm: f64,
-    /// Weight the residuals by this tracker noise (micrometres); default: unit weights.
+    /// Half-width of the default bounds around nominal, millimetres (milliradians) (default
+    /// 20); as --bounds, not for lm with one run.
+    #[arg(long, value_parser = positive)]
+    pub bound_half_width_mm: Option<f64>,
+    /// Weight the residuals by this tracker noise (micrometres); default: unit weights. For
+    /// complex, whose thesis fitness is unweighted, it sets the base set and the standard
+    /// deviations.
     #[arg(long, value_parser = non_negative)]
     pub tracker_sigma_um: Option<f64>,
-    /// Encoder noise for the weighting, micrometres.
+    /// Encoder noise for the weighting, micrometres (default 0); only with --tracker-sigma-um
+    /// (give --tracker-sigma-um 0 for encoder noise alone).
     #[arg(long, value_parser = non_negative)]
     pub encoder_sigma_um: Option<f64>,
     /// A separate measurement set to validate the result on.
@@ -161,12 +167,12 @@ pub struct CalibrateArgs {
     /// Write an HTML report with SVG plots into folder DIR.
     #[arg(long, value_name = "DIR")]
     pub report: Option<PathBuf>,
-    /// Overwrite an existing report.
-    #[arg(long)]
+    /// Overwrite an existing report (with --report).
+    #[arg(long, requires = "report")]
     pub force: bool,
     /// Print the summary as text or the whole result as JSON.
-    #[arg(long, value_enum, default_value_t = Format::Text)]
-    pub format: Format,
+    #[arg(long, value_enum, default_value_t = SummaryFormat::Text)]
+    pub format: SummaryFormat,
     /// No progress spinner.
     #[arg(long)]
     pub quiet: bool,
@@ -179,15 +185,15 @@ pub struct ValidateArgs {
     /// Geometry to validate (JSON); default: the built-in nominal 6-link geometry.
     #[arg(long, value_name = "FILE")]
     pub geometry: Option<PathBuf>,
-    /// Angle reading, for a thesis geometry.
+    /// Angle reading of a thesis geometry (default radians; refused for a 6-link geometry).
     #[arg(long, value_enum)]
     pub angles: Option<AngleArg>,
     /// Measurements CSV.
     #[arg(long, value_name = "FILE")]
     pub measurements: PathBuf,
     /// Output format.
-    #[arg(long, value_enum, default_value_t = Format::Text)]
-    pub format: Format,
+    #[arg(long, value_enum, default_value_t = SummaryFormat::Text)]
+    pub format: SummaryFormat,
     /// Write the figures to FILE instead of standard output.
     #[arg(long, value_name = "FILE")]
     pub output: Option<PathBuf>,

@@ -75,3 +75,13 @@ pub enum Format {
     /// JSON.
     Json,
 }
+
+/// Output format of a command that prints a summary or a report of figures: there is no CSV
+/// of these, so `csv` is not offered.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum SummaryFormat {
+    /// Human-readable text.
+    Text,
+    /// JSON.
+    Json,
+}

@@ -1,7 +1,7 @@
 //! Flags of `tau path`, `tau plan` and `tau observability`.
 
 use super::parse::{config, counts3, error_model, positive, residual, triple};
-use super::{AngleArg, Format};
+use super::{AngleArg, SummaryFormat};
 use clap::{Args, Subcommand};
 use std::path::PathBuf;
 use tau_error::{ErrorModelKind, ResidualKind};
@@ -22,7 +22,8 @@ Examples:
   tau plan --geometry nominal.json --error-model link6 --candidates 200 --count 20 --seed 3
 
 Candidates are random valid poses in the box (--min, --max); the chosen set maximises O1
-(D-optimality) by greedy choice plus exchange. The observability figures go to stderr.";
+(D-optimality) by greedy choice plus exchange. The observability figures go to stderr; they
+are those `tau observability --poses` prints for the chosen poses.";
 
 pub(super) const OBSERVABILITY_EXAMPLES: &str = "\
 Examples:
@@ -39,7 +40,8 @@ pub struct PathArgs {
     /// The kind of path.
     #[command(subcommand)]
     pub kind: PathKind,
-    /// Configuration bits of every pose (not for thesis-line, whose rule picks them).
+    /// Configuration bits of every pose (not for thesis-line, whose rule picks them, nor
+    /// thesis-circle, printed in 1,1,1).
     #[arg(long, value_name = "C1,C2,C3", value_parser = config, global = true)]
     pub config: Option<Config>,
     /// Write the poses to FILE instead of standard output.
@@ -130,7 +132,8 @@ pub struct PlanArgs {
     /// Nominal geometry (JSON); default: the built-in nominal 6-link geometry.
     #[arg(long, value_name = "FILE")]
     pub geometry: Option<PathBuf>,
-    /// Error model whose parameters the poses must make observable.
+    /// Error model whose parameters the poses must make observable (default: link6, or
+    /// thesis3 for a thesis geometry).
     #[arg(long, value_parser = error_model)]
     pub error_model: Option<ErrorModelKind>,
     /// Number of random candidate poses.
@@ -174,13 +177,13 @@ pub struct ObservabilityArgs {
     /// Nominal geometry (JSON); default: the built-in nominal 6-link geometry.
     #[arg(long, value_name = "FILE")]
     pub geometry: Option<PathBuf>,
-    /// Error model.
+    /// Error model (default: link6, or thesis3 for a thesis geometry).
     #[arg(long, value_parser = error_model)]
     pub error_model: Option<ErrorModelKind>,
     /// Residuals the identification will use.
     #[arg(long, default_value = "joint", value_parser = residual)]
     pub residual: ResidualKind,
     /// Output format.
-    #[arg(long, value_enum, default_value_t = Format::Text)]
-    pub format: Format,
+    #[arg(long, value_enum, default_value_t = SummaryFormat::Text)]
+    pub format: SummaryFormat,
 }
