@@ -389,3 +389,44 @@ fn plan_and_observability_print_the_same_figures_for_the_same_poses() {
         assert_eq!(planned, figures(&r.stdout), "seed {seed}");
     }
 }
+
+#[test]
+fn near_is_refused_for_a_file_with_near_columns() {
+    let d = temp_dir();
+    write(
+        d.path(),
+        "q.csv",
+        "q1,q2,q3,near_x,near_y,near_z\n0.1852,0.5270,0.5062,1.4,0.3,1.1\n",
+    );
+    let r = tau(
+        d.path(),
+        &[
+            "fk",
+            "--input",
+            "q.csv",
+            "--near",
+            "1.4,0.3,1.1",
+            "--model",
+            "thesis",
+            "--output",
+            "out.csv",
+        ],
+    );
+    refused(&r, &["--near has no effect on q.csv", "near_x"]);
+    assert!(!d.path().join("out.csv").exists());
+    // Without the columns, --near is every row's guess.
+    write(d.path(), "q.csv", "q1,q2,q3\n0.1852,0.5270,0.5062\n");
+    let r = tau(
+        d.path(),
+        &[
+            "fk",
+            "--input",
+            "q.csv",
+            "--near",
+            "1.4,0.3,1.1",
+            "--model",
+            "thesis",
+        ],
+    );
+    assert_eq!(r.code, 0, "{r:?}");
+}

@@ -309,6 +309,13 @@ pub fn fk(a: &FkArgs) -> anyhow::Result<ExitCode> {
                     table.file()
                 );
             }
+            if has_near[0] && global_near.is_some() {
+                anyhow::bail!(
+                    "--near has no effect on {}: its near_x, near_y and near_z columns give every \
+                     row's guess; drop --near or the columns",
+                    table.file()
+                );
+            }
             for row in table.rows() {
                 let q = Vec3::new(
                     table.number(row, "q1", None)?,

@@ -101,7 +101,8 @@ pub struct FkArgs {
     /// Configuration bits, one per arm (0: + root, 1: - root).
     #[arg(long, value_name = "C1,C2,C3", value_parser = config, conflicts_with = "input")]
     pub config: Option<Config>,
-    /// Starting guess of the TCP, metres (default: the middle of the workspace).
+    /// Starting guess of the TCP, metres (default: the middle of the workspace); with --input,
+    /// of the rows (refused for a file with near_x..near_z columns).
     #[arg(long, value_name = "X,Y,Z", value_parser = triple, allow_hyphen_values = true)]
     pub near: Option<[f64; 3]>,
     /// List every solution found from a documented set of starts, nearest to the guess first.
