@@ -17,8 +17,8 @@ use tau_kin::thesis::{
 use tau_kin::{AngleReading, Config, KinError, ThesisModel, Vec3};
 use tau_opt::{
     ComplexOptions, ComplexRfOptions, GlobalMethod, LmOptions, LmResult, OptError, Population,
-    SolverResult, Stream, best_index, complex, complex_rf, global_then_local, levenberg_marquardt,
-    par_indexed, run_seed,
+    RestartsResult, SolverResult, Stream, best_index, complex, complex_rf, global_then_local,
+    levenberg_marquardt, par_indexed, restarts, run_seed,
 };
 
 use crate::stats::{Cluster, clusters, median, percentile};
@@ -34,6 +34,11 @@ const CURVE_SAMPLES: usize = 120;
 pub const HYBRID_GLOBAL_EVALUATIONS: usize = 300;
 /// Master seeds: the seeded repetitions of Simulation k use `run_seed(MASTER + k, i)`.
 pub const COMPLEX_MASTER: u64 = 0;
+/// Restarts of the reproduction run: the best of this many Complex runs.
+pub const RESTARTS: usize = 8;
+/// Master seed of the restarts: Simulation k restarts with `run_seed(RESTARTS_MASTER + k, i)`,
+/// i < [`RESTARTS`] (fixed before any of these runs was looked at).
+pub const RESTARTS_MASTER: u64 = 0;
 /// Master seed offset of Complex-RF.
 pub const COMPLEX_RF_MASTER: u64 = 100;
 /// Master seed offset of the LM starts.
@@ -138,6 +143,19 @@ pub struct SimReport {
     pub evaluations_to_1e6: Option<usize>,
     /// Whether the run prints as the thesis does (best to 4 decimals, RMSE to 6).
     pub matches_print: bool,
+    /// Best `[L1, L2_1, L3_1]` of the best of [`RESTARTS`] restarts, metres.
+    pub restarts_best: [f64; 3],
+    /// Its `f = E_1 + E_2 + E_3`, metres.
+    pub restarts_final_rmse: f64,
+    /// The restarts' seeds, `run_seed(RESTARTS_MASTER + id, i)` for i < [`RESTARTS`].
+    pub restarts_seeds: Vec<u64>,
+    /// Index of the restart that is best (`tau_opt::best_index`).
+    pub restarts_best_index: usize,
+    /// Whether the best of the restarts prints as the thesis does.
+    pub restarts_matches_print: bool,
+    /// Probability that all [`RESTARTS`] restarts fail, estimated from the seeded share of
+    /// successes `p` as `(1 - p)^RESTARTS`.
+    pub restarts_miss_probability: f64,
     /// The thesis's printed values.
     pub printed: Printed,
     /// Seeded repetitions in this reading.
@@ -170,6 +188,18 @@ pub struct ReadingRun {
     pub evaluations_to_1e6: Option<usize>,
     /// Whether it prints as the thesis does.
     pub matches_print: bool,
+    /// Best lengths of the best of [`RESTARTS`] restarts, metres.
+    pub restarts_best: [f64; 3],
+    /// Its final `f`, metres.
+    pub restarts_final_rmse: f64,
+    /// The restarts' seeds.
+    pub restarts_seeds: Vec<u64>,
+    /// Index of the restart that is best.
+    pub restarts_best_index: usize,
+    /// Whether the best of the restarts prints as the thesis does.
+    pub restarts_matches_print: bool,
+    /// `(1 - share_success)^RESTARTS` of the seeded repetitions.
+    pub restarts_miss_probability: f64,
     /// Seeded repetitions.
     pub seeds: SeedStats,
 }
@@ -414,6 +444,25 @@ fn complex_seeds(
     (runs, st)
 }
 
+/// The reproduction run of a simulation: the best of [`RESTARTS`] independent runs of the
+/// thesis's Complex method (the table's budget each) on `fitness`, run in parallel by
+/// `tau_opt::restarts` with the seeds `run_seed(RESTARTS_MASTER + id, i)`, i < [`RESTARTS`].
+pub fn best_of_restarts(sim: &Simulation, fitness: &ThesisFitness) -> RestartsResult {
+    let bounds = sim.bounds();
+    restarts(
+        RESTARTS,
+        RESTARTS_MASTER + sim.id as u64,
+        Some(SUCCESS_M),
+        |seed| complex(fitness, &bounds, &sim.complex_options(seed)),
+    )
+    .expect("valid options")
+}
+
+/// The probability that `runs` independent runs all fail when one succeeds with `share`.
+fn miss_probability(share: f64, runs: usize) -> f64 {
+    (1.0 - share).powi(runs as i32)
+}
+
 /// A uniform point of the simulation's box for the LM starts and box samples: coordinate j
 /// from uniform j of `Stream::counter(seed)` (`(splitmix64(seed + j) >> 11) 2^-53`).
 fn in_box(sim: &Simulation, seed: u64) -> [f64; 3] {
@@ -622,6 +671,8 @@ fn simulation(sim: &Simulation, seeds: usize) -> (SimReport, FigureData, Vec<f64
         let r = complex(&fitness, &bounds, &sim.complex_options(id)).expect("valid options");
         let seconds = t.elapsed().as_secs_f64();
         let x = x3(&r.x);
+        let best8 = best_of_restarts(sim, &fitness);
+        let x8 = x3(&best8.best.x);
         let (runs, st) = complex_seeds(
             sim,
             &fitness,
@@ -643,10 +694,13 @@ fn simulation(sim: &Simulation, seeds: usize) -> (SimReport, FigureData, Vec<f64
         bands.push((reading, band(&runs, &at)));
         eprintln!(
             "[xtask]   simulation {} {reading}: run with seed {id}: f = {:.3e} in {:.3} s; \
-             {seeds} seeds: {:.0} % below 1e-6 ({:.2} s)",
+             best of {RESTARTS}: f = {:.3e} (restart {}); {seeds} seeds: {:.0} % below 1e-6 \
+             ({:.2} s)",
             sim.id,
             r.value,
             seconds,
+            best8.best.value,
+            best8.best_index,
             100.0 * st.share_below_1e6,
             st.seconds
         );
@@ -666,6 +720,12 @@ fn simulation(sim: &Simulation, seeds: usize) -> (SimReport, FigureData, Vec<f64
                 .position(|&v| v < SUCCESS_M)
                 .map(|k| k + 1),
             matches_print: prints_as(sim, &x, r.value),
+            restarts_best: x8,
+            restarts_final_rmse: best8.best.value,
+            restarts_seeds: best8.runs.iter().map(|r| r.seed).collect(),
+            restarts_best_index: best8.best_index,
+            restarts_matches_print: prints_as(sim, &x8, best8.best.value),
+            restarts_miss_probability: miss_probability(st.share_success, RESTARTS),
             seeds: st,
         });
     }
@@ -712,6 +772,12 @@ fn simulation(sim: &Simulation, seeds: usize) -> (SimReport, FigureData, Vec<f64
         seconds: main.seconds,
         evaluations_to_1e6: main.evaluations_to_1e6,
         matches_print: main.matches_print,
+        restarts_best: main.restarts_best,
+        restarts_final_rmse: main.restarts_final_rmse,
+        restarts_seeds: main.restarts_seeds,
+        restarts_best_index: main.restarts_best_index,
+        restarts_matches_print: main.restarts_matches_print,
+        restarts_miss_probability: main.restarts_miss_probability,
         printed: sim.printed,
         seeds: main.seeds,
         radians,
@@ -992,4 +1058,42 @@ pub fn run(seeds: usize) -> (Report, Vec<FigureData>) {
         },
     };
     (report, figures)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The best of 8 of Simulation 2 (printed reading) is the run, among the 8 Complex runs
+    /// with seeds `run_seed(2, 0..8)` made one by one here, that `tau_opt::best_index` picks:
+    /// the same seeds, the same value and lengths bit for bit, the same index.
+    #[test]
+    fn best_of_restarts_uses_run_seed_k_0_to_8_and_tau_opts_rule() {
+        let sim = &SIMULATIONS[1];
+        assert_eq!(sim.id, 2);
+        let fitness = sim.fitness(AngleReading::ThesisDegrees, Sentinel::Thesis9e9);
+        let r = best_of_restarts(sim, &fitness);
+        let seeds: Vec<u64> = (0..8).map(|i| run_seed(2, i)).collect();
+        assert_eq!(r.runs.iter().map(|s| s.seed).collect::<Vec<_>>(), seeds);
+        let one_by_one: Vec<SolverResult> = seeds
+            .iter()
+            .map(|&seed| complex(&fitness, &sim.bounds(), &sim.complex_options(seed)).unwrap())
+            .collect();
+        let values: Vec<f64> = one_by_one.iter().map(|r| r.value).collect();
+        assert_eq!(r.runs.iter().map(|s| s.value).collect::<Vec<_>>(), values);
+        let best = best_index(&values).unwrap();
+        assert_eq!(r.best_index, best);
+        assert_eq!(r.best.x, one_by_one[best].x);
+        assert_eq!(r.best.value, values[best]);
+        // The choice matters: the 8 runs do not all end at the same value.
+        assert!(values.iter().any(|&v| v != values[best]));
+    }
+
+    #[test]
+    fn miss_probability_is_the_share_of_failures_to_the_power_of_the_runs() {
+        assert_eq!(miss_probability(1.0, 8), 0.0);
+        assert_eq!(miss_probability(0.0, 8), 1.0);
+        assert!((miss_probability(0.8, 8) - 0.2f64.powi(8)).abs() < 1e-18);
+        assert!((miss_probability(0.47, 8) - 6.226e-3).abs() < 1e-6);
+    }
 }
