@@ -7,15 +7,19 @@ use tau_kin::AngleReading;
 use tau_kin::thesis::PathRow;
 
 use crate::reproduce::{
-    COMPLEX_MASTER, COMPLEX_RF_MASTER, HYBRID_MASTER, LM_MASTER, Report, SeedStats, SimReport,
-    SolverReport,
+    COMPLEX_MASTER, COMPLEX_RF_MASTER, HYBRID_MASTER, LM_MASTER, RESTARTS, RESTARTS_MASTER, Report,
+    SeedStats, SimReport, SolverReport,
 };
 
-/// Why the hybrid is composed in the xtask rather than called as `tau_opt::hybrid`.
-const HYBRID_NOTE: &str = "(The recipe of `tau_opt::hybrid`, composed here because \
-    `tau_opt::hybrid` runs its global stage on the sum of squared residuals, which is +inf \
-    wherever a pose is unreachable, a large part of each box; the thesis fitness with its \
-    sentinel stays finite there.)";
+/// Why the hybrid is `tau_opt::global_then_local` rather than `tau_opt::hybrid`.
+const HYBRID_NOTE: &str = "(`tau_opt::global_then_local`, one seeded run of the global stage \
+    on one objective followed by LM on the residuals. `tau_opt::hybrid` is not used because \
+    it runs its global stage on the sum of squared residuals, which is +inf wherever a pose \
+    is unreachable, a large part of each box; the thesis fitness with its sentinel stays \
+    finite there.)";
+
+/// Where the project records what it found in the thesis.
+const FINDINGS_DOC: &str = "[thesis findings](thesis-findings.md)";
 
 fn v3(x: &[f64; 3], d: usize) -> String {
     format!("[{:.d$} {:.d$} {:.d$}]", x[0], x[1], x[2])
@@ -39,6 +43,21 @@ fn sci(v: f64) -> String {
 
 fn pct(v: f64) -> String {
     format!("{:.0} %", 100.0 * v)
+}
+
+fn yes_no(b: bool) -> &'static str {
+    if b { "yes" } else { "**no**" }
+}
+
+/// A probability: 0 exactly, two decimals from 0.1, else one significant digit and a half.
+fn prob(v: f64) -> String {
+    if v == 0.0 {
+        "0".to_string()
+    } else if v >= 0.1 {
+        format!("{v:.2}")
+    } else {
+        format!("{v:.1e}")
+    }
 }
 
 fn opt(v: Option<f64>) -> String {
@@ -128,14 +147,17 @@ pub fn render(r: &Report) -> String {
          `target/reproduction/tables.json` (schema in `docs/formats.md`), the figures in \
          `target/reproduction/` and, copied, in `docs/reproduction/`.\n\n\
          Everything below is deterministic for a given seed and any number of threads, except \
-         the columns and lines marked as times. Seeds: the reproduction run of Simulation k \
-         uses seed k (fixed before any run was looked at); the {n} seeded repetitions of the \
+         the columns and lines marked as times. Seeds: the single run of Simulation k uses \
+         seed k (fixed before any run was looked at); the reproduction run, the best of \
+         {RESTARTS} restarts, uses `run_seed({rm} + k, i)`, i = 0..{RESTARTS} (fixed before any \
+         of these was looked at); the {n} seeded repetitions of the \
          Complex method use `run_seed({cm} + k, i)`, i = 0..{n}, Complex-RF \
          `run_seed({crf} + k, i)`, the LM starts `run_seed({lm} + k, i)` and the hybrid \
          `run_seed({hy} + k, i)` (`tau_opt::run_seed`). A run *succeeds* when its final \
          f = E1 + E2 + E3 is below 1e-6 m (for LM and the hybrid: or its lengths are within \
          1e-6 m of the truth).\n",
         n = r.seeds,
+        rm = RESTARTS_MASTER,
         cm = COMPLEX_MASTER,
         crf = COMPLEX_RF_MASTER,
         lm = LM_MASTER,
@@ -176,6 +198,49 @@ pub fn render(r: &Report) -> String {
          ([1.2500 1.0900 1.2500], 0.000000); Simulations {:?} do not: their single run ends in \
          a local minimum (below). In the radian reading {ok_rad} of the 8 print as the thesis.",
         ok_deg, bad_deg
+    );
+    let ok8: Vec<u8> = sims
+        .iter()
+        .filter(|s| s.id >= 2 && s.restarts_matches_print)
+        .map(|s| s.id)
+        .collect();
+    let miss8: Vec<String> = sims
+        .iter()
+        .filter(|s| s.id >= 2 && !s.restarts_matches_print)
+        .map(|s| {
+            format!(
+                "Simulation {} does not (its {} seeds succeed in {}, so {RESTARTS} restarts all \
+                 fail with probability {})",
+                s.id,
+                s.seeds.runs,
+                pct(s.seeds.share_success),
+                prob(s.restarts_miss_probability)
+            )
+        })
+        .collect();
+    let ok8_rad = sims
+        .iter()
+        .filter(|s| s.id >= 2 && s.radians.restarts_matches_print)
+        .count();
+    let all_single: f64 = sims
+        .iter()
+        .filter(|s| s.id >= 2)
+        .map(|s| s.seeds.share_success)
+        .product();
+    let _ = writeln!(
+        o,
+        "- **Tables 6.1-6.3, printed reading, best of {RESTARTS} restarts (the reproduction \
+         run).** Simulations {:?} print as the thesis{}. In the radian reading {ok8_rad} of the \
+         8 print as the thesis. Single runs would succeed in all eight of Simulations 2-9 with \
+         probability {} (the product of the shares of successful seeds below): the thesis's \
+         eight printed successes were lucky or re-run ({FINDINGS_DOC}, item 13).",
+        ok8,
+        if miss8.is_empty() {
+            "; none misses".to_string()
+        } else {
+            format!("; {}", miss8.join("; "))
+        },
+        pct(all_single)
     );
     let shares: Vec<String> = sims
         .iter()
@@ -232,7 +297,7 @@ pub fn render(r: &Report) -> String {
     };
     let _ = writeln!(
         o,
-        "- **Least squares (ERRATA item 10).** Bounded LM from {} uniform starts succeeds in \
+        "- **Least squares ({FINDINGS_DOC}, item 10).** Bounded LM from {} uniform starts succeeds in \
          (printed reading) {}; (radian reading) {}. Printed reading: {}. Radian reading: {}. \
          Complex-RF followed by LM (the hybrid) succeeds in (printed reading) {}; (radian \
          reading) {}.",
@@ -260,8 +325,8 @@ pub fn render(r: &Report) -> String {
     let _ = writeln!(
         o,
         "### Eq. 5.1-5.3: the line path\n\n\
-         The appendix `optimalpath` with N = 10 (X steps of 0.14; `setupp` says N = 30, ERRATA \
-         item 7). Rows 1-8 are Eq. 5.1-5.3, the calibration path; rows 9-10 change \
+         The appendix `optimalpath` with N = 10 (X steps of 0.14; `setupp` says N = 30, \
+         {FINDINGS_DOC}, item 7). Rows 1-8 are Eq. 5.1-5.3, the calibration path; rows 9-10 change \
          configuration and are left out. q in metres; C is the configuration the listing's \
          rule picks.\n"
     );
@@ -335,21 +400,34 @@ pub fn render(r: &Report) -> String {
         "\n## Tables 6.1-6.3: the thesis's runs beside ours\n\n\
          Ours: the thesis's Complex method as printed (`tau_opt::complex`, alpha 1.3, n_r 4, \
          `round(1.5 (n + 1)) = 6` points), \"measured\" q from IK with the nominal lengths, the \
-         appendix fitness with its `9e9` sentinel, one run with seed = simulation id. \
-         \"Generations\" is the listing's `gen_max`; the run makes `gen_max - 1` evaluations \
-         (ERRATA item 5). \"prints as\" means best to 4 decimals and RMSE to 6 decimals equal \
+         appendix fitness with its `9e9` sentinel. The reproduction run of Simulation k is the \
+         best of {RESTARTS} independent restarts, each with the table's budget, run in \
+         parallel by `tau_opt::restarts` with the seeds `run_seed({rm} + k, i)`, \
+         i = 0..{RESTARTS} (fixed before any of these runs was looked at; they are the first \
+         {RESTARTS} seeds of the seeded repetitions below), the best chosen by \
+         `tau_opt::best_index` (smallest final f, ties to the lowest index). Beside it: the \
+         single run with seed = simulation id, the share of the {n} seeded repetitions that \
+         succeed, and P({RESTARTS} all fail) = (1 − share)^{RESTARTS}, the chance that \
+         {RESTARTS} independent restarts all fail when each succeeds with that share (0 where \
+         none of the {n} seeds failed). \
+         \"Generations\" is the listing's `gen_max`; a run makes `gen_max - 1` evaluations \
+         ({FINDINGS_DOC}, item 5). \"prints as\" means best to 4 decimals and RMSE to 6 decimals equal \
          the print. The printed values come from the thesis-degrees reading (see the path \
-         tables); the radian reading is shown for comparison.\n"
+         tables); the radian reading is shown for comparison.\n",
+        rm = RESTARTS_MASTER,
+        n = r.seeds
     );
     let _ = writeln!(
         o,
-        "| Sim | Table | path | lower bounds | upper bounds | generations | best (thesis) | best (ours, thesis-degrees) | final RMSE (thesis) | final RMSE (ours) | prints as | best (ours, radians) | final RMSE (radians) | time thesis (s) | time ours, thesis-degrees (s) | time ours, radians (s) |\n\
-         |---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+        "| Sim | Table | path | lower bounds | upper bounds | generations | best (thesis) | best (ours, thesis-degrees) | final RMSE (thesis) | final RMSE (ours) | prints as | best of {RESTARTS} (thesis-degrees) | final RMSE, best of {RESTARTS} | best of {RESTARTS} prints as | success ({n} seeds) | P({RESTARTS} all fail) | best (ours, radians) | final RMSE (radians) | prints as (radians) | best of {RESTARTS} (radians) | final RMSE, best of {RESTARTS} (radians) | best of {RESTARTS} prints as (radians) | success ({n} seeds, radians) | P({RESTARTS} all fail, radians) | time thesis (s) | time ours, thesis-degrees (s) | time ours, radians (s) |\n\
+         |---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+        n = r.seeds
     );
     for s in sims {
+        let rd = &s.radians;
         let _ = writeln!(
             o,
-            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {:.4} | {:.4} | {:.4} |",
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {:.4} | {:.4} | {:.4} |",
             s.id,
             s.table,
             s.path,
@@ -360,12 +438,23 @@ pub fn render(r: &Report) -> String {
             v3(&s.best, 4),
             rmse(s.printed.final_rmse),
             rmse(s.final_rmse),
-            if s.matches_print { "yes" } else { "**no**" },
-            v3(&s.radians.best, 4),
-            rmse(s.radians.final_rmse),
+            yes_no(s.matches_print),
+            v3(&s.restarts_best, 4),
+            rmse(s.restarts_final_rmse),
+            yes_no(s.restarts_matches_print),
+            pct(s.seeds.share_success),
+            prob(s.restarts_miss_probability),
+            v3(&rd.best, 4),
+            rmse(rd.final_rmse),
+            yes_no(rd.matches_print),
+            v3(&rd.restarts_best, 4),
+            rmse(rd.restarts_final_rmse),
+            yes_no(rd.restarts_matches_print),
+            pct(rd.seeds.share_success),
+            prob(rd.restarts_miss_probability),
             s.printed.seconds,
             s.seconds,
-            s.radians.seconds
+            rd.seconds
         );
     }
 
@@ -439,7 +528,7 @@ pub fn render(r: &Report) -> String {
         "\n## Figures 6.1-6.9\n\n\
          RMSE (f = E1 + E2 + E3) against generation on log-log axes, as the appendix plots \
          `loglog(-stats.trace_fitness, '.')`: grey dots are the values evaluated by the \
-         reproduction run (thinned to the extremes of 250 logarithmic bins), the black line \
+         single run with seed = simulation id (thinned to the extremes of 250 logarithmic bins), the black line \
          its best so far, the coloured lines the median (thick) and the 10th and 90th \
          percentiles (thin) of the best so far over the {} seeds, red for thesis-degrees and \
          blue for radians. Values of 0 are drawn at 1e-16; values near 9e9 are sentinel hits.\n",
@@ -491,7 +580,7 @@ fn findings(o: &mut String, r: &Report) {
          {}/10 rows of `op.enc` to 4 decimals (largest difference {:.1e} m, rounding) and \
          {}/10 configurations, including the flips of rows 9-10; the radian reading \
          reproduces {}/10 rows (largest difference {:.3} m) and {}/10 configurations. The \
-         printed numbers therefore come from the thesis-degrees reading (ERRATA item 1), and so, \
+         printed numbers therefore come from the thesis-degrees reading ({FINDINGS_DOC}, item 1), and so, \
          presumably, do Tables 6.1-6.3.",
         lp.rows_matching_q[deg],
         lp.max_abs_q_diff_m[deg],
@@ -700,8 +789,8 @@ fn findings(o: &mut String, r: &Report) {
         o,
         "9. **Other differences from the print.** The listing's counter makes `gen_max - 1` \
          evaluations, not `gen_max`; Eq. 6.1 (`E = sqrt(((Q - Q')/2)^2)`) is not what the code \
-         computes (the sum over actuators of the per-actuator RMSE over the path, ERRATA item \
-         6); times are not comparable (the MATLAB interpreter on the thesis's machine against \
+         computes (the sum over actuators of the per-actuator RMSE over the path, \
+         {FINDINGS_DOC}, item 6); times are not comparable (the MATLAB interpreter on the thesis's machine against \
          compiled Rust, {:.0} s printed for the nine runs against well under a second for each of ours).",
         f.printed_seconds_total
     );

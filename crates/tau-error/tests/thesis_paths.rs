@@ -1,6 +1,6 @@
 //! The path tables of chapter 5 (Eq. 5.1-5.5 and the appendix `op.tracker`, `op.enc`, `op.C`)
 //! computed by `tau_error::thesis` in both angle readings; only the thesis-degrees reading is
-//! compared with the print (ERRATA item 1).
+//! compared with the print (docs/thesis-findings.md, item 1).
 
 use tau_error::thesis::{PathKind, circle_table, line_table};
 use tau_kin::thesis::{

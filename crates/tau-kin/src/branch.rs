@@ -4,7 +4,7 @@ use crate::KinError;
 use std::fmt;
 use std::str::FromStr;
 
-/// One configuration bit per arm, in the thesis convention (ERRATA item 9):
+/// One configuration bit per arm, in the thesis convention (docs/thesis-findings.md, item 9):
 /// bit 0 takes the `+sqrt` root of Eq. 3.6-3.8 (the cart ahead of the platform joint along the
 /// track direction), bit 1 the `-sqrt` root.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]

@@ -43,7 +43,8 @@ fn line_path_q_and_configurations_are_the_printed_op_enc_and_op_c() {
 
 #[test]
 fn radian_reading_does_not_reproduce_the_printed_table() {
-    // ERRATA item 1: the printed numbers come from the degree value fed to cos/sin.
+    // docs/thesis-findings.md, item 1: the printed numbers come from the degree value fed to
+    // cos/sin.
     let m = ThesisModel::thesis(AngleReading::Radians);
     let (config, q) = m.thesis_configuration(&Vec3::from(TRACKER[0])).unwrap();
     assert_eq!(config, Config::THESIS_DEFAULT);

@@ -14,8 +14,8 @@
 //! ```
 //!
 //! The appendix maximises `fitness = -sum(E)` (MATLAB `mean` of a matrix is per column;
-//! ERRATA item 6); [`ThesisFitness`] minimises `f = -fitness`. Eq. 6.1 of the text differs
-//! from the code; the printed tables follow the code.
+//! docs/thesis-findings.md, item 6); [`ThesisFitness`] minimises `f = -fitness`. Eq. 6.1 of
+//! the text differs from the code; the printed tables follow the code.
 //!
 //! ## The sentinel
 //! The appendix replaces every non-real `q` by `9e9`, both in the "measured" `z` (computed once
@@ -24,14 +24,15 @@
 //! cosine of a value outside [-1, 1]) gives `9e9` for all three actuators (the rotation matrix
 //! is then complex and every pin with it), and an imaginary `LauxXZ` is replaced by its real
 //! part 0 as `betafunction` does. Where both `z` and `zhat` are `9e9` the difference is 0 and
-//! the cell silently drops out of the fitness (the circle's 4th point for arm 2, ERRATA item 8);
-//! where only one is, the error is about `9e9`. [`Sentinel::Exclude`] is the honest form: a
-//! pose the nominal machine cannot reach is excluded from the measured set up front (and
-//! reported by [`ThesisFitness::excluded`]). The sentinel then only ever stands in `zhat`,
-//! against a real measured value, where it is a plain penalty (about `9e9 / sqrt(n)` per
-//! unreachable cell) that keeps the direct search away from trial lengths that cannot reach
-//! the path; it can no longer hide a cell. The least-squares form ([`ThesisLeastSquares`])
-//! instead reports such trial lengths as infeasible.
+//! the cell silently drops out of the fitness (the circle's 4th point for arm 2,
+//! docs/thesis-findings.md, item 8); where only one is, the error is about `9e9`.
+//! [`Sentinel::Exclude`] is the honest form: a pose the nominal machine cannot reach is
+//! excluded from the measured set up front (and reported by [`ThesisFitness::excluded`]).
+//! The sentinel then only ever stands in `zhat`, against a real measured value, where it is
+//! a plain penalty (about `9e9 / sqrt(n)` per unreachable cell) that keeps the direct search
+//! away from trial lengths that cannot reach the path; it can no longer hide a cell.
+//! The least-squares form ([`ThesisLeastSquares`]) instead reports such trial lengths as
+//! infeasible.
 //!
 //! ## Speed
 //! The per-pose quantities that do not depend on the lengths (pin offsets, squared y distances,

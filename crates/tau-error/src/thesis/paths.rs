@@ -11,7 +11,7 @@ use tau_kin::{AngleReading, Config, ThesisModel, Vec3};
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum PathKind {
-    /// Eq. 5.1: the first 8 points of the 10-point appendix line (ERRATA item 7).
+    /// Eq. 5.1: the first 8 points of the 10-point appendix line (docs/thesis-findings.md, item 7).
     Line,
     /// Eq. 5.4: four points of a circle of radius 0.5 m in the x-z plane.
     Circle,

@@ -23,7 +23,7 @@ pub struct Simulation {
     /// Upper bounds of `[L1, L2_1, L3_1]`, metres.
     pub upper: [f64; 3],
     /// The listing's `gen_max` ("number of generation"); the run makes `gen_max - 1` objective
-    /// evaluations (ERRATA item 5).
+    /// evaluations (docs/thesis-findings.md, item 5).
     pub generations: usize,
     /// What the thesis printed.
     pub printed: Printed,

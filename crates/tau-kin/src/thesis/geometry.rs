@@ -12,7 +12,7 @@ pub const THESIS_GEOMETRY_JSON: &str = include_str!("../../geometries/thesis.jso
 /// Carts move along x; a cart pin (`Ab`, `Bb`, `Db`) is given at cart position 0, so the pin of
 /// cart i sits at `(q_i, b_y, b_z)`. Platform pins (`Ap`, `Bp`, `Dp`) are offsets from the TCP
 /// at beta = 0. `L2_2`, `L3_2`, `L3_3` are carried but not used by the 3-DOF model
-/// (ERRATA item 12).
+/// (docs/thesis-findings.md, item 12).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ThesisGeometry {

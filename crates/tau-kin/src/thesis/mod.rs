@@ -13,11 +13,11 @@
 //! ```
 //!
 //! The text's Eq. 3.20 (`L_aux = sqrt(L31^2 + L4^2)`) differs from the code; the printed
-//! tables follow the code, and so does this module (ERRATA item 2).
+//! tables follow the code, and so does this module (docs/thesis-findings.md, item 2).
 //!
 //! The appendix passes the degree value of `acosd` to `cos`/`sin`, which take radians. Both
 //! readings are offered ([`AngleReading`]); the thesis's printed tables are reproduced by
-//! [`AngleReading::ThesisDegrees`] (ERRATA item 1).
+//! [`AngleReading::ThesisDegrees`] (docs/thesis-findings.md, item 1).
 //!
 //! Deviations from the listing, on purpose: where the listing clamps an imaginary `LauxXZ` to
 //! its real part (0) and carries on, or returns the sentinel `9e9` for an unreachable arm,

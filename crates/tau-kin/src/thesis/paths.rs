@@ -12,7 +12,7 @@ use std::convert::Infallible;
 
 /// The thesis's line path (appendix `optimalpath`): `n` points from (2.1, 0, 1.45), stepping
 /// x by -(2.1 - 0.7)/n, y by 0.6/n and z by -(1.45 - 0.8)/n. The printed path has n = 10
-/// (ERRATA item 7).
+/// (docs/thesis-findings.md, item 7).
 pub fn thesis_line_points(n: usize) -> Vec<Vec3> {
     let mut pts = Vec::with_capacity(n);
     let (x0, y0, z0) = (2.1, 0.0, 1.45);

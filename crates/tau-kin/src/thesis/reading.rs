@@ -1,4 +1,5 @@
-//! The two readings of the angle the appendix `betafunction` returns (ERRATA item 1).
+//! The two readings of the angle the appendix `betafunction` returns
+//! (docs/thesis-findings.md, item 1).
 
 use serde::{Deserialize, Serialize};
 use std::fmt;
@@ -13,7 +14,7 @@ pub enum AngleReading {
     #[default]
     Radians,
     /// The degree value of `acosd(c)` is passed to `cos`/`sin` as if it were radians, as the
-    /// appendix code does. Reproduces the printed path tables (ERRATA item 1).
+    /// appendix code does. Reproduces the printed path tables (docs/thesis-findings.md, item 1).
     ThesisDegrees,
 }
 
