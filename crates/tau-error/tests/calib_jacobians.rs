@@ -6,8 +6,7 @@ mod calib_common;
 
 use calib_common::*;
 use tau_error::{
-    ErrorModel, ErrorModelKind, Noise, Perturbation, ResidualKind, perturbed_machine, residual,
-    simulate,
+    ErrorModel, ErrorModelKind, Noise, ResidualKind, perturbed_machine, residual, simulate,
 };
 use tau_kin::Machine;
 use tau_kin::{AngleReading, ThesisModel};
@@ -58,14 +57,7 @@ fn perturbed_x(model: &ErrorModel, seed: u64) -> Vec<f64> {
 
 #[test]
 fn six_link_jacobians_match_central_differences() {
-    let e = Perturbation {
-        length: 2e-3,
-        joint: 1e-3,
-        track_origin: 1e-3,
-        track_direction: 1e-3,
-        encoder_offset: 0.5e-3,
-        ..Perturbation::default()
-    };
+    let e = all_errors();
     let data_machine = links(perturbed_machine(11, &e));
     let ms = simulate(&data_machine, &box_poses(12, 6), &Noise::none(), 0).unwrap();
     for kind in [

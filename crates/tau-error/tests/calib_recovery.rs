@@ -148,14 +148,7 @@ fn thesis3_recovers_the_three_lengths() {
 
 #[test]
 fn full_reproduces_the_true_machine_on_other_poses() {
-    let e = Perturbation {
-        length: 2e-3,
-        joint: 1e-3,
-        track_origin: 1e-3,
-        track_direction: 1e-3,
-        encoder_offset: 0.5e-3,
-        ..Perturbation::default()
-    };
+    let e = all_errors();
     for seed in 0..5 {
         let g = perturbed_machine(seed, &e);
         let truth = links(g);

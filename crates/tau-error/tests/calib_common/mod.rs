@@ -76,3 +76,16 @@ pub fn thesis_poses(m: &ThesisModel, seed: u64, n: usize) -> Vec<PoseSpec> {
     }
     out
 }
+
+/// Every geometric error of the generator: lengths 2 mm, joints 1 mm, track origins and
+/// directions 1 mm, encoder offsets 0.5 mm.
+pub fn all_errors() -> tau_error::Perturbation {
+    tau_error::Perturbation {
+        length: 2e-3,
+        joint: 1e-3,
+        track_origin: 1e-3,
+        track_direction: 1e-3,
+        encoder_offset: 0.5e-3,
+        ..tau_error::Perturbation::default()
+    }
+}
