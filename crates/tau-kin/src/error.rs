@@ -120,19 +120,38 @@ pub enum KinError {
     },
     /// A cart position lies outside the range of its track.
     #[error(
-        "arm {arm} at {tcp}: cart position {q_m:.4} m is outside the track range [{min_m:.4}, {max_m:.4}] m"
+        "arm {arm} at {at}: cart position {q_m:.4} m is outside the track range [{min_m:.4}, {max_m:.4}] m"
     )]
     OutOfRange {
         /// Arm (1, 2 or 3).
         arm: usize,
-        /// The TCP position asked for, metres.
-        tcp: Point,
+        /// The TCP position asked for (inverse kinematics), or the cart positions given
+        /// (forward kinematics, measurements), metres.
+        at: Point,
         /// The cart position the pose needs, metres.
         q_m: f64,
         /// Lower end of the track range, metres.
         min_m: f64,
         /// Upper end of the track range, metres.
         max_m: f64,
+    },
+    /// A position so far from the machine that it cannot be metres: most likely millimetres
+    /// (see [`Machine::check_plausible_tcp`](crate::Machine::check_plausible_tcp)).
+    #[error(
+        "{what} {value} is {distance_m:.1} m from the machine, more than {factor} times its size \
+         ({size_m:.3} m): it looks like millimetres; tau reads metres"
+    )]
+    Implausible {
+        /// What the position is (`TCP position`, `cart position of arm 2`).
+        what: String,
+        /// The position as given, metres.
+        value: String,
+        /// Its distance from the machine's centre, metres.
+        distance_m: f64,
+        /// The machine's size, metres.
+        size_m: f64,
+        /// How many sizes away a position may lie.
+        factor: f64,
     },
     /// A pose is reachable but too close to a singularity.
     #[error(

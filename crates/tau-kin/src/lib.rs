@@ -9,7 +9,7 @@ pub mod thesis;
 
 pub use branch::Config;
 pub use error::{KinError, Point};
-pub use machine::{Family, Machine, MachineJoints, MachinePose};
+pub use machine::{Family, Machine, MachineJoints, MachinePose, PLAUSIBLE_SIZES};
 pub use thesis::{AngleReading, FkSolution, ThesisGeometry, ThesisModel};
 
 /// A 3-vector of `f64` (positions in metres, or joint values).

@@ -10,6 +10,10 @@ use crate::links::{LinkGeometry, LinkModel};
 use crate::{AngleReading, Config, KinError, Mat3, Point, ThesisGeometry, ThesisModel, Vec3};
 use std::fmt;
 
+/// How many machine sizes ([`Machine::size_m`]) from its centre a position may lie before it
+/// is taken for a unit error ([`Machine::check_plausible_tcp`]).
+pub const PLAUSIBLE_SIZES: f64 = 10.0;
+
 /// The model family of a [`Machine`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Family {
@@ -160,7 +164,9 @@ impl Machine {
         }
     }
 
-    /// Inverse kinematics with the encoder readings and the platform orientation.
+    /// Inverse kinematics as a controller sees it: the encoder readings and the platform
+    /// orientation, and `OutOfRange` when a cart position lies outside its track's range
+    /// ([`Machine::check_range`]). [`Machine::ik`] is the mathematics alone, without ranges.
     pub fn ik_joints(&self, t: &Vec3, config: Config) -> Result<MachineJoints, KinError> {
         match self {
             Machine::Thesis(m) => m.ik(t, config).map(|q| MachineJoints {
@@ -168,12 +174,144 @@ impl Machine {
                 readings: q,
                 rotation: None,
             }),
-            Machine::Links(m) => m.ik(t, config).map(|(q, pose)| MachineJoints {
-                q,
-                readings: m.geometry().encoder_readings(&q),
-                rotation: Some(pose.rotation_vector()),
-            }),
+            Machine::Links(m) => {
+                let (q, pose) = m.ik(t, config)?;
+                m.check_range(&q, t)?;
+                Ok(MachineJoints {
+                    q,
+                    readings: m.geometry().encoder_readings(&q),
+                    rotation: Some(pose.rotation_vector()),
+                })
+            }
         }
+    }
+
+    /// The track ranges: `OutOfRange` when a true cart position `q` (metres) lies outside the
+    /// range its track sets ([`LinkModel::check_range`], the one place the check is made),
+    /// naming `at` (the TCP asked for, or the cart positions given). The thesis model and
+    /// tracks without a `range` have no limit.
+    pub fn check_range(&self, q: &Vec3, at: &Vec3) -> Result<(), KinError> {
+        match self {
+            Machine::Thesis(_) => Ok(()),
+            Machine::Links(m) => m.check_range(q, at),
+        }
+    }
+
+    /// The base joint of every link at cart position `q_a` of its arm, metres (the thesis
+    /// model: the cart pins A, B, D, its tracks along x).
+    fn base_points(&self, q: &Vec3) -> Vec<Vec3> {
+        match self {
+            Machine::Thesis(m) => {
+                let g = m.geometry();
+                [g.ab, g.bb, g.db]
+                    .iter()
+                    .enumerate()
+                    .map(|(a, p)| Vec3::from(*p) + Vec3::new(q[a], 0.0, 0.0))
+                    .collect()
+            }
+            Machine::Links(m) => m.base_joints(q).to_vec(),
+        }
+    }
+
+    /// The points that span the machine, metres: the base joints at cart position 0 and, for
+    /// tracks with a range, at both ends of it.
+    fn span_points(&self) -> Vec<Vec3> {
+        let mut points = self.base_points(&Vec3::zeros());
+        if let Machine::Links(m) = self {
+            for (a, tr) in m.geometry().tracks.iter().enumerate() {
+                if let Some(ends) = tr.range {
+                    for end in ends {
+                        let mut q = Vec3::zeros();
+                        q[a] = end;
+                        for (j, p) in self.base_points(&q).into_iter().enumerate() {
+                            if m.geometry().links[j].arm == a + 1 {
+                                points.push(p);
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        points
+    }
+
+    /// The machine's size, metres: the largest distance between two of its span points (base
+    /// joints at cart position 0 and at the ends of the track ranges) plus its longest link.
+    /// About 2.7 m for the built-in geometries.
+    pub fn size_m(&self) -> f64 {
+        let points = self.span_points();
+        let mut span: f64 = 0.0;
+        for (i, a) in points.iter().enumerate() {
+            for b in &points[i + 1..] {
+                span = span.max((a - b).norm());
+            }
+        }
+        let longest = match self {
+            Machine::Thesis(m) => {
+                let g = m.geometry();
+                [g.l1, g.l2_1, g.l2_2, g.l3_1, g.l3_2, g.l3_3]
+                    .into_iter()
+                    .fold(0.0, f64::max)
+            }
+            Machine::Links(m) => m
+                .geometry()
+                .links
+                .iter()
+                .map(|l| l.length)
+                .fold(0.0, f64::max),
+        };
+        span + longest
+    }
+
+    /// The machine's centre, metres: the mean of its span points (see [`Machine::size_m`]).
+    pub fn centre(&self) -> Vec3 {
+        let points = self.span_points();
+        points.iter().sum::<Vec3>() / points.len() as f64
+    }
+
+    /// The plausibility rule of positions: a point farther than [`PLAUSIBLE_SIZES`] times the
+    /// machine's size from its centre cannot be a position in metres (a TCP typed in
+    /// millimetres lies about a thousand times too far).
+    fn plausible(&self, what: String, value: String, p: &Vec3) -> Result<(), KinError> {
+        let size_m = self.size_m();
+        let distance_m = (p - self.centre()).norm();
+        if distance_m > PLAUSIBLE_SIZES * size_m {
+            return Err(KinError::Implausible {
+                what,
+                value,
+                distance_m,
+                size_m,
+                factor: PLAUSIBLE_SIZES,
+            });
+        }
+        Ok(())
+    }
+
+    /// `Implausible` when TCP position `t` lies more than [`PLAUSIBLE_SIZES`] times the
+    /// machine's size ([`Machine::size_m`]) from its centre ([`Machine::centre`]): a unit
+    /// error (millimetres), not a pose out of reach.
+    pub fn check_plausible_tcp(&self, t: &Vec3) -> Result<(), KinError> {
+        self.plausible("TCP position".to_string(), Point::from(t).to_string(), t)
+    }
+
+    /// `Implausible` when the encoder reading of an arm puts its cart (the base joint of the
+    /// arm's first link) more than [`PLAUSIBLE_SIZES`] times the machine's size from its
+    /// centre (see [`Machine::check_plausible_tcp`]).
+    pub fn check_plausible_readings(&self, readings: &Vec3) -> Result<(), KinError> {
+        let q = self.positions_from_readings(readings);
+        let points = self.base_points(&q);
+        for a in 0..3 {
+            let first = match self {
+                Machine::Thesis(_) => a,
+                Machine::Links(m) => m.geometry().links_of_arm(a + 1)[0],
+            };
+            self.plausible(
+                format!("encoder reading q{} =", a + 1),
+                format!("{} m", readings[a]),
+                &points[first],
+            )?;
+        }
+        Ok(())
     }
 
     /// Forward kinematics: the TCP position at true cart positions `q`, the solution of
@@ -295,5 +433,99 @@ impl Machine {
                 Ok(q)
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::links::LinkGeometry;
+
+    fn ranged(range: [f64; 2]) -> Machine {
+        let mut g = LinkGeometry::nominal();
+        for t in g.tracks.iter_mut() {
+            t.range = Some(range);
+        }
+        Machine::Links(LinkModel::new(g).unwrap())
+    }
+
+    #[test]
+    fn size_is_the_largest_base_joint_distance_plus_the_longest_link() {
+        // Nominal base joints at q = 0 (data/gantry-tau-links.json): the farthest pair is
+        // (0, 0.025, 1.612) and (0, 0.19, 0.188): sqrt(0.165^2 + 1.424^2) = 1.433527 m; the
+        // longest link is 1.25 m.
+        let want = (0.165f64.powi(2) + 1.424f64.powi(2)).sqrt() + 1.25;
+        let got = Machine::links_nominal().size_m();
+        assert!((got - want).abs() < 1e-12, "{got} {want}");
+        // The thesis pins: Bb (0, 0.125, 1.612) and Db (0, 0.125, 0.188): 1.424 m.
+        let thesis = Machine::thesis(AngleReading::Radians);
+        assert!((thesis.size_m() - (1.424 + 1.25)).abs() < 1e-12);
+        // A range moves the track ends apart: 2 m of travel along x on top of the 1.424 m.
+        let r = ranged([-0.5, 1.5]);
+        assert!(r.size_m() > (2.0f64.powi(2) + 1.424f64.powi(2)).sqrt() + 1.25 - 1e-9);
+    }
+
+    #[test]
+    fn millimetres_are_implausible_metres_are_not() {
+        let m = Machine::links_nominal();
+        assert!(m.check_plausible_tcp(&Vec3::new(1.4, 0.2, 1.1)).is_ok());
+        // 26 m is within 10 sizes (26.7 m) of the centre; 1400, 200, 1100 is 1.8 km away.
+        assert!(m.check_plausible_tcp(&Vec3::new(25.0, 0.0, 0.0)).is_ok());
+        match m.check_plausible_tcp(&Vec3::new(1400.0, 200.0, 1100.0)) {
+            Err(e @ KinError::Implausible { .. }) => {
+                let s = e.to_string();
+                assert!(
+                    s.starts_with("TCP position (1400.000, 200.000, 1100.000) is 17"),
+                    "{s}"
+                );
+                assert!(
+                    s.ends_with("it looks like millimetres; tau reads metres"),
+                    "{s}"
+                );
+            }
+            other => panic!("{other:?}"),
+        }
+        assert!(
+            m.check_plausible_readings(&Vec3::new(1.0, 1.2, 1.1))
+                .is_ok()
+        );
+        let e = m
+            .check_plausible_readings(&Vec3::new(1.0, 1200.0, 1.1))
+            .unwrap_err();
+        assert!(
+            e.to_string().starts_with("encoder reading q2 = 1200 m is"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn ik_joints_refuse_a_cart_outside_its_range_and_ik_does_not() {
+        // The case: range [-0.1, 1.5], TCP (0.2, 0.2, 1.1) needs q1 = -1.096.
+        let m = ranged([-0.1, 1.5]);
+        let t = Vec3::new(0.2, 0.2, 1.1);
+        let q = m.ik(&t, Config::default()).unwrap();
+        assert!((q[0] + 1.096).abs() < 1e-3, "{q}");
+        match m.ik_joints(&t, Config::default()) {
+            Err(KinError::OutOfRange {
+                arm, q_m, min_m, ..
+            }) => {
+                assert_eq!(arm, 1);
+                assert_eq!(q_m, q[0]);
+                assert_eq!(min_m, -0.1);
+            }
+            other => panic!("{other:?}"),
+        }
+        assert!(
+            m.ik_joints(&Vec3::new(1.4, 0.2, 1.1), Config::default())
+                .is_ok()
+        );
+        assert!(
+            m.check_range(&Vec3::new(-0.1, 1.5, 0.0), &Vec3::zeros())
+                .is_ok()
+        );
+        assert!(
+            m.check_range(&Vec3::new(0.0, 1.5001, 0.0), &Vec3::zeros())
+                .is_err()
+        );
     }
 }

@@ -151,19 +151,7 @@ impl LinkModel {
         }
         check_finite("TCP position", t)?;
         let (q, pose) = self.ik(t, config)?;
-        for (a, tr) in self.geometry.tracks.iter().enumerate() {
-            if let Some([lo, hi]) = tr.range
-                && !(lo..=hi).contains(&q[a])
-            {
-                return Err(KinError::OutOfRange {
-                    arm: a + 1,
-                    tcp: Point::from(t),
-                    q_m: q[a],
-                    min_m: lo,
-                    max_m: hi,
-                });
-            }
-        }
+        self.check_range(&q, t)?;
         let condition = self.condition_at(&pose, &q)?;
         if condition.is_nan() || condition > max_condition {
             return Err(KinError::IllConditioned {

@@ -3,7 +3,7 @@
 use super::Pose;
 use super::cluster::ClusterModel;
 use super::geometry::{LinkGeometry, N_ARMS, N_LINKS};
-use crate::{Config, KinError, Vec3};
+use crate::{Config, KinError, Point, Vec3};
 
 /// The 6-link kinematic model of a [`LinkGeometry`], with the unit track directions and the
 /// reduced cluster model (the solvers' starting point) precomputed.
@@ -101,6 +101,27 @@ impl LinkModel {
     pub fn residuals(&self, pose: &Pose, q: &Vec3) -> [f64; N_LINKS] {
         let s = self.state(pose, q);
         std::array::from_fn(|j| s.len[j] - self.geometry.links[j].length)
+    }
+
+    /// The track-range check, the one place it is made: every true cart position `q_a`
+    /// (metres, not the encoder reading) lies in `[q_min, q_max]` of its track where the
+    /// geometry sets a range (ends included); otherwise `OutOfRange` for the first arm
+    /// outside, naming `at` (the TCP asked for, or the cart positions given).
+    pub fn check_range(&self, q: &Vec3, at: &Vec3) -> Result<(), KinError> {
+        for (a, tr) in self.geometry.tracks.iter().enumerate() {
+            if let Some([lo, hi]) = tr.range
+                && !(lo..=hi).contains(&q[a])
+            {
+                return Err(KinError::OutOfRange {
+                    arm: a + 1,
+                    at: Point::from(at),
+                    q_m: q[a],
+                    min_m: lo,
+                    max_m: hi,
+                });
+            }
+        }
+        Ok(())
     }
 
     /// The configuration of a pose: per arm, bit 0 if `u_a · d_j > 0` for all its links, bit 1
