@@ -8,8 +8,9 @@ use crate::flags::{
 use anyhow::Context;
 use std::path::{Path, PathBuf};
 use tau_error::{
-    ErrorModel, ErrorModelKind, IdentifyOptions, Measurement, Noise, PoseSpec, ResultFile,
-    default_error_model, read_bounds, read_measurements, read_poses,
+    ErrorModel, ErrorModelKind, IdentifyOptions, Measurement, Noise, PoseRows, ResultFile,
+    check_measurement_units, check_pose_units, default_error_model, read_bounds, read_measurements,
+    read_pose_rows,
 };
 use tau_kin::AngleReading;
 use tau_kin::Machine;
@@ -34,22 +35,26 @@ pub fn error_model(kind: Option<ErrorModelKind>, machine: &Machine) -> anyhow::R
     Ok(ErrorModel::new(kind, machine)?)
 }
 
-/// Reads a measurement file that must have at least one row.
-pub fn measurements(path: &Path) -> anyhow::Result<Vec<Measurement>> {
+/// Reads a measurement file that must have at least one row, in metres for `machine` (a
+/// position that can only be millimetres is refused, [`check_measurement_units`]).
+pub fn measurements(path: &Path, machine: &Machine) -> anyhow::Result<Vec<Measurement>> {
     let ms = read_measurements(path)?;
     if ms.is_empty() {
         anyhow::bail!("{}: 0 data rows, at least 1 needed", path.display());
     }
+    check_measurement_units(machine, &ms)?;
     Ok(ms)
 }
 
-/// Reads a poses file that must have at least one row.
-pub fn poses(path: &Path) -> anyhow::Result<Vec<PoseSpec>> {
-    let poses = read_poses(path)?;
-    if poses.is_empty() {
+/// Reads a poses file that must have at least one row, in metres for `machine`
+/// ([`check_pose_units`]), with the line of each pose.
+pub fn poses(path: &Path, machine: &Machine) -> anyhow::Result<PoseRows> {
+    let rows = read_pose_rows(path)?;
+    if rows.poses.is_empty() {
         anyhow::bail!("{}: 0 data rows, at least 1 needed", path.display());
     }
-    Ok(poses)
+    check_pose_units(machine, &rows)?;
+    Ok(rows)
 }
 
 /// The noise of the flags, micrometres on the command line, metres inside.
@@ -71,8 +76,8 @@ pub struct SimulateJob {
     pub truth: Machine,
     /// What the machine is, for the message (its file or the built-in geometry).
     pub truth_label: String,
-    /// The poses to measure.
-    pub poses: Vec<PoseSpec>,
+    /// The poses to measure, with their lines.
+    pub poses: PoseRows,
     /// The noise, metres.
     pub noise: Noise,
     /// The noise as given, micrometres: tracker and encoder sigma, for the message.
@@ -87,7 +92,7 @@ impl SimulateJob {
     /// Reads the machine and the poses the flags name.
     pub fn new(a: &SimulateArgs) -> anyhow::Result<SimulateJob> {
         let truth = machine(a.geometry.as_deref(), a.angles)?;
-        let poses = poses(&a.poses)?;
+        let poses = poses(&a.poses, &truth)?;
         Ok(SimulateJob {
             truth,
             truth_label: path_or(a.geometry.as_deref(), "the built-in nominal geometry"),
@@ -137,9 +142,9 @@ impl CalibrateJob {
         let nominal = machine(a.geometry.as_deref(), a.angles)?;
         let model = error_model(a.error_model, &nominal)?;
         let options = identify_options(a, &model)?;
-        let measurements = measurements(&a.measurements)?;
+        let measurements = measurements(&a.measurements, model.nominal_kinematics())?;
         let validation = match &a.validation {
-            Some(p) => Some(self::measurements(p)?),
+            Some(p) => Some(self::measurements(p, model.nominal_kinematics())?),
             None => None,
         };
         let inputs = calibrate_inputs(a, &model);
@@ -222,7 +227,7 @@ impl ValidateJob {
     /// Reads the machine and the measurements the flags name.
     pub fn new(a: &ValidateArgs) -> anyhow::Result<ValidateJob> {
         let machine = machine(a.geometry.as_deref(), a.angles)?;
-        let measurements = measurements(&a.measurements)?;
+        let measurements = measurements(&a.measurements, &machine)?;
         Ok(ValidateJob {
             machine,
             measurements,

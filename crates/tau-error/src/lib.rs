@@ -6,6 +6,7 @@ pub mod measurement;
 pub mod model;
 pub mod pipeline;
 pub mod plan;
+pub mod screen;
 pub mod simulate;
 pub mod table;
 pub mod thesis;
@@ -19,8 +20,8 @@ pub use identify::{
     SolverStats, identify,
 };
 pub use measurement::{
-    Measurement, PoseSpec, parse_measurements, parse_poses, read_measurements, read_poses,
-    write_measurements, write_poses,
+    Measurement, Origin, PoseRows, PoseSpec, parse_measurements, parse_pose_rows, parse_poses,
+    read_measurements, read_pose_rows, read_poses, write_measurements, write_poses,
 };
 pub use model::{ErrorModel, ErrorModelKind, ModelError, ResidualKind, residual};
 pub use pipeline::{
@@ -28,5 +29,8 @@ pub use pipeline::{
     default_error_model, perturbed_machine, read_bounds,
 };
 pub use plan::{Observability, PlanError, Region, Selection, observability, plan, select_poses};
+pub use screen::{RangeFlag, check_measurement_units, check_pose_units, readings_out_of_range};
 pub use simulate::{EncoderNoise, Noise, SimulateError, TrackerNoise, simulate};
-pub use validate::{ValidateError, ValidationReport, validate};
+pub use validate::{
+    ErrorFigures, Outlier, ValidateError, ValidationReport, outlier_threshold_um, validate,
+};

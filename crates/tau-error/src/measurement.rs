@@ -48,6 +48,23 @@ pub struct Measurement {
     pub id: Option<String>,
     /// Weight of the pose in the identification (the `weight` column, default 1, > 0).
     pub weight: f64,
+    /// The file and line it was read from; `None` for measurements made in memory.
+    pub origin: Option<Origin>,
+}
+
+/// Where a row was read: the file (as messages name it) and the line (1-based).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Origin {
+    /// The file.
+    pub file: String,
+    /// The line.
+    pub line: u64,
+}
+
+impl std::fmt::Display for Origin {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}:{}", self.file, self.line)
+    }
 }
 
 impl Measurement {
@@ -59,14 +76,41 @@ impl Measurement {
             config,
             id: None,
             weight: 1.0,
+            origin: None,
         }
     }
 
-    /// How messages name the measurement: `measurement 3` (1-based) or `measurement 3 (id P7)`.
+    /// How messages name the measurement: `measurement 3` (1-based) or `measurement 3 (id P7)`,
+    /// after `m.csv:4: ` (file and line) when it was read from a file.
     pub fn label(&self, index: usize) -> String {
+        let at = match &self.origin {
+            Some(o) => format!("{o}: "),
+            None => String::new(),
+        };
         match &self.id {
-            Some(id) => format!("measurement {} (id {id})", index + 1),
-            None => format!("measurement {}", index + 1),
+            Some(id) => format!("{at}measurement {} (id {id})", index + 1),
+            None => format!("{at}measurement {}", index + 1),
+        }
+    }
+}
+
+/// The poses of a file with the line each stands on, for messages that name them.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PoseRows {
+    /// The file, as messages name it.
+    pub file: String,
+    /// The poses, in file order.
+    pub poses: Vec<PoseSpec>,
+    /// The line (1-based) of each pose.
+    pub lines: Vec<u64>,
+}
+
+impl PoseRows {
+    /// Where pose `index` (0-based) was read, as `poses.csv:4`.
+    pub fn origin(&self, index: usize) -> Origin {
+        Origin {
+            file: self.file.clone(),
+            line: self.lines.get(index).copied().unwrap_or(0),
         }
     }
 }
@@ -117,8 +161,14 @@ fn vec3(t: &Table, row: &crate::table::Row, cols: [&str; 3]) -> Result<Vec3, Dat
 
 /// Parses a poses file's bytes (`file` names it in messages).
 pub fn parse_poses(file: &str, bytes: &[u8]) -> Result<Vec<PoseSpec>, DataError> {
+    Ok(parse_pose_rows(file, bytes)?.poses)
+}
+
+/// Parses a poses file's bytes with the line of each pose (`file` names it in messages).
+pub fn parse_pose_rows(file: &str, bytes: &[u8]) -> Result<PoseRows, DataError> {
     let t = Table::parse(file, bytes, &POSE_COLUMNS)?;
-    t.rows()
+    let poses = t
+        .rows()
         .iter()
         .map(|row| {
             Ok(PoseSpec {
@@ -126,17 +176,27 @@ pub fn parse_poses(file: &str, bytes: &[u8]) -> Result<Vec<PoseSpec>, DataError>
                 config: config_of(&t, row)?,
             })
         })
-        .collect()
+        .collect::<Result<Vec<PoseSpec>, DataError>>()?;
+    Ok(PoseRows {
+        file: file.to_string(),
+        poses,
+        lines: t.rows().iter().map(|r| r.line()).collect(),
+    })
 }
 
 /// Reads a poses file.
 pub fn read_poses(path: &Path) -> Result<Vec<PoseSpec>, DataError> {
+    Ok(read_pose_rows(path)?.poses)
+}
+
+/// Reads a poses file with the line of each pose.
+pub fn read_pose_rows(path: &Path) -> Result<PoseRows, DataError> {
     let file = path.display().to_string();
     let bytes = std::fs::read(path).map_err(|source| DataError::Io {
         file: file.clone(),
         source,
     })?;
-    parse_poses(&file, &bytes)
+    parse_pose_rows(&file, &bytes)
 }
 
 /// Parses a measurements file's bytes (`file` names it in messages).
@@ -159,6 +219,10 @@ pub fn parse_measurements(file: &str, bytes: &[u8]) -> Result<Vec<Measurement>, 
                 config: config_of(&t, row)?,
                 id,
                 weight,
+                origin: Some(Origin {
+                    file: file.to_string(),
+                    line: row.line(),
+                }),
             })
         })
         .collect()
@@ -250,7 +314,16 @@ mod tests {
             text.starts_with("x,y,z,q1,q2,q3,c1,c2,c3,id,weight\n"),
             "{text}"
         );
-        let back = parse_measurements("m.csv", text.as_bytes()).unwrap();
+        let mut back = parse_measurements("m.csv", text.as_bytes()).unwrap();
+        let lines: Vec<Option<u64>> = back
+            .iter()
+            .map(|m| m.origin.as_ref().map(|o| o.line))
+            .collect();
+        assert_eq!(lines, [Some(2), Some(3)]);
+        assert_eq!(back[1].label(1), "m.csv:3: measurement 2");
+        for m in back.iter_mut() {
+            m.origin = None;
+        }
         assert_eq!(back, vec![a, b]);
     }
 

@@ -35,7 +35,7 @@ pub enum SimulateError {
         /// What is wrong.
         reason: &'static str,
     },
-    /// The true machine cannot reach a pose.
+    /// The true machine cannot reach a pose, or only with a cart outside its track's range.
     #[error("pose {index} at {tcp}: {source}")]
     Unreachable {
         /// The pose, 1-based.
@@ -191,7 +191,8 @@ impl Normals {
 }
 
 /// Simulated measurements of `truth` at `poses` (see the module docs): deterministic for a
-/// seed. An unreachable pose is an error naming it.
+/// seed. An unreachable pose, or one that puts a cart outside its track's range, is an error
+/// naming it.
 pub fn simulate(
     truth: &Machine,
     poses: &[PoseSpec],
@@ -207,6 +208,7 @@ pub fn simulate(
         let n: [f64; 6] = std::array::from_fn(|_| normals.next());
         let q = truth
             .ik(&p.tcp, p.config)
+            .and_then(|q| truth.check_range(&q, &p.tcp).map(|()| q))
             .map_err(|source| SimulateError::Unreachable {
                 index: i + 1,
                 tcp: Point::from(&p.tcp),

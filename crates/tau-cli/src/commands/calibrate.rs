@@ -3,7 +3,7 @@
 use crate::flags::Format;
 use crate::output::report::write_report;
 use crate::output::summary::summary_text;
-use crate::output::{emit, pipeline_failure, spinner};
+use crate::output::{emit, outlier_warnings, pipeline_failure, spinner};
 use crate::values::CalibrateJob;
 use std::process::ExitCode;
 use tau_error::{ResultFile, calibrate, write_atomic};
@@ -19,6 +19,12 @@ pub fn run(job: CalibrateJob) -> anyhow::Result<ExitCode> {
     );
     bar.finish_and_clear();
     let run = run.map_err(pipeline_failure)?;
+    for flag in &run.out_of_range {
+        eprintln!("warning: {}", flag.message);
+    }
+    if let Some((_, after)) = &run.validation {
+        eprint!("{}", outlier_warnings(after));
+    }
     let result = ResultFile::from_run(&run, job.inputs);
     let json = result.to_json_string()? + "\n";
     if let Some(p) = &job.output {

@@ -5,7 +5,7 @@ use crate::output::{JobFailed, emit, kin_error_is_input, num};
 use anyhow::Context;
 use serde_json::{Value, json};
 use std::process::ExitCode;
-use tau_error::{Column, Table};
+use tau_error::{Column, PoseRows, PoseSpec, Table, check_pose_units};
 use tau_kin::links::{LinkGeometry, LinkModel};
 use tau_kin::{
     Config, KinError, Machine, MachineJoints, MachinePose, ThesisGeometry, ThesisModel, Vec3,
@@ -218,6 +218,7 @@ pub fn ik(a: &IkArgs) -> anyhow::Result<ExitCode> {
     let rows = match &a.input {
         None => {
             let t = Vec3::new(a.tcp[0], a.tcp[1], a.tcp[2]);
+            machine.check_plausible_tcp(&t)?;
             let config = a.config.unwrap_or_default();
             let result = ik(&t, config);
             if let Err(e) = &result {
@@ -260,6 +261,15 @@ pub fn ik(a: &IkArgs) -> anyhow::Result<ExitCode> {
                     distance: None,
                 });
             }
+            let located = PoseRows {
+                file: table.file().to_string(),
+                poses: rows
+                    .iter()
+                    .map(|r| PoseSpec::new(r.input, r.config))
+                    .collect(),
+                lines: table.rows().iter().map(|r| r.line()).collect(),
+            };
+            check_pose_units(&machine, &located)?;
             rows
         }
     };
@@ -282,11 +292,11 @@ pub fn fk(a: &FkArgs) -> anyhow::Result<ExitCode> {
     let global_near = a.near.map(Vec3::from);
     let mut inputs: Vec<(Vec3, Config, Option<Vec3>)> = Vec::new();
     match &a.input {
-        None => inputs.push((
-            Vec3::new(a.q[0], a.q[1], a.q[2]),
-            a.config.unwrap_or_default(),
-            global_near,
-        )),
+        None => {
+            let q = Vec3::new(a.q[0], a.q[1], a.q[2]);
+            machine.check_plausible_readings(&q)?;
+            inputs.push((q, a.config.unwrap_or_default(), global_near));
+        }
         Some(path) => {
             const COLUMNS: [Column; 9] = [
                 Column::required("q1"),
@@ -329,6 +339,9 @@ pub fn fk(a: &FkArgs) -> anyhow::Result<ExitCode> {
                 } else {
                     None
                 };
+                machine
+                    .check_plausible_readings(&q)
+                    .with_context(|| format!("{}:{}", table.file(), row.line()))?;
                 inputs.push((q, config, near.or(global_near)));
             }
         }
@@ -348,6 +361,16 @@ pub fn fk(a: &FkArgs) -> anyhow::Result<ExitCode> {
                 .fk_pose(&positions, config, &guess)
                 .map(Printed::from)
         };
+        // Readings that put a cart outside its track's range are no pose of the machine.
+        if let Err(e) = machine.check_range(&positions, &positions) {
+            rows.push(Solved {
+                input: q,
+                config,
+                result: Err(e),
+                distance: None,
+            });
+            continue;
+        }
         if a.all {
             let sols = match machine.fk_all(&positions, config, &guess) {
                 Ok(s) => s,

@@ -121,8 +121,13 @@ pub fn plan_cmd(a: &PlanArgs) -> anyhow::Result<ExitCode> {
 pub fn observability_cmd(a: &ObservabilityArgs) -> anyhow::Result<ExitCode> {
     let kin = values::machine(a.geometry.as_deref(), None)?;
     let model = values::error_model(a.error_model, &kin)?;
-    let poses = values::poses(&a.poses)?;
-    let o = plan::observability(&model, &poses, a.residual).map_err(plan_failure)?;
+    let rows = values::poses(&a.poses, &kin)?;
+    let o = plan::observability(&model, &rows.poses, a.residual).map_err(|e| match e {
+        PlanError::Pose { index, .. } => {
+            anyhow::Error::new(JobFailed(format!("{}: {e}", rows.origin(index - 1))))
+        }
+        other => plan_failure(other),
+    })?;
     let text = match a.format {
         Format::Json => serde_json::to_string_pretty(&o)? + "\n",
         _ => observability_text(&o, true),

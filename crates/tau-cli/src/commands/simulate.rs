@@ -7,7 +7,8 @@ use tau_error::{simulate, write_measurements};
 
 /// `tau simulate`.
 pub fn run(job: &SimulateJob) -> anyhow::Result<ExitCode> {
-    let ms = simulate(&job.truth, &job.poses, &job.noise, job.seed).map_err(simulate_failure)?;
+    let ms = simulate(&job.truth, &job.poses.poses, &job.noise, job.seed)
+        .map_err(|e| simulate_failure(e, &job.poses))?;
     emit(job.output.as_deref(), &write_measurements(&ms))?;
     if job.output.is_some() {
         eprintln!(

@@ -1,7 +1,7 @@
 //! Exit codes: 1 where the job could not be done although the input was usable, 2 for
 //! unusable input or flags; and which library errors are which.
 
-use tau_error::{IdentifyError, PipelineError, SimulateError, ValidateError};
+use tau_error::{IdentifyError, PipelineError, PoseRows, SimulateError, ValidateError};
 use tau_kin::KinError;
 
 /// The job could not be done although the input was usable (exit code 1).
@@ -29,13 +29,17 @@ pub fn kin_error_is_input(e: &KinError) -> bool {
         KinError::InvalidGeometry { .. }
             | KinError::InvalidConfig { .. }
             | KinError::NotFinite { .. }
+            | KinError::Implausible { .. }
     )
 }
 
-/// A simulation's error: an unreachable pose is a failed job, the rest unusable input.
-pub fn simulate_failure(e: SimulateError) -> anyhow::Error {
+/// A simulation's error: an unreachable pose (or one outside a track range) is a failed job,
+/// named by its file and line in `poses`; the rest unusable input.
+pub fn simulate_failure(e: SimulateError, poses: &PoseRows) -> anyhow::Error {
     match e {
-        SimulateError::Unreachable { .. } => anyhow::Error::new(JobFailed(e.to_string())),
+        SimulateError::Unreachable { index, .. } => {
+            anyhow::Error::new(JobFailed(format!("{}: {e}", poses.origin(index - 1))))
+        }
         other => anyhow::Error::new(other),
     }
 }

@@ -12,7 +12,7 @@ pub use exit::{
 use anyhow::Context;
 use std::io::Write;
 use std::path::Path;
-use tau_error::write_atomic;
+use tau_error::{ValidationReport, write_atomic};
 
 /// A number with enough digits to round-trip (Rust's shortest exact representation).
 pub fn num(v: f64) -> String {
@@ -43,4 +43,17 @@ pub fn spinner(quiet: bool, message: &str) -> indicatif::ProgressBar {
     bar.set_message(message.to_string());
     bar.enable_steady_tick(std::time::Duration::from_millis(120));
     bar
+}
+
+/// The warnings of a validation's outliers, one line each, for stderr.
+pub fn outlier_warnings(v: &ValidationReport) -> String {
+    let mut s = String::new();
+    for o in &v.outliers {
+        s += &format!(
+            "warning: {}: error {:.1} um is implausible for the noise (threshold {:.1} um); \
+             kept in the figures of all poses, left out of the figures without outliers\n",
+            o.label, o.error_um, o.threshold_um
+        );
+    }
+    s
 }

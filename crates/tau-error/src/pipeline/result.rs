@@ -3,6 +3,7 @@
 
 use super::run::CalibrationRun;
 use crate::identify::Calibration;
+use crate::screen::RangeFlag;
 use crate::validate::ValidationReport;
 use serde::{Deserialize, Serialize};
 
@@ -21,6 +22,9 @@ pub struct ResultFile {
     pub validation_before: Option<ValidationReport>,
     /// Validation with the calibrated geometry, if a validation set was given.
     pub validation_after: Option<ValidationReport>,
+    /// Calibration measurements outside the nominal track ranges; left out when none.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub measurements_out_of_range: Vec<RangeFlag>,
 }
 
 impl ResultFile {
@@ -33,6 +37,7 @@ impl ResultFile {
             inputs,
             validation_before: run.validation.as_ref().map(|v| v.0.clone()),
             validation_after: run.validation.as_ref().map(|v| v.1.clone()),
+            measurements_out_of_range: run.out_of_range.clone(),
         }
     }
 

@@ -4,6 +4,7 @@
 use crate::identify::{Calibration, IdentifyError, IdentifyOptions, identify};
 use crate::measurement::Measurement;
 use crate::model::{ErrorModel, ModelError};
+use crate::screen::{RangeFlag, readings_out_of_range};
 use crate::validate::{ValidateError, ValidationReport, validate};
 use tau_kin::Machine;
 
@@ -33,16 +34,21 @@ pub struct CalibrationRun {
     pub calibrated: Machine,
     /// Validation of the nominal and of the calibrated machine, in that order.
     pub validation: Option<(ValidationReport, ValidationReport)>,
+    /// The calibration measurements whose readings put a cart outside its track's range on
+    /// the nominal machine ([`readings_out_of_range`]); they are used, and flagged.
+    pub out_of_range: Vec<RangeFlag>,
 }
 
 /// Identifies `model` from `measurements` with `options`, then, if `validation` is given,
-/// validates the model's nominal machine and the calibrated one on it.
+/// validates the model's nominal machine and the calibrated one on it. Measurements outside
+/// the nominal track ranges are flagged ([`CalibrationRun::out_of_range`]), not refused.
 pub fn calibrate(
     model: ErrorModel,
     measurements: &[Measurement],
     validation: Option<&[Measurement]>,
     options: &IdentifyOptions,
 ) -> Result<CalibrationRun, PipelineError> {
+    let out_of_range = readings_out_of_range(model.nominal_kinematics(), measurements);
     let calibration = identify(&model, measurements, options).map_err(PipelineError::Identify)?;
     let calibrated = calibration
         .kinematics(&model)
@@ -59,5 +65,6 @@ pub fn calibrate(
         calibration,
         calibrated,
         validation,
+        out_of_range,
     })
 }

@@ -77,8 +77,8 @@ pub fn indices(sv: &[f64], poses: usize) -> (f64, f64, f64, f64) {
     (o1, o2, min, o4)
 }
 
-/// Exact measurements of `poses` by the model's nominal machine, with the pose's 0-based
-/// index on failure.
+/// Exact measurements of `poses` by the model's nominal machine, with the pose's 1-based
+/// index on failure (out of reach, or a cart outside its track's range).
 pub(crate) fn nominal_measurements(
     model: &ErrorModel,
     poses: &[PoseSpec],
@@ -88,10 +88,13 @@ pub(crate) fn nominal_measurements(
         .iter()
         .enumerate()
         .map(|(i, p)| {
-            let q = kin.ik(&p.tcp, p.config).map_err(|source| PlanError::Pose {
-                index: i + 1,
-                source,
-            })?;
+            let q = kin
+                .ik(&p.tcp, p.config)
+                .and_then(|q| kin.check_range(&q, &p.tcp).map(|()| q))
+                .map_err(|source| PlanError::Pose {
+                    index: i + 1,
+                    source,
+                })?;
             Ok(Measurement::new(p.tcp, kin.encoder_readings(&q), p.config))
         })
         .collect()
