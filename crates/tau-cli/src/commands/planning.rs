@@ -3,10 +3,11 @@
 use crate::flags::{Format, ObservabilityArgs, PathArgs, PathKind, PlanArgs};
 use crate::output::{JobFailed, emit, spinner};
 use crate::values;
+use anyhow::Context;
 use std::process::ExitCode;
 use tau_error::plan::{self, Observability, PlanError, Region};
 use tau_error::write_poses;
-use tau_kin::{AngleReading, ThesisModel, Vec3};
+use tau_kin::{AngleReading, Machine, ThesisModel, Vec3};
 
 fn plan_failure(e: PlanError) -> anyhow::Error {
     match e {
@@ -15,6 +16,17 @@ fn plan_failure(e: PlanError) -> anyhow::Error {
         }
         other => anyhow::Error::new(other),
     }
+}
+
+/// Refuses a region whose corners can only be millimetres (exit 2, `--min` / `--max`).
+fn plausible_region(kin: &Machine, region: &Region) -> anyhow::Result<()> {
+    for (flag, corner) in [
+        ("--min", region.at([0.0; 3])),
+        ("--max", region.at([1.0; 3])),
+    ] {
+        kin.check_plausible_tcp(&corner).context(flag)?;
+    }
+    Ok(())
 }
 
 fn v3(a: [f64; 3]) -> Vec3 {
@@ -46,6 +58,7 @@ pub fn path_cmd(a: &PathArgs) -> anyhow::Result<ExitCode> {
         } => {
             let kin = values::machine(geometry.as_deref(), None)?;
             let region = Region::new(*min, *max).map_err(plan_failure)?;
+            plausible_region(&kin, &region)?;
             plan::random(&kin, &region, *count, config, *max_condition, *seed)
         }
         PathKind::ThesisLine { count, angles } => {
@@ -93,6 +106,7 @@ pub fn plan_cmd(a: &PlanArgs) -> anyhow::Result<ExitCode> {
     let kin = values::machine(a.geometry.as_deref(), None)?;
     let model = values::error_model(a.error_model, &kin)?;
     let region = Region::new(a.min, a.max).map_err(plan_failure)?;
+    plausible_region(&kin, &region)?;
     let bar = spinner(a.quiet, "planning poses");
     let selection = plan::plan(
         &model,

@@ -63,7 +63,9 @@ Examples:
       --output-geometry calibrated.json
 
 Bounds file (--bounds): CSV with header name,lower,upper (metres or radians), one row per
-parameter; parameters not named get nominal +- --bound-half-width-mm.";
+parameter; parameters not named get nominal +- --bound-half-width-mm.
+Measurements outside a track's range on the nominal geometry are used and named on stderr
+(and in result.json, `measurements_out_of_range`).";
 
 pub(super) const VALIDATE_EXAMPLES: &str = "\
 Examples:
@@ -71,7 +73,10 @@ Examples:
   tau validate --measurements v.csv --format json
 
 Prints rms_um (sqrt of the mean of |e|^2, e the 3-D TCP error of a pose), max_um and the
-per-axis figures, in micrometres.";
+per-axis figures, in micrometres, of all poses. A pose whose error exceeds
+max(median + 5 robust sigmas (1.4826 x MAD), 100 um) is an outlier: named on stderr, listed in
+the JSON's `outliers` ([] when none), and the figures without the outliers follow
+(`without_outliers`). Measurements outside a track's range are named on stderr.";
 
 pub(super) const REPORT_EXAMPLES: &str = "\
 Examples:

@@ -13,8 +13,10 @@ Examples:
 
 Output CSV: x,y,z,c1,c2,c3,q1,q2,q3[,rx,ry,rz],status (metres; rx..rz, the platform
 orientation as a rotation vector in radians, for --model links). For the 6-link model q are
-encoder readings: cart position plus the track's encoder_offset. status is `ok` or the reason.
-Exit code 1 if any row could not be solved.";
+encoder readings: cart position plus the track's encoder_offset. status is `ok` or the reason
+(out of reach; or a cart outside its track's `range`: \"... is outside the track range ...\").
+Exit code 1 if any row could not be solved; 2 for a position that can only be millimetres
+(tau reads metres).";
 
 pub(super) const FK_EXAMPLES: &str = "\
 Examples:
@@ -23,7 +25,8 @@ Examples:
   tau fk --input q.csv          (header q1,q2,q3[,c1,c2,c3][,near_x,near_y,near_z])
 
 Output CSV: q1,q2,q3,c1,c2,c3,x,y,z[,rx,ry,rz][,distance],status (metres, radians). In a
-batch, each row starts from the previous row's solution unless it has near_x..near_z.";
+batch, each row starts from the previous row's solution unless it has near_x..near_z.
+Readings that put a cart outside its track's `range` fail (exit 1, or the row's status).";
 
 /// Which kinematic model.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
