@@ -37,7 +37,7 @@ pub enum SimulateError {
         /// What is wrong.
         reason: &'static str,
     },
-    /// The true machine cannot reach a pose.
+    /// The true machine cannot reach a pose, or only with a cart outside its track's range.
     #[error("pose {index} at {tcp}: {source}")]
     Unreachable {
         /// The pose, 1-based.
@@ -193,7 +193,8 @@ impl Normals {
 }
 
 /// Simulated measurements of `truth` at `poses` (see the module docs): deterministic for a
-/// seed. An unreachable pose is an error naming it.
+/// seed. An unreachable pose, or one that puts a cart outside its track's range, is an error
+/// naming it.
 pub fn simulate(
     truth: &Machine,
     poses: &[PoseSpec],
@@ -215,6 +216,7 @@ pub fn simulate(
         .map(|(i, (p, n))| {
             let q = truth
                 .ik(&p.tcp, p.config)
+                .and_then(|q| truth.check_range(&q, &p.tcp).map(|()| q))
                 .map_err(|source| SimulateError::Unreachable {
                     index: i + 1,
                     tcp: Point::from(&p.tcp),

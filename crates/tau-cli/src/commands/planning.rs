@@ -3,10 +3,11 @@
 use crate::flags::{ObservabilityArgs, PathArgs, PathKind, PlanArgs, SummaryFormat};
 use crate::output::{JobFailed, emit, spinner};
 use crate::values;
+use anyhow::Context;
 use std::process::ExitCode;
 use tau_error::plan::{self, Observability, PlanError, Region};
 use tau_error::write_poses;
-use tau_kin::{AngleReading, ThesisModel, Vec3};
+use tau_kin::{AngleReading, Machine, ThesisModel, Vec3};
 
 fn plan_failure(e: PlanError) -> anyhow::Error {
     match e {
@@ -15,6 +16,17 @@ fn plan_failure(e: PlanError) -> anyhow::Error {
         }
         other => anyhow::Error::new(other),
     }
+}
+
+/// Refuses a region whose corners can only be millimetres (exit 2, `--min` / `--max`).
+fn plausible_region(kin: &Machine, region: &Region) -> anyhow::Result<()> {
+    for (flag, corner) in [
+        ("--min", region.at([0.0; 3])),
+        ("--max", region.at([1.0; 3])),
+    ] {
+        kin.check_plausible_tcp(&corner).context(flag)?;
+    }
+    Ok(())
 }
 
 fn v3(a: [f64; 3]) -> Vec3 {
@@ -59,6 +71,7 @@ pub fn path_cmd(a: &PathArgs) -> anyhow::Result<ExitCode> {
         } => {
             let kin = values::machine(geometry.as_deref(), None)?;
             let region = Region::new(*min, *max).map_err(plan_failure)?;
+            plausible_region(&kin, &region)?;
             plan::random(&kin, &region, *count, config, *max_condition, *seed)
         }
         PathKind::ThesisLine { count, angles } => {
@@ -106,6 +119,7 @@ pub fn plan_cmd(a: &PlanArgs) -> anyhow::Result<ExitCode> {
     let kin = values::machine(a.geometry.as_deref(), None)?;
     let model = values::error_model(a.error_model, &kin)?;
     let region = Region::new(a.min, a.max).map_err(plan_failure)?;
+    plausible_region(&kin, &region)?;
     let bar = spinner(a.quiet, "planning poses");
     let selection = plan::plan(
         &model,
@@ -134,8 +148,13 @@ pub fn plan_cmd(a: &PlanArgs) -> anyhow::Result<ExitCode> {
 pub fn observability_cmd(a: &ObservabilityArgs) -> anyhow::Result<ExitCode> {
     let kin = values::machine(a.geometry.as_deref(), None)?;
     let model = values::error_model(a.error_model, &kin)?;
-    let poses = values::poses(&a.poses)?;
-    let o = plan::observability(&model, &poses, a.residual).map_err(plan_failure)?;
+    let rows = values::poses(&a.poses, &kin)?;
+    let o = plan::observability(&model, &rows.poses, a.residual).map_err(|e| match e {
+        PlanError::Pose { index, .. } => {
+            anyhow::Error::new(JobFailed(format!("{}: {e}", rows.origin(index - 1))))
+        }
+        other => plan_failure(other),
+    })?;
     let text = match a.format {
         SummaryFormat::Json => serde_json::to_string_pretty(&o)? + "\n",
         SummaryFormat::Text => observability_text(&o, true),
