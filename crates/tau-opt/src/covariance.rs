@@ -22,7 +22,6 @@
 //! nalgebra's `norm`, with which tau-error computed its statistics before they moved here, so
 //! their last bits did not change.
 
-use faer::Mat;
 use serde::{Deserialize, Serialize};
 
 /// The uncertainty of an estimate (see the module docs).
@@ -73,14 +72,28 @@ fn column_norm(a: &[f64], m: usize, n: usize, j: usize) -> f64 {
 /// The uncertainty at an estimate with Jacobian `jac` (m x n, row-major) and residual sum of
 /// squares `rss` (see the module docs).
 pub fn covariance(jac: &[f64], m: usize, n: usize, rss: f64, rank_rtol: f64) -> Covariance {
-    let sigma2 = variance_factor(rss, m, n);
+    covariance_with_factor(jac, m, n, variance_factor(rss, m, n), rank_rtol)
+}
+
+/// [`covariance`] with the variance factor `sigma2` given: `jac` (`rows x n`, row-major) may
+/// then be any matrix with the Jacobian's Gram matrix `JᵀJ`, such as its triangular factor
+/// from [`r_factor`](crate::r_factor), whose `rows` say nothing of the residuals' count.
+pub fn covariance_with_factor(
+    jac: &[f64],
+    m: usize,
+    n: usize,
+    sigma2: f64,
+    rank_rtol: f64,
+) -> Covariance {
     let e: Vec<f64> = (0..n)
         .map(|j| {
             let c = column_norm(jac, m, n, j);
             if c > 0.0 { c } else { 1.0 }
         })
         .collect();
-    let scaled = Mat::<f64>::from_fn(m, n, |i, j| jac[i * n + j] / e[j]);
+    // The SVD of the triangular factor has the singular values and right vectors of the
+    // scaled Jacobian ([`tall`](crate::tall)).
+    let scaled = crate::tall::r_factor(m, n, |i, j| jac[i * n + j] / e[j]);
     let Ok(svd) = scaled.thin_svd() else {
         return Covariance {
             sigma2,

@@ -13,13 +13,14 @@ mod problem;
 pub mod random;
 mod restarts;
 mod result;
+pub mod tall;
 
 pub use common::{Population, Sampling};
 pub use complex::{ComplexOptions, complex, complex_with_uniforms, retraction_epsilon};
 pub use complex_rf::{
     ComplexRfOptions, NoiseScale, complex_rf, complex_rf_with_uniforms, forgetting_constant,
 };
-pub use covariance::{Covariance, covariance, variance_factor};
+pub use covariance::{Covariance, covariance, covariance_with_factor, variance_factor};
 pub use error::{EvalError, OptError};
 pub use hybrid::{
     GlobalLocal, GlobalMethod, HybridOptions, HybridResult, global_then_local, hybrid,
@@ -30,3 +31,4 @@ pub use problem::{Bounds, FnObjective, LeastSquares, Objective, SumOfSquares};
 pub use random::{Stream, run_seed, splitmix64};
 pub use restarts::{RestartsResult, RunStats, best_index, par_indexed, restarts, restarts_indexed};
 pub use result::{SolverResult, StopReason, Trace};
+pub use tall::r_factor;

@@ -520,16 +520,29 @@ pub fn levenberg_marquardt(
             }
         }
         let nf = free.len();
-        let Some(svd) = truncated_svd(m, nf, opts.rank_rtol, |i, c| {
-            let j = free[c];
-            jac[i * n + j] / diag[j]
-        }) else {
+        // [J D⁻¹ | r] = Q [R | c] ([`tall`](crate::tall)): the SVD of R has the singular values
+        // and right vectors of J D⁻¹, and uᵀ(Qᵀr) = (Q u)ᵀ r, so the step needs only R and c.
+        let rc = crate::tall::r_factor(m, nf + 1, |i, c| {
+            if c < nf {
+                let j = free[c];
+                jac[i * n + j] / diag[j]
+            } else {
+                r[i]
+            }
+        });
+        let rows = rc.nrows();
+        let Some(svd) = truncated_svd(rows, nf, opts.rank_rtol, |i, c| rc[(i, c)]) else {
             break StopReason::LinearAlgebraFailure;
         };
         let k = svd.s.len();
-        // a_l = s_l u_lᵀ r: the components of (J D⁻¹)ᵀ r along v_l.
+        // a_l = s_l u_lᵀ c = s_l (Q u_l)ᵀ r: the components of (J D⁻¹)ᵀ r along v_l.
         let a: Vec<f64> = (0..k)
-            .map(|l| svd.s[l] * (0..m).map(|i| svd.u[l * m + i] * r[i]).sum::<f64>())
+            .map(|l| {
+                svd.s[l]
+                    * (0..rows)
+                        .map(|i| svd.u[l * rows + i] * rc[(i, nf)])
+                        .sum::<f64>()
+            })
             .collect();
 
         loop {

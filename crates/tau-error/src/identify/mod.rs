@@ -489,7 +489,7 @@ pub fn identify(
         weights: ws,
     };
     let (_, jac0) = problem
-        .jacobian_all(&nominal)
+        .reduced_jacobian(&nominal)
         .map_err(|source| IdentifyError::AtEstimate { source })?;
     let mut base = rank::base_set(&jac0, model.param_names(), opts.rank_rtol, &[], None);
     let mut k = base.free.len();
@@ -519,7 +519,7 @@ pub fn identify(
     let first_stop = solved.stats.stop;
     let mut x = problem.full(&solved.xf);
     let (mut rs_after, mut jac) = problem
-        .jacobian_all(&x)
+        .reduced_jacobian(&x)
         .map_err(|source| IdentifyError::AtEstimate { source })?;
     // The rank at nominal can be lower than at the estimate (see `rank`): grow the base set
     // there and polish with LM until it no longer grows.
@@ -569,7 +569,7 @@ pub fn identify(
         solved.xf = polish.xf;
         x = problem.full(&solved.xf);
         (rs_after, jac) = problem
-            .jacobian_all(&x)
+            .reduced_jacobian(&x)
             .map_err(|source| IdentifyError::AtEstimate { source })?;
     }
     solved.stats.rank_rounds = rounds;
@@ -594,7 +594,7 @@ pub fn identify(
     }
     let jf = DMatrix::from_fn(jac.nrows(), k, |i, c| jac[(i, base.free[c])]);
     let rss = weighted_rss(&rs_after, &problem.weights);
-    let st = stats::stats(&jf, rss);
+    let st = stats::stats(&jf, mres, rss);
     let condition_number = match (st.singular_values.first(), st.singular_values.last()) {
         (Some(&a), Some(&b)) if b > 0.0 => a / b,
         _ => f64::INFINITY,

@@ -3,7 +3,7 @@
 
 use crate::measurement::Measurement;
 use crate::model::{ErrorModel, ResidualKind, residual};
-use nalgebra::{DMatrix, Matrix3xX};
+use nalgebra::DMatrix;
 use rayon::prelude::*;
 use tau_kin::{Machine, Mat3, Vec3};
 use tau_opt::{EvalError, LeastSquares, Objective};
@@ -45,39 +45,49 @@ impl Problem<'_> {
     /// The unweighted residuals at full parameters `x`.
     pub fn raw_residuals(&self, x: &[f64]) -> Result<Vec<Vec3>, EvalError> {
         let kin = self.kinematics(x)?;
-        self.measurements
-            .iter()
-            .enumerate()
-            .map(|(i, m)| {
-                residual(&kin, m, self.kind).map_err(|e| infeasible(format!("{}: {e}", m.label(i))))
-            })
-            .collect()
-    }
-
-    /// The unweighted residuals and the weighted Jacobian (3M x n, every parameter) at full
-    /// parameters `x`.
-    pub fn jacobian_all(&self, x: &[f64]) -> Result<(Vec<Vec3>, DMatrix<f64>), EvalError> {
-        let kin = self.kinematics(x)?;
-        let n = self.model.len();
-        let blocks: Vec<(Vec3, Matrix3xX<f64>)> = self
+        // In parallel, collected in measurement order: the first failing measurement is the
+        // error, as when computed one by one.
+        let rs: Vec<Result<Vec3, EvalError>> = self
             .measurements
             .par_iter()
             .enumerate()
             .map(|(i, m)| {
+                residual(&kin, m, self.kind).map_err(|e| infeasible(format!("{}: {e}", m.label(i))))
+            })
+            .collect();
+        rs.into_iter().collect()
+    }
+
+    /// The unweighted residuals and the triangular factor `R` (`min(3M, n) x n`) of the
+    /// weighted Jacobian of every parameter at full parameters `x`: `RᵀR = JᵀWᵀWJ`, which is
+    /// all the rank analysis and the statistics need ([`tau_opt::tall`]). The 3M x n Jacobian
+    /// exists only while it is reduced.
+    pub fn reduced_jacobian(&self, x: &[f64]) -> Result<(Vec<Vec3>, DMatrix<f64>), EvalError> {
+        let kin = self.kinematics(x)?;
+        let n = self.model.len();
+        let mut jac = vec![0.0; 3 * self.measurements.len() * n];
+        let rs: Vec<Result<Vec3, EvalError>> = jac
+            .par_chunks_mut(3 * n)
+            .zip(self.measurements.par_iter())
+            .enumerate()
+            .map(|(i, (rows, m))| {
                 let pj = self
                     .model
                     .residual_jacobian(&kin, x, m, self.kind)
                     .map_err(|e| infeasible(format!("{}: {e}", m.label(i))))?;
-                Ok((pj.residual, self.weights[i] * pj.jacobian))
+                let wj = self.weights[i] * pj.jacobian;
+                for a in 0..3 {
+                    for c in 0..n {
+                        rows[a * n + c] = wj[(a, c)];
+                    }
+                }
+                Ok(pj.residual)
             })
-            .collect::<Result<_, EvalError>>()?;
-        let mut jac = DMatrix::zeros(3 * self.measurements.len(), n);
-        let mut rs = Vec::with_capacity(self.measurements.len());
-        for (i, (r, wj)) in blocks.into_iter().enumerate() {
-            jac.view_mut((3 * i, 0), (3, n)).copy_from(&wj);
-            rs.push(r);
-        }
-        Ok((rs, jac))
+            .collect();
+        let rs: Vec<Vec3> = rs.into_iter().collect::<Result<_, _>>()?;
+        let r = tau_opt::r_factor(3 * rs.len(), n, |i, j| jac[i * n + j]);
+        drop(jac);
+        Ok((rs, DMatrix::from_fn(r.nrows(), n, |i, j| r[(i, j)])))
     }
 }
 
@@ -100,17 +110,35 @@ impl LeastSquares for Problem<'_> {
     }
 
     fn jacobian(&self, xf: &[f64], jac: &mut [f64]) -> Option<Result<(), EvalError>> {
-        let (_, all) = match self.jacobian_all(&self.full(xf)) {
-            Ok(v) => v,
+        let x = self.full(xf);
+        let kin = match self.kinematics(&x) {
+            Ok(k) => k,
             Err(e) => return Some(Err(e)),
         };
+        // Each measurement's three rows written in place, in parallel (no 3M x n copy); the
+        // first failing measurement is the error.
         let k = self.free.len();
-        for row in 0..all.nrows() {
-            for (c, &i) in self.free.iter().enumerate() {
-                jac[row * k + c] = all[(row, i)];
-            }
-        }
-        Some(Ok(()))
+        let failed: Option<EvalError> = jac
+            .par_chunks_mut(3 * k)
+            .zip(self.measurements.par_iter())
+            .enumerate()
+            .map(|(i, (rows, m))| {
+                let pj = self
+                    .model
+                    .residual_jacobian(&kin, &x, m, self.kind)
+                    .map_err(|e| infeasible(format!("{}: {e}", m.label(i))))?;
+                let wj = self.weights[i] * pj.jacobian;
+                for a in 0..3 {
+                    for (c, &p) in self.free.iter().enumerate() {
+                        rows[a * k + c] = wj[(a, p)];
+                    }
+                }
+                Ok(())
+            })
+            .collect::<Vec<Result<(), EvalError>>>()
+            .into_iter()
+            .find_map(Result::err);
+        Some(failed.map_or(Ok(()), Err))
     }
 }
 

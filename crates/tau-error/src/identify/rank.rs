@@ -121,6 +121,15 @@ pub(crate) fn base_set(
     prefer: &[usize],
     limit: Option<StdLimit>,
 ) -> BaseSet {
+    // Every quantity below (column norms, pivots, projections, least-squares distances)
+    // depends on the columns' inner products only: work on the triangular factor of the
+    // Jacobian, n x n however many residuals (tau_opt::tall).
+    let reduced = {
+        let (m, n) = jac.shape();
+        let r = tau_opt::r_factor(m, n, |i, j| jac[(i, j)]);
+        DMatrix::from_fn(r.nrows(), n, |i, j| r[(i, j)])
+    };
+    let jac = &reduced;
     let (m, n) = jac.shape();
     let norms: Vec<f64> = (0..n).map(|j| jac.column(j).norm()).collect();
     let max = norms.iter().copied().fold(0.0, f64::max);

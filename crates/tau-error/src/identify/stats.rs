@@ -17,7 +17,6 @@
 //! residual's covariance), so `s^2` should be close to 1 when the model fits and the noise
 //! is as stated; without one `s^2` is the mean squared residual (m^2).
 
-use faer::Mat;
 use nalgebra::DMatrix;
 
 /// The statistics of one estimate.
@@ -36,7 +35,8 @@ pub(crate) fn singular_values(a: &DMatrix<f64>) -> Option<Vec<f64>> {
     if m == 0 || n == 0 {
         return Some(Vec::new());
     }
-    let f = Mat::<f64>::from_fn(m, n, |i, j| a[(i, j)]);
+    // The triangular factor has the same singular values (tau_opt::tall).
+    let f = tau_opt::r_factor(m, n, |i, j| a[(i, j)]);
     let s = f.singular_values().ok()?;
     Some(s)
 }
@@ -53,15 +53,17 @@ pub(crate) fn unit_columns(a: &DMatrix<f64>) -> DMatrix<f64> {
     s
 }
 
-/// The statistics of the estimate with weighted Jacobian `jac` (m x k) and weighted residual
-/// norm squared `rss` (see the module docs).
-pub(crate) fn stats(jac: &DMatrix<f64>, rss: f64) -> Stats {
+/// The statistics of the estimate with `residuals` weighted residuals of norm squared `rss`
+/// and weighted Jacobian `J` (`residuals x k`) given by `jac`, any matrix with the Gram
+/// matrix `JᵀJ` (`J` itself or its triangular factor; see the module docs).
+pub(crate) fn stats(jac: &DMatrix<f64>, residuals: usize, rss: f64) -> Stats {
     let (m, k) = jac.shape();
     let rows: Vec<f64> = (0..m)
         .flat_map(|i| (0..k).map(move |j| jac[(i, j)]))
         .collect();
     // Relative cut-off 0: the inverse on the full space, or no covariance at all.
-    let c = tau_opt::covariance(&rows, m, k, rss, 0.0);
+    let sigma2 = tau_opt::variance_factor(rss, residuals, k);
+    let c = tau_opt::covariance_with_factor(&rows, m, k, sigma2, 0.0);
     let covariance = match c.matrix {
         Some(cov) if c.rank == k => Some(DMatrix::from_row_slice(k, k, &cov)),
         _ => None,
