@@ -1,11 +1,13 @@
 #![doc = include_str!("../README.md")]
 
 pub mod atomic;
+pub mod geometry_file;
 pub mod identify;
 pub mod measurement;
 pub mod model;
 pub mod pipeline;
 pub mod plan;
+pub mod predict;
 pub mod simulate;
 pub mod table;
 pub mod thesis;
@@ -16,6 +18,9 @@ pub use table::{
     Column, DataError, Row, STDIN_NAME, Table, input_name, is_stdin, read_input, read_input_text,
 };
 
+pub use geometry_file::{
+    GeometryFile, GeometryFileError, geometry_json, geometry_text, parse_geometry,
+};
 pub use identify::{
     Calibration, FixedParameter, IdentifyError, IdentifyOptions, ParameterEstimate, SolverKind,
     SolverStats, identify,
@@ -29,6 +34,13 @@ pub use pipeline::{
     BoundsError, CalibrationRun, Perturbation, PipelineError, ResultFile, calibrate,
     default_error_model, perturbed_machine, read_bounds,
 };
-pub use plan::{Observability, PlanError, Region, Selection, observability, plan, select_poses};
+pub use plan::{
+    Observability, PlanError, Region, Selection, TargetPlan, observability, plan, plan_to_target,
+    select_poses,
+};
+pub use predict::{
+    ParameterCovariance, PredictError, ValidationPrediction, WorkspacePrediction,
+    predict_validation, predict_workspace,
+};
 pub use simulate::{EncoderNoise, Noise, SimulateError, TrackerNoise, simulate};
 pub use validate::{ValidateError, ValidationReport, validate};

@@ -355,7 +355,7 @@ pub(crate) fn summary(rs: &[Vec3]) -> (f64, f64, [f64; 3]) {
 }
 
 /// The residual weights `W_i` (see the module docs).
-fn weights(
+pub(crate) fn weights(
     model: &ErrorModel,
     kin: &Machine,
     x: &[f64],

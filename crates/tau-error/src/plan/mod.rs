@@ -4,11 +4,14 @@
 //!   random valid poses in a box;
 //! - [`observability`](mod@observability): singular values of the scaled identification Jacobian and the
 //!   indices O1..O4;
-//! - [`select`]: greedy plus exchange on `log det` (O1), one configuration per set.
+//! - [`select`]: greedy plus exchange on `log det` (O1), one configuration per set;
+//! - [`target`]: poses chosen one by one until the predicted TCP error over the workspace is
+//!   below a target.
 
 pub mod observability;
 pub mod paths;
 pub mod select;
+pub mod target;
 
 pub use observability::{Observability, TYPICAL_ERROR, indices, observability};
 pub use paths::{
@@ -16,6 +19,7 @@ pub use paths::{
     thesis_line,
 };
 pub use select::{Selection, plan, select_poses};
+pub use target::{TargetPlan, plan_to_target};
 
 use tau_kin::KinError;
 
@@ -82,6 +86,31 @@ pub enum PlanError {
         poses: usize,
         /// Identifiable parameters.
         parameters: usize,
+    },
+    /// No point of a workspace grid is reachable.
+    #[error(
+        "none of the {points} points of the workspace grid is reachable well conditioned: the \
+         box is out of reach"
+    )]
+    NoValidGridPoint {
+        /// Points of the grid.
+        points: usize,
+    },
+    /// The candidates cannot bring the predicted TCP error down to the target.
+    #[error(
+        "all {candidates} candidates together predict a TCP error RMS of {reached_um:.3} um over \
+         the workspace grid ({grid} poses), above the target {target_um} um: add candidates, \
+         widen the box or lower the noise"
+    )]
+    TargetUnreachable {
+        /// The target, micrometres.
+        target_um: f64,
+        /// What all the candidates reach, micrometres.
+        reached_um: f64,
+        /// Number of candidates.
+        candidates: usize,
+        /// Poses of the grid.
+        grid: usize,
     },
     /// No configuration has enough candidates.
     #[error(

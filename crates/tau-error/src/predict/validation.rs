@@ -1,0 +1,73 @@
+//! The predicted validation RMS: its estimation part and the noise of the validation shots,
+//! stated separately (see the [module docs](super)).
+
+use super::PredictError;
+use super::covariance::{CovarianceBlock, ParameterCovariance};
+use super::tcp::tcp_sensitivity;
+use crate::measurement::Measurement;
+use crate::model::ErrorModel;
+use crate::simulate::Noise;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// The predicted RMS TCP error of a validation set.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ValidationPrediction {
+    /// `sqrt(estimation^2 + noise^2)`, micrometres; `None` when the noise is not known.
+    pub predicted_rms_um: Option<f64>,
+    /// `sqrt(mean_i trace(A_i C A_i^T))`, micrometres: the estimate's part.
+    pub predicted_estimation_rms_um: f64,
+    /// `sqrt(mean_i (3 sigma_t^2 + var_q |G_i|_F^2))`, micrometres: the validation shots'
+    /// noise; `None` when the noise is not known.
+    pub predicted_noise_rms_um: Option<f64>,
+    /// Parameters of the covariance left out: not parameters of the machine.
+    #[serde(skip_serializing_if = "Vec::is_empty", default)]
+    pub predicted_left_out: Vec<String>,
+}
+
+/// The noise of the validation shots when none is given: the noise the calibration was
+/// weighted with, as its covariance records it. (The one place to take the calibration's
+/// estimated noise from instead, once the identification estimates it.)
+pub fn calibration_noise(covariance: &ParameterCovariance) -> Option<Noise> {
+    covariance.noise
+}
+
+/// The predicted RMS TCP error of `model.apply(x)` on `measurements` with the covariance
+/// `block` and the validation shots' noise `noise` (see the [module docs](super)).
+pub fn predict_validation(
+    model: &ErrorModel,
+    x: &[f64],
+    block: &CovarianceBlock,
+    measurements: &[Measurement],
+    noise: Option<&Noise>,
+) -> Result<ValidationPrediction, PredictError> {
+    if measurements.is_empty() {
+        return Err(PredictError::NoPoses);
+    }
+    let kin = model.apply(x)?;
+    let parts: Vec<(f64, f64)> = measurements
+        .par_iter()
+        .enumerate()
+        .map(|(i, m)| {
+            let s = tcp_sensitivity(model, &kin, x, m).map_err(|source| PredictError::Pose {
+                label: m.label(i),
+                source,
+            })?;
+            let estimation = s.covariance(block).trace();
+            let shot = noise.map_or(0.0, |n| {
+                let st = n.tracker_sigma_at(&m.tcp);
+                3.0 * st * st + n.encoder_variance() * s.dt_dq.norm_squared()
+            });
+            Ok((estimation, shot))
+        })
+        .collect::<Result<_, PredictError>>()?;
+    let n = parts.len() as f64;
+    let estimation = (parts.iter().map(|p| p.0).sum::<f64>() / n).max(0.0).sqrt();
+    let shots = (parts.iter().map(|p| p.1).sum::<f64>() / n).sqrt();
+    Ok(ValidationPrediction {
+        predicted_rms_um: noise.map(|_| estimation.hypot(shots) * 1e6),
+        predicted_estimation_rms_um: estimation * 1e6,
+        predicted_noise_rms_um: noise.map(|_| shots * 1e6),
+        predicted_left_out: block.left_out.clone(),
+    })
+}
