@@ -11,9 +11,9 @@ use crate::output::report::report_files;
 use anyhow::Context;
 use std::path::{Path, PathBuf};
 use tau_error::{
-    ErrorModel, ErrorModelKind, IdentifyOptions, Measurement, Noise, PoseSpec, ResultFile,
-    SolverKind, default_error_model, input_name, is_stdin, read_bounds, read_input_text,
-    read_measurements, read_poses,
+    ErrorModel, ErrorModelKind, GeometryFile, IdentifyOptions, Measurement, Noise,
+    ParameterCovariance, PoseSpec, ResultFile, SolverKind, default_error_model, input_name,
+    is_stdin, parse_geometry, read_bounds, read_input_text, read_measurements, read_poses,
 };
 use tau_kin::AngleReading;
 use tau_kin::Machine;
@@ -21,20 +21,30 @@ use tau_kin::Machine;
 /// Reads a geometry file (either format) or the built-in 6-link nominal geometry. `--angles`
 /// is refused unless the geometry is a thesis geometry, the only one it applies to.
 pub fn machine(path: Option<&Path>, angles: Option<AngleArg>) -> anyhow::Result<Machine> {
+    Ok(geometry(path, angles)?.machine)
+}
+
+/// Reads a geometry file (either format) with the covariance a calibrated geometry carries,
+/// or the built-in 6-link nominal geometry (no covariance); `--angles` as [`machine`].
+pub fn geometry(path: Option<&Path>, angles: Option<AngleArg>) -> anyhow::Result<GeometryFile> {
     let reading: AngleReading = angles.unwrap_or(AngleArg::Radians).into();
-    let machine = match path {
-        None => Machine::links_nominal(),
+    let file = match path {
+        None => GeometryFile {
+            machine: Machine::links_nominal(),
+            covariance: None,
+        },
         Some(p) => {
             let text = read_input_text(p)?;
-            Machine::from_json_str(&text, reading)
+            parse_geometry(&text, reading)
                 .with_context(|| format!("{}: unusable geometry", input_name(p)))?
         }
     };
+    let machine = &file.machine;
     if angles.is_some() && !matches!(machine, Machine::Thesis(_)) {
         let what = path_or(path, "the built-in nominal geometry");
         anyhow::bail!("--angles applies to a thesis geometry only; {what} is a 6-link geometry");
     }
-    Ok(machine)
+    Ok(file)
 }
 
 /// The error model `kind`, or the machine's default, on `machine`.
@@ -255,6 +265,12 @@ fn calibrate_inputs(a: &CalibrateArgs, model: &ErrorModel) -> Vec<(String, Strin
 pub struct ValidateJob {
     /// The machine to validate.
     pub machine: Machine,
+    /// The covariance of its calibration, if the geometry file carries one: the TCP error
+    /// is then predicted beside the measured one.
+    pub covariance: Option<ParameterCovariance>,
+    /// The noise of the validation shots for the prediction: the flags', else the one the
+    /// calibration recorded ([`tau_error::predict::calibration_noise`]).
+    pub noise: Option<Noise>,
     /// The measurements.
     pub measurements: Vec<Measurement>,
     /// Text or JSON.
@@ -266,10 +282,40 @@ pub struct ValidateJob {
 impl ValidateJob {
     /// Reads the machine and the measurements the flags name.
     pub fn new(a: &ValidateArgs) -> anyhow::Result<ValidateJob> {
-        let machine = machine(a.geometry.as_deref(), a.angles)?;
+        if a.encoder_sigma_um.is_some() && a.tracker_sigma_um.is_none() {
+            anyhow::bail!(
+                "--encoder-sigma-um needs --tracker-sigma-um: the validation shots' noise is \
+                 given by both (give --tracker-sigma-um 0 for encoder noise alone)"
+            );
+        }
+        let file = geometry(a.geometry.as_deref(), a.angles)?;
+        if file.covariance.is_none()
+            && let Some(flag) = [
+                (a.tracker_sigma_um.is_some(), "--tracker-sigma-um"),
+                (a.encoder_sigma_um.is_some(), "--encoder-sigma-um"),
+            ]
+            .iter()
+            .find_map(|(given, flag)| given.then_some(*flag))
+        {
+            anyhow::bail!(
+                "{flag} sets the noise of the predicted validation RMS, but {} carries no \
+                 covariance to predict from (a geometry written by tau calibrate \
+                 --output-geometry does)",
+                path_or(a.geometry.as_deref(), "the built-in nominal geometry")
+            );
+        }
+        let noise = match a.tracker_sigma_um {
+            Some(s) => Some(noise_from_um(s, a.encoder_sigma_um.unwrap_or(0.0), 0.0)),
+            None => file
+                .covariance
+                .as_ref()
+                .and_then(tau_error::predict::calibration_noise),
+        };
         let measurements = measurements(&a.measurements)?;
         Ok(ValidateJob {
-            machine,
+            machine: file.machine,
+            covariance: file.covariance,
+            noise,
             measurements,
             format: a.format,
             output: a.output.clone(),

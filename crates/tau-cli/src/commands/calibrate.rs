@@ -25,7 +25,7 @@ pub fn run(job: CalibrateJob) -> anyhow::Result<ExitCode> {
         write_atomic(p, json.as_bytes())?;
     }
     if let Some(p) = &job.output_geometry {
-        write_atomic(p, (run.calibrated.to_json_string() + "\n").as_bytes())?;
+        write_atomic(p, run.geometry_json().as_bytes())?;
     }
     if let Some(dir) = &job.report {
         let path = write_report(dir, &result, job.force)?;

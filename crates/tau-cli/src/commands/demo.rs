@@ -126,7 +126,7 @@ pub fn run(job: &DemoJob) -> anyhow::Result<ExitCode> {
         write_text(
             dir,
             &format!("calibrated-{}.json", kind.as_str()),
-            &(run.calibrated.to_json_string() + "\n"),
+            &run.geometry_json(),
         )?;
         runs.push((run, file));
         bar.inc(1);

@@ -6,7 +6,7 @@ use anyhow::Context;
 use rayon::prelude::*;
 use serde_json::{Value, json};
 use std::process::ExitCode;
-use tau_error::{Column, Table, input_name, read_input_text};
+use tau_error::{Column, Table, geometry_text, input_name, read_input_text};
 use tau_kin::links::{LinkGeometry, LinkModel};
 use tau_kin::{
     Config, KinError, Machine, MachineJoints, MachinePose, ThesisGeometry, ThesisModel, Vec3,
@@ -38,8 +38,10 @@ impl From<MachinePose> for Printed {
     }
 }
 
+/// A geometry file's text without the covariance a calibrated geometry carries (the
+/// kinematics do not use it).
 fn read_text(path: &std::path::Path) -> anyhow::Result<String> {
-    Ok(read_input_text(path)?)
+    Ok(geometry_text(&read_input_text(path)?).into_owned())
 }
 
 /// The machine of `--model`, `--geometry` and `--angles`: the family the flag names (not the

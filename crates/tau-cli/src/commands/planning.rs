@@ -5,14 +5,16 @@ use crate::output::{JobFailed, emit, spinner};
 use crate::values;
 use std::process::ExitCode;
 use tau_error::plan::{self, Observability, PlanError, Region};
-use tau_error::write_poses;
+use tau_error::predict::{DEFAULT_GRID_COUNTS, workspace_grid};
+use tau_error::{ErrorModel, write_poses};
 use tau_kin::{AngleReading, ThesisModel, Vec3};
 
 fn plan_failure(e: PlanError) -> anyhow::Error {
     match e {
-        PlanError::TooFewValid { .. } | PlanError::Pose { .. } => {
-            anyhow::Error::new(JobFailed(e.to_string()))
-        }
+        PlanError::TooFewValid { .. }
+        | PlanError::Pose { .. }
+        | PlanError::NoValidGridPoint { .. }
+        | PlanError::TargetUnreachable { .. } => anyhow::Error::new(JobFailed(e.to_string())),
         other => anyhow::Error::new(other),
     }
 }
@@ -101,11 +103,56 @@ fn observability_text(o: &Observability, list_fixed: bool) -> String {
     s
 }
 
+/// Default of `tau plan --tracker-sigma-um`, micrometres.
+const DEFAULT_TRACKER_SIGMA_UM: f64 = 10.0;
+/// Default of `tau plan --encoder-sigma-um`, micrometres.
+const DEFAULT_ENCODER_SIGMA_UM: f64 = 1.0;
+
+/// `tau plan --target-um`: poses chosen one by one until the predicted TCP error over the
+/// workspace grid is at most the target.
+fn plan_target(
+    a: &PlanArgs,
+    model: &ErrorModel,
+    region: &Region,
+    target_um: f64,
+) -> anyhow::Result<ExitCode> {
+    let config = a.config.unwrap_or_default();
+    let tracker_um = a.tracker_sigma_um.unwrap_or(DEFAULT_TRACKER_SIGMA_UM);
+    let encoder_um = a.encoder_sigma_um.unwrap_or(DEFAULT_ENCODER_SIGMA_UM);
+    let noise = values::noise_from_um(tracker_um, encoder_um, 0.0);
+    let kin = model.nominal_kinematics();
+    let bar = spinner(a.quiet, "planning poses to the target");
+    let planned = plan::random(kin, region, a.candidates, config, a.max_condition, a.seed)
+        .and_then(|candidates| {
+            let grid = workspace_grid(kin, region, DEFAULT_GRID_COUNTS, config, a.max_condition)?;
+            plan::plan_to_target(model, &candidates, &grid, a.residual, &noise, target_um)
+        });
+    bar.finish_and_clear();
+    let p = planned.map_err(plan_failure)?;
+    emit(a.output.as_deref(), &write_poses(&p.pose_specs()))?;
+    eprint!(
+        "{} of {} candidates chosen: predicted TCP error RMS over the workspace grid ({} \
+         poses) {:.3} um <= target {} um (estimation part; tracker {tracker_um} um, encoder \
+         {encoder_um} um; all candidates: {:.3} um)\n{}",
+        p.poses.len(),
+        a.candidates,
+        p.grid_poses,
+        p.predicted_rms_um,
+        target_um,
+        p.all_candidates_rms_um,
+        observability_text(&p.observability, false)
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
 /// `tau plan`.
 pub fn plan_cmd(a: &PlanArgs) -> anyhow::Result<ExitCode> {
     let kin = values::machine(a.geometry.as_deref(), None)?;
     let model = values::error_model(a.error_model, &kin)?;
     let region = Region::new(a.min, a.max).map_err(plan_failure)?;
+    if let Some(target_um) = a.target_um {
+        return plan_target(a, &model, &region, target_um);
+    }
     let bar = spinner(a.quiet, "planning poses");
     let selection = plan::plan(
         &model,

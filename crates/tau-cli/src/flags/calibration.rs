@@ -71,7 +71,14 @@ Examples:
   tau validate --measurements v.csv --format json
 
 Prints rms_um (sqrt of the mean of |e|^2, e the 3-D TCP error of a pose), max_um and the
-per-axis figures, in micrometres.";
+per-axis figures, in micrometres.
+
+A geometry written by `tau calibrate --output-geometry` carries the covariance of its
+estimated parameters; validate then also prints the predicted RMS beside the measured one
+(JSON: predicted_rms_um beside rms_um), with its estimation part (the calibration's
+uncertainty) and its noise part (the validation shots' tracker and encoder noise: from
+--tracker-sigma-um / --encoder-sigma-um, else the noise the calibration was weighted with; no
+noise part is predicted when neither is known).";
 
 pub(super) const REPORT_EXAMPLES: &str = "\
 Examples:
@@ -194,6 +201,15 @@ pub struct ValidateArgs {
     /// Measurements CSV (`-`: standard input).
     #[arg(long, value_name = "FILE")]
     pub measurements: PathBuf,
+    /// Tracker noise of the validation shots for the predicted RMS, standard deviation per
+    /// axis, micrometres (default: the noise the calibration was weighted with, as the
+    /// geometry's covariance records it); only for a geometry with a covariance.
+    #[arg(long, value_parser = non_negative)]
+    pub tracker_sigma_um: Option<f64>,
+    /// Encoder noise of the validation shots, micrometres (default 0); only with
+    /// --tracker-sigma-um.
+    #[arg(long, value_parser = non_negative)]
+    pub encoder_sigma_um: Option<f64>,
     /// Output format.
     #[arg(long, value_enum, default_value_t = SummaryFormat::Text)]
     pub format: SummaryFormat,

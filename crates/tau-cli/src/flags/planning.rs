@@ -1,6 +1,6 @@
 //! Flags of `tau path`, `tau plan` and `tau observability`.
 
-use super::parse::{config, counts3, error_model, positive, residual, triple};
+use super::parse::{config, counts3, error_model, non_negative, positive, residual, triple};
 use super::{AngleArg, SummaryFormat};
 use clap::{Args, Subcommand};
 use std::path::PathBuf;
@@ -21,9 +21,18 @@ Examples:
   tau plan --error-model full --candidates 400 --count 40 --seed 1 --output poses.csv
   tau plan --geometry nominal.json --error-model link6 --candidates 200 --count 20 --seed 3
 
+  tau plan --error-model link6 --target-um 5 --tracker-sigma-um 10 --encoder-sigma-um 1 \
+      --output poses.csv
+
 Candidates are random valid poses in the box (--min, --max); the chosen set maximises O1
 (D-optimality) by greedy choice plus exchange. The observability figures go to stderr; they
-are those `tau observability --poses` prints for the chosen poses.";
+are those `tau observability --poses` prints for the chosen poses.
+
+With --target-um T, poses are chosen one by one (instead of --count) until the predicted RMS
+TCP error over the workspace grid (5 x 5 x 5 points over the box, the reachable ones) is at
+most T micrometres: the estimation part, for a calibration weighted by the stated noise
+(--tracker-sigma-um, default 10; --encoder-sigma-um, default 1). If all the candidates
+together cannot reach T, nothing is written and the exit code is 1, with what they reach.";
 
 pub(super) const OBSERVABILITY_EXAMPLES: &str = "\
 Examples:
@@ -141,9 +150,21 @@ pub struct PlanArgs {
     /// Number of random candidate poses.
     #[arg(long, default_value_t = 400)]
     pub candidates: usize,
-    /// Number of poses to choose.
+    /// Number of poses to choose (not with --target-um, which chooses the number).
     #[arg(long, default_value_t = 40)]
     pub count: usize,
+    /// Choose poses until the predicted RMS TCP error over the workspace grid is at most this,
+    /// micrometres (the estimation part).
+    #[arg(long, value_parser = positive, conflicts_with = "count")]
+    pub target_um: Option<f64>,
+    /// Tracker noise the calibration will be weighted with, standard deviation per axis,
+    /// micrometres (default 10); only with --target-um.
+    #[arg(long, value_parser = non_negative, requires = "target_um")]
+    pub tracker_sigma_um: Option<f64>,
+    /// Encoder noise the calibration will be weighted with, micrometres (default 1); only
+    /// with --target-um.
+    #[arg(long, value_parser = non_negative, requires = "target_um")]
+    pub encoder_sigma_um: Option<f64>,
     /// Seed of the candidates.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,

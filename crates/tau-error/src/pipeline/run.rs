@@ -1,9 +1,11 @@
 //! One calibration run: identify the error model's parameters from measurements, build the
 //! calibrated machine, and validate nominal and calibrated machines on a separate set.
 
+use crate::geometry_file::geometry_json;
 use crate::identify::{Calibration, IdentifyError, IdentifyOptions, identify};
 use crate::measurement::Measurement;
 use crate::model::{ErrorModel, ModelError};
+use crate::predict::ParameterCovariance;
 use crate::validate::{ValidateError, ValidationReport, validate};
 use tau_kin::Machine;
 
@@ -33,6 +35,15 @@ pub struct CalibrationRun {
     pub calibrated: Machine,
     /// Validation of the nominal and of the calibrated machine, in that order.
     pub validation: Option<(ValidationReport, ValidationReport)>,
+}
+
+impl CalibrationRun {
+    /// The calibrated geometry's file: the geometry and the covariance of the estimated
+    /// parameters, when the identification has one ([`crate::geometry_file`]).
+    pub fn geometry_json(&self) -> String {
+        let covariance = ParameterCovariance::from_calibration(&self.calibration);
+        geometry_json(&self.calibrated, covariance.as_ref())
+    }
 }
 
 /// Identifies `model` from `measurements` with `options`, then, if `validation` is given,

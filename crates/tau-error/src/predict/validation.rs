@@ -7,6 +7,7 @@ use super::tcp::tcp_sensitivity;
 use crate::measurement::Measurement;
 use crate::model::ErrorModel;
 use crate::simulate::Noise;
+use crate::validate::ValidationReport;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -23,6 +24,18 @@ pub struct ValidationPrediction {
     /// Parameters of the covariance left out: not parameters of the machine.
     #[serde(skip_serializing_if = "Vec::is_empty", default)]
     pub predicted_left_out: Vec<String>,
+}
+
+/// A validation's figures with the prediction beside them: one JSON object, the report's
+/// fields first (`rms_um`, ...), then the prediction's (`predicted_rms_um`, ...).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PredictedValidationReport {
+    /// The measured figures.
+    #[serde(flatten)]
+    pub report: ValidationReport,
+    /// The predicted ones.
+    #[serde(flatten)]
+    pub prediction: ValidationPrediction,
 }
 
 /// The noise of the validation shots when none is given: the noise the calibration was
