@@ -11,7 +11,7 @@
 //! ```
 //!
 //! with `W_c` the identification's weight of the pose under that noise
-//! ([`crate::identify`]), `J_c` its residual's Jacobian over the base set of all the
+//! ([`crate::identify`](mod@crate::identify)), `J_c` its residual's Jacobian over the base set of all the
 //! candidates (the identification's rank analysis), and `A_g` the TCP sensitivity at grid
 //! pose `g` over the same parameters (zero for parameters that do not change the machine, see
 //! [`crate::predict`]); `sqrt(f)` is the predicted RMS TCP error over the grid.
