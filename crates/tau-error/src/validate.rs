@@ -160,17 +160,29 @@ impl ValidationReport {
     /// The report as `tau validate --format json` writes it: pretty-printed, ending with a
     /// newline, with `outliers` always present (`[]` when none).
     pub fn to_json_string(&self) -> Result<String, serde_json::Error> {
+        self.to_json_string_with::<()>(None)
+    }
+
+    /// [`to_json_string`](Self::to_json_string) with the fields of `extra` (a struct, e.g.
+    /// the predicted figures) after the report's.
+    pub fn to_json_string_with<T: Serialize>(
+        &self,
+        extra: Option<&T>,
+    ) -> Result<String, serde_json::Error> {
         #[derive(Serialize)]
-        struct Always<'a> {
+        struct Always<'a, T> {
             #[serde(flatten)]
             report: &'a ValidationReport,
             // Written only where the report itself leaves the empty list out.
             #[serde(skip_serializing_if = "Option::is_none")]
             outliers: Option<[Outlier; 0]>,
+            #[serde(flatten)]
+            extra: Option<&'a T>,
         }
         let always = Always {
             report: self,
             outliers: self.outliers.is_empty().then_some([]),
+            extra,
         };
         Ok(serde_json::to_string_pretty(&always)? + "\n")
     }

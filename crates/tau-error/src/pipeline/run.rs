@@ -1,9 +1,11 @@
 //! One calibration run: identify the error model's parameters from measurements, build the
 //! calibrated machine, and validate nominal and calibrated machines on a separate set.
 
+use crate::geometry_file::geometry_json;
 use crate::identify::{Calibration, IdentifyError, IdentifyOptions, identify};
 use crate::measurement::Measurement;
 use crate::model::{ErrorModel, ModelError};
+use crate::predict::ParameterCovariance;
 use crate::screen::{RangeFlag, readings_out_of_range};
 use crate::validate::{ValidateError, ValidationReport, validate};
 use tau_kin::Machine;
@@ -37,6 +39,15 @@ pub struct CalibrationRun {
     /// The calibration measurements whose readings put a cart outside its track's range on
     /// the nominal machine ([`readings_out_of_range`]); they are used, and flagged.
     pub out_of_range: Vec<RangeFlag>,
+}
+
+impl CalibrationRun {
+    /// The calibrated geometry's file: the geometry and the covariance of the estimated
+    /// parameters, when the identification has one ([`crate::geometry_file`]).
+    pub fn geometry_json(&self) -> String {
+        let covariance = ParameterCovariance::from_calibration(&self.calibration);
+        geometry_json(&self.calibrated, covariance.as_ref())
+    }
 }
 
 /// Identifies `model` from `measurements` with `options`, then, if `validation` is given,
