@@ -1,6 +1,7 @@
 #![doc = include_str!("../README.md")]
 
 pub mod atomic;
+pub mod frame;
 pub mod identify;
 pub mod measurement;
 pub mod model;
@@ -16,6 +17,9 @@ pub use table::{
     Column, DataError, Row, STDIN_NAME, Table, input_name, is_stdin, read_input, read_input_text,
 };
 
+pub use frame::{
+    Frame, FrameError, FrameFile, FrameFit, fit_frame, read_frame, register, register_measurements,
+};
 pub use identify::{
     Calibration, FixedParameter, IdentifyError, IdentifyOptions, ParameterEstimate, SolverKind,
     SolverStats, identify,
@@ -27,7 +31,7 @@ pub use measurement::{
 pub use model::{ErrorModel, ErrorModelKind, ModelError, ResidualKind, residual};
 pub use pipeline::{
     BoundsError, CalibrationRun, Perturbation, PipelineError, ResultFile, calibrate,
-    default_error_model, perturbed_machine, read_bounds,
+    default_error_model, perturbed_machine, read_bounds, start_frame,
 };
 pub use plan::{Observability, PlanError, Region, Selection, observability, plan, select_poses};
 pub use simulate::{EncoderNoise, Noise, SimulateError, TrackerNoise, simulate};

@@ -38,6 +38,7 @@
 //! `rms = sqrt(sum_i |r_i|^2 / M)`, `max = max_i |r_i|`, metres (of cart position in joint
 //! space, of TCP position in Cartesian space); per-axis RMS `sqrt(sum_i r_ia^2 / M)`.
 
+pub mod convention;
 pub mod minimum;
 mod problem;
 pub mod rank;
@@ -491,7 +492,17 @@ pub fn identify(
     let (_, jac0) = problem
         .jacobian_all(&nominal)
         .map_err(|source| IdentifyError::AtEstimate { source })?;
-    let mut base = rank::base_set(&jac0, model.param_names(), opts.rank_rtol, &[], None);
+    // With a measurement frame: the convention's parameters are held at nominal and the
+    // frame's parameters come first (see `convention`).
+    let conv = convention::frame_convention(model, &jac0, opts.rank_rtol);
+    let frame_first: Vec<usize> = model.frame_indices().collect();
+    let mut base = rank::base_set(
+        &convention::masked(&jac0, &conv),
+        model.param_names(),
+        opts.rank_rtol,
+        &frame_first,
+        None,
+    );
     let mut k = base.free.len();
     if k == 0 {
         return Err(IdentifyError::Unidentifiable {
@@ -531,7 +542,7 @@ pub fn identify(
             max_std: opts.max_std,
         };
         let grown = rank::base_set(
-            &jac,
+            &convention::masked(&jac, &conv),
             model.param_names(),
             opts.rank_rtol,
             &base.free,
@@ -580,11 +591,18 @@ pub fn identify(
         .map(|(i, reason)| FixedParameter {
             name: model.param_names()[*i].clone(),
             value: x[*i],
-            reason: reason.clone(),
+            reason: if conv.contains(i) {
+                convention::CONVENTION_REASON.to_string()
+            } else {
+                reason.clone()
+            },
         })
         .collect();
     if model.kind() != ErrorModelKind::Full {
-        for f in &fixed {
+        for f in fixed
+            .iter()
+            .filter(|f| f.reason != convention::CONVENTION_REASON)
+        {
             warnings.push(format!(
                 "`{}` cannot be identified from these measurements and is held at its nominal \
                  value {}: {}",

@@ -2,7 +2,7 @@
 //! fitness over the same parameters for the Complex method.
 
 use crate::measurement::Measurement;
-use crate::model::{ErrorModel, ResidualKind, residual};
+use crate::model::{ErrorModel, ResidualKind};
 use nalgebra::{DMatrix, Matrix3xX};
 use rayon::prelude::*;
 use tau_kin::{Machine, Mat3, Vec3};
@@ -49,7 +49,9 @@ impl Problem<'_> {
             .iter()
             .enumerate()
             .map(|(i, m)| {
-                residual(&kin, m, self.kind).map_err(|e| infeasible(format!("{}: {e}", m.label(i))))
+                self.model
+                    .residual(&kin, x, m, self.kind)
+                    .map_err(|e| infeasible(format!("{}: {e}", m.label(i))))
             })
             .collect()
     }

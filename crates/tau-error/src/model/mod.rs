@@ -35,11 +35,19 @@
 //! of the raw direction follow by the chain rule.
 //!
 //! All parameters are metres except the direction angles (radians).
+//!
+//! # The measurement frame
+//!
+//! [`ErrorModel::with_frame`] appends `frame.x`, `frame.y`, `frame.z` (metres) and
+//! `frame.rx`, `frame.ry`, `frame.rz` (radians), the rigid transform from the tracker's frame
+//! to the machine's ([`crate::frame`]): they move no geometry (`apply(x)` ignores them) and map
+//! each measured TCP into the machine frame before its residual is taken.
 
 pub mod residual;
 pub(crate) use residual::{RawJacobian, residual_jacobian};
 pub use residual::{ResidualKind, residual};
 
+use crate::frame::Frame;
 use crate::measurement::Measurement;
 use nalgebra::DMatrix;
 use serde::{Deserialize, Serialize};
@@ -178,7 +186,28 @@ enum ParamMap {
     Shift(Vec<usize>),
     /// Angle `a` (0) or `b` (1) of the direction of track `arm` (0-based).
     Direction { arm: usize, which: usize },
+    /// Correction `k` (0..6: x, y, z, rx, ry, rz) of the measurement frame; moves no geometry.
+    Frame(usize),
 }
+
+/// The names of the measurement frame's six parameters, in order.
+pub const FRAME_PARAM_NAMES: [&str; 6] = [
+    "frame.x", "frame.y", "frame.z", "frame.rx", "frame.ry", "frame.rz",
+];
+
+/// The machine-side parameters that may define the machine frame when the measurement frame
+/// is estimated, in the order they are taken (see `identify` and `docs/calibration.md`).
+pub const FRAME_CONVENTION: [&str; 9] = [
+    "track1.encoder_offset",
+    "track1.origin.y",
+    "track1.origin.z",
+    "track1.dir.a",
+    "track1.dir.b",
+    "link1.base.y",
+    "link1.base.z",
+    "track1.origin.x",
+    "link1.base.x",
+];
 
 /// The frame of a track direction's two angles.
 #[derive(Clone, Copy, Debug)]
@@ -252,6 +281,9 @@ pub struct ErrorModel {
     /// The nominal raw 6-link parameters (empty for the thesis model).
     raw_nominal: Vec<f64>,
     dirs: Vec<(usize, DirFrame)>,
+    /// The measurement frame's start (its rotation is `R0`, see [`crate::frame`]) and the
+    /// index of `frame.x`, when the frame is estimated.
+    frame: Option<(Frame, usize)>,
 }
 
 /// The `link6` names: `L{arm}` or `L{arm}_{k}`.
@@ -383,7 +415,96 @@ impl ErrorModel {
             maps,
             raw_nominal,
             dirs,
+            frame: None,
         })
+    }
+
+    /// The model with the measurement frame's six parameters appended (`frame.x`, `frame.y`,
+    /// `frame.z` in metres, `frame.rx`, `frame.ry`, `frame.rz` in radians; see
+    /// [`crate::frame`]): nominal translation `start.translation`, nominal angles 0 about the
+    /// rotation `start.rotation`. The measured TCPs are then in the tracker's frame and
+    /// [`ErrorModel::frame`] maps them into the machine's. A model that has a frame keeps it
+    /// and takes the new start.
+    pub fn with_frame(mut self, start: Frame) -> ErrorModel {
+        if let Some((_, first)) = self.frame {
+            self.names.truncate(first);
+            self.nominal.truncate(first);
+            self.maps.truncate(first);
+        }
+        let first = self.names.len();
+        for (k, name) in FRAME_PARAM_NAMES.iter().enumerate() {
+            self.names.push(name.to_string());
+            self.nominal
+                .push(if k < 3 { start.translation[k] } else { 0.0 });
+            self.maps.push(ParamMap::Frame(k));
+        }
+        self.frame = Some((start, first));
+        self
+    }
+
+    /// Whether the model estimates the measurement frame.
+    pub fn has_frame(&self) -> bool {
+        self.frame.is_some()
+    }
+
+    /// Indices of the six frame parameters (empty without a frame).
+    pub fn frame_indices(&self) -> std::ops::Range<usize> {
+        match self.frame {
+            Some((_, first)) => first..first + 6,
+            None => 0..0,
+        }
+    }
+
+    /// Indices of the [`FRAME_CONVENTION`] parameters this model has, in that order (empty
+    /// without a frame).
+    pub fn frame_convention(&self) -> Vec<usize> {
+        if self.frame.is_none() {
+            return Vec::new();
+        }
+        FRAME_CONVENTION
+            .iter()
+            .filter_map(|n| self.index_of(n))
+            .collect()
+    }
+
+    /// The six frame corrections of `x`.
+    fn frame_corrections(&self, x: &[f64]) -> Option<(Frame, [f64; 6])> {
+        self.frame
+            .map(|(start, first)| (start, std::array::from_fn(|k| x[first + k])))
+    }
+
+    /// The measurement frame at parameters `x` (machine = R tracker + t); the identity when
+    /// the model has no frame.
+    pub fn frame(&self, x: &[f64]) -> Frame {
+        match self.frame_corrections(x) {
+            Some((start, c)) => start.corrected(&c),
+            None => Frame::identity(),
+        }
+    }
+
+    /// The measurement `m` with its TCP in the machine frame at parameters `x`.
+    pub fn to_machine(&self, x: &[f64], m: &Measurement) -> Measurement {
+        let mut out = m.clone();
+        if self.frame.is_some() {
+            out.tcp = self.frame(x).to_machine(&m.tcp);
+        }
+        out
+    }
+
+    /// The residual of `m` (TCP in the tracker frame when the model has a frame) under `kin`,
+    /// which must be `self.apply(x)`.
+    pub fn residual(
+        &self,
+        kin: &Machine,
+        x: &[f64],
+        m: &Measurement,
+        kind: ResidualKind,
+    ) -> Result<Vec3, KinError> {
+        if self.frame.is_some() {
+            residual(kin, &self.to_machine(x, m), kind)
+        } else {
+            residual(kin, m, kind)
+        }
     }
 
     /// The model's kind.
@@ -421,10 +542,11 @@ impl ErrorModel {
         &self.nominal_kin
     }
 
-    /// The unit of parameter `i`: `"rad"` for a direction angle, `"m"` otherwise.
+    /// The unit of parameter `i`: `"rad"` for a direction or frame angle, `"m"` otherwise.
     pub fn unit(&self, i: usize) -> &'static str {
         match self.maps.get(i) {
             Some(ParamMap::Direction { .. }) => "rad",
+            Some(ParamMap::Frame(k)) if *k >= 3 => "rad",
             _ => "m",
         }
     }
@@ -501,6 +623,10 @@ impl ErrorModel {
 
     /// The residual of `m` under `kin`, which must be `self.apply(x)`, and its Jacobian with
     /// respect to the model parameters (see [`residual`](mod@residual) for the equations).
+    ///
+    /// With a frame the measured TCP `p` is first mapped into the machine frame,
+    /// `t = R p + T`; the frame columns are `D_t dt/d(frame)` ([`Frame::corrected_jacobian`])
+    /// and the tracker sensitivity becomes `D_t R` (the tracker's errors are in its frame).
     pub fn residual_jacobian(
         &self,
         kin: &Machine,
@@ -508,7 +634,11 @@ impl ErrorModel {
         m: &Measurement,
         kind: ResidualKind,
     ) -> Result<PoseJacobian, KinError> {
-        let rj = residual_jacobian(kin, m, kind)?;
+        let framed = self.frame_corrections(x);
+        let rj = match framed {
+            Some(_) => residual_jacobian(kin, &self.to_machine(x, m), kind)?,
+            None => residual_jacobian(kin, m, kind)?,
+        };
         let n = self.len();
         let mut jac = DMatrix::zeros(3, n);
         match &rj.raw {
@@ -540,15 +670,23 @@ impl ErrorModel {
                                 jac[(row, i)] = (0..3).map(|c| raw[(row, k + c)] * d[c]).sum();
                             }
                         }
-                        ParamMap::Thesis(_) => {}
+                        ParamMap::Thesis(_) | ParamMap::Frame(_) => {}
                     }
                 }
             }
         }
+        let mut d_tracker = rj.d_tracker;
+        if let (Some((start, c)), Some(first)) = (framed, self.frame.map(|f| f.1)) {
+            let jf = rj.d_tracker * start.corrected_jacobian(&c, &m.tcp);
+            for k in 0..6 {
+                jac.set_column(first + k, &jf.column(k));
+            }
+            d_tracker = rj.d_tracker * start.corrected(&c).rotation;
+        }
         Ok(PoseJacobian {
             residual: rj.r,
             jacobian: jac,
-            d_tracker: rj.d_tracker,
+            d_tracker,
             d_encoder: rj.d_encoder,
         })
     }

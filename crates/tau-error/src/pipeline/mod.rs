@@ -16,7 +16,7 @@ pub mod run;
 pub use bounds::{BoundsError, read_bounds};
 pub use perturb::{Perturbation, perturbed_machine};
 pub use result::ResultFile;
-pub use run::{CalibrationRun, PipelineError, calibrate};
+pub use run::{CalibrationRun, PipelineError, calibrate, start_frame};
 
 use crate::model::ErrorModelKind;
 use tau_kin::Machine;

@@ -2,6 +2,7 @@
 //! write and `tau report` reads.
 
 use super::run::CalibrationRun;
+use crate::frame::FrameFile;
 use crate::identify::Calibration;
 use crate::validate::ValidationReport;
 use serde::{Deserialize, Serialize};
@@ -21,6 +22,10 @@ pub struct ResultFile {
     pub validation_before: Option<ValidationReport>,
     /// Validation with the calibrated geometry, if a validation set was given.
     pub validation_after: Option<ValidationReport>,
+    /// The estimated measurement frame (tracker to machine) with the covariance of its six
+    /// parameters, when it was estimated; its parameters also appear as `frame.*` parameters.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub frame: Option<FrameFile>,
 }
 
 impl ResultFile {
@@ -33,6 +38,7 @@ impl ResultFile {
             inputs,
             validation_before: run.validation.as_ref().map(|v| v.0.clone()),
             validation_after: run.validation.as_ref().map(|v| v.1.clone()),
+            frame: run.frame.clone(),
         }
     }
 

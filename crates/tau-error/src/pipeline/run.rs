@@ -1,6 +1,12 @@
 //! One calibration run: identify the error model's parameters from measurements, build the
 //! calibrated machine, and validate nominal and calibrated machines on a separate set.
+//!
+//! With a measurement frame in the model ([`ErrorModel::with_frame`], start from
+//! [`start_frame`]) the measurements are in the tracker's frame; the validation set is taken
+//! to be in the same tracker frame and is mapped into the machine frame with the estimated
+//! frame before both machines are validated. The calibrated machine is in the machine frame.
 
+use crate::frame::{FrameError, FrameFile, register_measurements};
 use crate::identify::{Calibration, IdentifyError, IdentifyOptions, identify};
 use crate::measurement::Measurement;
 use crate::model::{ErrorModel, ModelError};
@@ -33,6 +39,41 @@ pub struct CalibrationRun {
     pub calibrated: Machine,
     /// Validation of the nominal and of the calibrated machine, in that order.
     pub validation: Option<(ValidationReport, ValidationReport)>,
+    /// The estimated measurement frame with the covariance of its six parameters, when the
+    /// model has one.
+    pub frame: Option<FrameFile>,
+}
+
+/// `model` with the measurement frame, started at the closed-form registration of the
+/// measured TCPs onto the nominal forward kinematics of their readings
+/// ([`register_measurements`]).
+pub fn start_frame(
+    model: ErrorModel,
+    measurements: &[Measurement],
+) -> Result<ErrorModel, FrameError> {
+    let start = register_measurements(model.nominal_kinematics(), measurements)?;
+    Ok(model.with_frame(start))
+}
+
+/// The estimated frame of `calibration` and the covariance of its six parameters (from the
+/// standard deviations and correlations; `None` when any is missing).
+fn estimated_frame(model: &ErrorModel, calibration: &Calibration) -> Option<FrameFile> {
+    let idx: Vec<usize> = model.frame_indices().collect();
+    if idx.is_empty() {
+        return None;
+    }
+    let x = calibration.estimate();
+    let std = calibration.std();
+    let cov = (|| {
+        let mut c = [[0.0; 6]; 6];
+        for (a, &i) in idx.iter().enumerate() {
+            for (b, &j) in idx.iter().enumerate() {
+                c[a][b] = std[i]? * std[j]? * calibration.correlation[i][j]?;
+            }
+        }
+        Some(c)
+    })();
+    Some(FrameFile::new(&model.frame(&x), cov))
 }
 
 /// Identifies `model` from `measurements` with `options`, then, if `validation` is given,
@@ -47,17 +88,21 @@ pub fn calibrate(
     let calibrated = calibration
         .kinematics(&model)
         .map_err(PipelineError::Calibrated)?;
-    let validation = match validation {
+    let frame = model.frame(&calibration.estimate());
+    let mapped = validation.map(|v| frame.map_measurements(v));
+    let validation = match mapped.as_deref() {
         None => None,
         Some(v) => Some((
             validate(model.nominal_kinematics(), v).map_err(PipelineError::Validate)?,
             validate(&calibrated, v).map_err(PipelineError::Validate)?,
         )),
     };
+    let frame = estimated_frame(&model, &calibration);
     Ok(CalibrationRun {
         model,
         calibration,
         calibrated,
         validation,
+        frame,
     })
 }

@@ -1,0 +1,260 @@
+//! Calibration in a laser tracker's frame: the same simulated sessions expressed in seeded
+//! random tracker frames (any heading, tilt up to 5 degrees, up to 20 m away) validate as in
+//! the machine frame, for `link6`, `link6-enc` and `full`, with the session's frame and with
+//! a frame registered on the validation set alone; the frame's Jacobian columns against
+//! central differences.
+
+mod calib_common;
+
+use calib_common::*;
+use nalgebra::{Rotation3, Unit};
+use tau_error::model::FRAME_PARAM_NAMES;
+use tau_error::plan::{self, DEFAULT_MAX_CONDITION, Region};
+use tau_error::{
+    CalibrationRun, ErrorModel, ErrorModelKind, Frame, IdentifyOptions, Measurement, Noise,
+    Perturbation, ResidualKind, calibrate, fit_frame, perturbed_machine, simulate, start_frame,
+};
+use tau_kin::{Config, Machine, Vec3};
+
+/// A seeded tracker frame: heading uniform in 0..360 degrees, a tilt of up to 5 degrees about
+/// a random horizontal axis, a translation of up to 20 m in a random direction.
+fn random_frame(seed: u64) -> Frame {
+    let mut rng = Rng::new(seed);
+    let heading = rng.uniform(0.0, std::f64::consts::TAU);
+    let phi = rng.uniform(0.0, std::f64::consts::TAU);
+    let tilt = rng.uniform(0.0, 5f64.to_radians());
+    let axis = Unit::new_normalize(Vec3::new(phi.cos(), phi.sin(), 0.0));
+    let r =
+        Rotation3::from_axis_angle(&axis, tilt) * Rotation3::from_euler_angles(0.0, 0.0, heading);
+    let dir = rng.vec(1.0).normalize();
+    Frame {
+        rotation: r.into_inner(),
+        translation: dir * rng.uniform(0.0, 20.0),
+    }
+}
+
+/// A simulated session in the machine frame: `n` calibration and 40 validation poses of a
+/// perturbed machine, 10 um tracker and 1 um encoder noise.
+fn session(seed: u64, errors: &Perturbation, n: usize) -> (Vec<Measurement>, Vec<Measurement>) {
+    let truth = links(perturbed_machine(seed, errors));
+    let nominal = Machine::links_nominal();
+    let region = Region::links_default();
+    let c = Config::THESIS_DEFAULT;
+    let poses = plan::random(&nominal, &region, n, c, DEFAULT_MAX_CONDITION, seed ^ 11).unwrap();
+    let vposes = plan::random(&nominal, &region, 40, c, DEFAULT_MAX_CONDITION, seed ^ 12).unwrap();
+    let noise = Noise::isotropic(10e-6, 1e-6);
+    (
+        simulate(&truth, &poses, &noise, seed ^ 13).unwrap(),
+        simulate(&truth, &vposes, &noise, seed ^ 14).unwrap(),
+    )
+}
+
+/// Errors the model `kind` can explain: lengths (2 mm) for `link6`, lengths and encoder
+/// offsets (0.5 mm) for `link6-enc`, every error for `full`.
+fn errors_for(kind: ErrorModelKind) -> Perturbation {
+    let lengths = Perturbation {
+        length: 2e-3,
+        ..Perturbation::default()
+    };
+    match kind {
+        ErrorModelKind::Full => all_errors(),
+        ErrorModelKind::Link6Enc => Perturbation {
+            encoder_offset: 0.5e-3,
+            ..lengths
+        },
+        _ => lengths,
+    }
+}
+
+const KINDS: [ErrorModelKind; 3] = [
+    ErrorModelKind::Link6,
+    ErrorModelKind::Link6Enc,
+    ErrorModelKind::Full,
+];
+
+/// The calibration of `kind` on `ms` validated on `vs`, with the frame estimated or not.
+fn run(
+    kind: ErrorModelKind,
+    ms: &[Measurement],
+    vs: &[Measurement],
+    frame: bool,
+) -> CalibrationRun {
+    let mut model = ErrorModel::new(kind, &Machine::links_nominal()).unwrap();
+    if frame {
+        model = start_frame(model, ms).unwrap();
+    }
+    calibrate(model, ms, Some(vs), &IdentifyOptions::default()).unwrap()
+}
+
+fn rms_after(r: &CalibrationRun) -> f64 {
+    r.validation.as_ref().unwrap().1.rms_um
+}
+
+fn relative(a: f64, b: f64) -> f64 {
+    (a / b - 1.0).abs()
+}
+
+#[test]
+fn any_tracker_frame_validates_as_the_machine_data_with_the_frame_estimated() {
+    for kind in KINDS {
+        let (ms, vs) = session(5, &errors_for(kind), 60);
+        let identity = run(kind, &ms, &vs, true);
+        let base = rms_after(&identity);
+        let base_reg = fit_frame(&identity.calibrated, &vs).unwrap().rms_dof_um;
+        // The convention's parameters, and how many the rank analysis fixes (which one of an
+        // exactly redundant pair such as track3.origin.x / track3.encoder_offset is a tie).
+        let convention = |r: &CalibrationRun| -> (Vec<String>, usize) {
+            let c = &r.calibration;
+            let names = c
+                .fixed
+                .iter()
+                .filter(|f| f.reason.starts_with("defines the machine frame"));
+            (names.map(|f| f.name.clone()).collect(), c.fixed.len())
+        };
+        let fixed = convention(&identity);
+        for seed in 0..5 {
+            let f = random_frame(100 + seed);
+            let inv = f.inverse();
+            let (ms_t, vs_t) = (inv.map_measurements(&ms), inv.map_measurements(&vs));
+            let r = run(kind, &ms_t, &vs_t, true);
+            // With the session's frame (calibrate's own validation) and with --register.
+            let rms = rms_after(&r);
+            let reg = fit_frame(&r.calibrated, &vs_t).unwrap();
+            assert!(
+                relative(rms, base) < 1e-3,
+                "{kind} frame {seed}: {rms} vs {base} um"
+            );
+            assert!(
+                relative(reg.rms_dof_um, base_reg) < 1e-3,
+                "{kind} frame {seed}: registered {} vs {base_reg} um",
+                reg.rms_dof_um
+            );
+            // The same parameters are fixed whatever the heading, and the estimated frame is
+            // the machine-frame run's after the tracker's: F_t = F_id o f (to 50 um, 50 urad:
+            // the solver's tolerance on `full`'s weakly determined directions;
+            // the frame itself is determined to about 0.1 mm with `link6`'s lengths free).
+            assert_eq!(convention(&r), fixed, "{kind} frame {seed}");
+            let est = r.frame.as_ref().unwrap().frame();
+            let want = identity.frame.as_ref().unwrap().frame().compose(&f);
+            let rel = want.inverse().compose(&est);
+            assert!(rel.translation.norm() < 5e-5, "{kind}: {}", rel.translation);
+            let off = (rel.rotation - tau_kin::Mat3::identity()).amax();
+            assert!(off < 5e-5, "{kind}: rotation off by {off}");
+            // The calibrated geometry is in the machine frame: the same TCP for the same
+            // encoder readings.
+            let tcp = |k: &Machine| {
+                let q = k.positions_from_readings(&Vec3::new(0.6, 0.7, 0.8));
+                k.fk(&q, Config::THESIS_DEFAULT, &k.default_fk_start())
+                    .unwrap()
+            };
+            let (a, b) = (tcp(&r.calibrated), tcp(&identity.calibrated));
+            assert!((a - b).norm() < 5e-5, "{kind}: {}", (a - b).norm());
+        }
+    }
+}
+
+#[test]
+fn estimating_an_identity_frame_costs_no_accuracy_over_sessions() {
+    // Machine-frame data: the mean over 4 sessions of validated RMS with the frame estimated
+    // over the RMS with the frame known (`--frame machine`). One session differs by a few
+    // per cent either way (the noise of estimating 6 more parameters from 60 poses); the mean
+    // shows no cost.
+    for kind in KINDS {
+        let mut ratios = Vec::new();
+        for seed in 0..4 {
+            let (ms, vs) = session(seed, &errors_for(kind), 60);
+            let known = rms_after(&run(kind, &ms, &vs, false));
+            let estimated = rms_after(&run(kind, &ms, &vs, true));
+            ratios.push(estimated / known);
+        }
+        let mean = ratios.iter().sum::<f64>() / ratios.len() as f64;
+        eprintln!("{kind}: estimated / known per session {ratios:.4?}, mean {mean:.4}");
+        assert!((mean - 1.0).abs() < 0.015, "{kind}: {ratios:?}");
+    }
+}
+
+#[test]
+fn full_fixes_the_conventions_parameters_and_estimates_the_frame() {
+    let (ms, _) = session(5, &all_errors(), 60);
+    let f = random_frame(7);
+    let ms_t = f.inverse().map_measurements(&ms);
+    let model = start_frame(
+        ErrorModel::new(ErrorModelKind::Full, &Machine::links_nominal()).unwrap(),
+        &ms_t,
+    )
+    .unwrap();
+    let c = tau_error::identify(&model, &ms_t, &IdentifyOptions::default()).unwrap();
+    let convention: Vec<&str> = c
+        .fixed
+        .iter()
+        .filter(|p| p.reason.starts_with("defines the machine frame"))
+        .map(|p| p.name.as_str())
+        .collect();
+    assert_eq!(
+        convention,
+        [
+            "link1.base.y",
+            "track1.origin.y",
+            "track1.origin.z",
+            "track1.dir.a",
+            "track1.dir.b",
+            "track1.encoder_offset"
+        ]
+    );
+    for name in FRAME_PARAM_NAMES {
+        let p = c.parameters.iter().find(|p| p.name == name).unwrap();
+        assert!(!p.fixed && p.std.is_some(), "{name}");
+    }
+    // The frame takes the machine's six rigid motions: the rank is the machine frame's.
+    let plain = ErrorModel::new(ErrorModelKind::Full, &Machine::links_nominal()).unwrap();
+    let c0 = tau_error::identify(&plain, &ms, &IdentifyOptions::default()).unwrap();
+    assert_eq!(c.rank, c0.rank);
+}
+
+#[test]
+fn frame_jacobian_columns_match_central_differences() {
+    let truth = links(perturbed_machine(3, &all_errors()));
+    let poses = box_poses(4, 6);
+    let ms = simulate(&truth, &poses, &Noise::isotropic(0.0, 0.0), 0).unwrap();
+    for seed in 0..3 {
+        let f = random_frame(200 + seed);
+        let ms_t = f.inverse().map_measurements(&ms);
+        for kind in [ErrorModelKind::Link6, ErrorModelKind::Full] {
+            let model = ErrorModel::new(kind, &Machine::links_nominal())
+                .unwrap()
+                .with_frame(f);
+            let mut x = model.nominal().to_vec();
+            let mut rng = Rng::new(seed);
+            for i in model.frame_indices() {
+                x[i] += rng.uniform(-1e-3, 1e-3);
+            }
+            let kin = model.apply(&x).unwrap();
+            for res in [ResidualKind::Joint, ResidualKind::Cartesian] {
+                for m in &ms_t {
+                    let pj = model.residual_jacobian(&kin, &x, m, res).unwrap();
+                    let r0 = model.residual(&kin, &x, m, res).unwrap();
+                    assert!((pj.residual - r0).amax() < 1e-15);
+                    for i in model.frame_indices() {
+                        let h = 1e-6;
+                        let (mut xp, mut xm) = (x.clone(), x.clone());
+                        xp[i] += h;
+                        xm[i] -= h;
+                        let fd = (model.residual(&kin, &xp, m, res).unwrap()
+                            - model.residual(&kin, &xm, m, res).unwrap())
+                            / (2.0 * h);
+                        let an = Vec3::new(
+                            pj.jacobian[(0, i)],
+                            pj.jacobian[(1, i)],
+                            pj.jacobian[(2, i)],
+                        );
+                        assert!(
+                            (an - fd).amax() < 1e-6 * (1.0 + fd.amax()),
+                            "{kind} {res} {}: {an} vs {fd}",
+                            model.param_names()[i]
+                        );
+                    }
+                }
+            }
+        }
+    }
+}
