@@ -81,6 +81,8 @@ fn noise_free_link6_calibration_recovers_the_true_lengths_and_validates_to_nanom
             "result.json",
             "--output-geometry",
             "cal.json",
+            "--frame",
+            "machine",
         ],
     );
     assert_eq!(r.code, 0, "{r:?}");

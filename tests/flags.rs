@@ -337,7 +337,16 @@ fn the_least_number_of_measurements_is_one_number() {
     // link6 has its own number, whatever the count given.
     for n in [1, 2] {
         write(d.path(), "few.csv", &(lines[..=n].join("\n") + "\n"));
-        let r = tau(d.path(), &["calibrate", "--measurements", "few.csv"]);
+        let r = tau(
+            d.path(),
+            &[
+                "calibrate",
+                "--measurements",
+                "few.csv",
+                "--frame",
+                "machine",
+            ],
+        );
         refused(
             &r,
             &[

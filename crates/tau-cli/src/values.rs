@@ -4,16 +4,17 @@
 //! that one check keeps every output off every input before anything is read.
 
 use crate::flags::{
-    AngleArg, CalibrateArgs, Command, DemoArgs, PathKind, ReportArgs, SimulateArgs, SummaryFormat,
-    ValidateArgs,
+    AngleArg, CalibrateArgs, Command, DemoArgs, FrameArg, PathKind, ReportArgs, SimulateArgs,
+    SummaryFormat, ValidateArgs,
 };
+use crate::output::JobFailed;
 use crate::output::report::report_files;
 use anyhow::Context;
 use std::path::{Path, PathBuf};
 use tau_error::{
-    ErrorModel, ErrorModelKind, IdentifyOptions, Measurement, Noise, PoseSpec, ResultFile,
-    SolverKind, default_error_model, input_name, is_stdin, read_bounds, read_input_text,
-    read_measurements, read_poses,
+    ErrorModel, ErrorModelKind, Frame, FrameError, IdentifyOptions, Measurement, Noise, PoseSpec,
+    ResultFile, SolverKind, default_error_model, input_name, is_stdin, read_bounds, read_frame,
+    read_input_text, read_measurements, read_poses, start_frame,
 };
 use tau_kin::AngleReading;
 use tau_kin::Machine;
@@ -87,6 +88,8 @@ pub struct SimulateJob {
     pub sigma_um: (f64, f64),
     /// Seed of the noise.
     pub seed: u64,
+    /// The tracker frame the measured TCPs are written in (machine = R tracker + t), if given.
+    pub tracker_frame: Option<Frame>,
     /// The measurements file, or standard output.
     pub output: Option<PathBuf>,
 }
@@ -107,6 +110,10 @@ impl SimulateJob {
             ),
             sigma_um: (a.tracker_sigma_um, a.encoder_sigma_um),
             seed: a.seed,
+            tracker_frame: match &a.tracker_frame {
+                Some(p) => Some(read_frame(p)?.frame()),
+                None => None,
+            },
             output: a.output.clone(),
         })
     }
@@ -129,6 +136,8 @@ pub struct CalibrateJob {
     pub output: Option<PathBuf>,
     /// Where the calibrated geometry goes, if anywhere.
     pub output_geometry: Option<PathBuf>,
+    /// Where the estimated frame goes, if anywhere.
+    pub output_frame: Option<PathBuf>,
     /// The report's folder, if a report is wanted.
     pub report: Option<PathBuf>,
     /// Overwrite an existing report.
@@ -144,14 +153,30 @@ impl CalibrateJob {
     pub fn new(a: &CalibrateArgs) -> anyhow::Result<CalibrateJob> {
         check_calibrate_flags(a)?;
         let nominal = machine(a.geometry.as_deref(), a.angles)?;
-        let model = error_model(a.error_model, &nominal)?;
-        let options = identify_options(a, &model)?;
+        let mut model = error_model(a.error_model, &nominal)?;
+        let frame = frame_mode(a, &model)?;
         let measurements = measurements(&a.measurements)?;
         let validation = match &a.validation {
             Some(p) => Some(self::measurements(p)?),
             None => None,
         };
-        let inputs = calibrate_inputs(a, &model);
+        // Fewer than 3 measurements cannot be registered; the identification then says how
+        // many it needs.
+        if frame == FrameArg::Estimate && measurements.len() < 3 {
+            model = model.with_frame(Frame::identity());
+        } else if frame == FrameArg::Estimate {
+            model = start_frame(model, &measurements).map_err(|e| {
+                let name = input_name(&a.measurements);
+                match e {
+                    FrameError::Measurement { .. } => {
+                        anyhow::Error::new(JobFailed(format!("{name}: {e}")))
+                    }
+                    other => anyhow::anyhow!("{name}: {other}"),
+                }
+            })?;
+        }
+        let options = identify_options(a, &model)?;
+        let inputs = calibrate_inputs(a, &model, frame);
         Ok(CalibrateJob {
             model,
             options,
@@ -160,12 +185,36 @@ impl CalibrateJob {
             inputs,
             output: a.output.clone(),
             output_geometry: a.output_geometry.clone(),
+            output_frame: a.output_frame.clone(),
             report: a.report.clone(),
             force: a.force,
             format: a.format,
             quiet: a.quiet,
         })
     }
+}
+
+/// The frame of the measured TCPs: `--frame`, or `estimate` for a 6-link model and `machine`
+/// for thesis3; `estimate` with thesis3 and `--output-frame` without an estimated frame are
+/// refused.
+fn frame_mode(a: &CalibrateArgs, model: &ErrorModel) -> anyhow::Result<FrameArg> {
+    let thesis = model.kind() == ErrorModelKind::Thesis3;
+    let mode = a.frame.unwrap_or(if thesis {
+        FrameArg::Machine
+    } else {
+        FrameArg::Estimate
+    });
+    if thesis && mode == FrameArg::Estimate {
+        anyhow::bail!(
+            "--frame estimate applies to the 6-link error models; thesis3's measurements must be              in the machine frame (--frame machine, the default for thesis3)"
+        );
+    }
+    if mode == FrameArg::Machine && a.output_frame.is_some() {
+        anyhow::bail!(
+            "--output-frame needs the frame estimated; with --frame machine there is no frame              to write (drop --frame machine, or --output-frame)"
+        );
+    }
+    Ok(mode)
 }
 
 /// Default of `--seed`.
@@ -223,7 +272,11 @@ fn bound_half_width_mm(a: &CalibrateArgs) -> f64 {
     a.bound_half_width_mm.unwrap_or(DEFAULT_BOUND_HALF_WIDTH_MM)
 }
 
-fn calibrate_inputs(a: &CalibrateArgs, model: &ErrorModel) -> Vec<(String, String)> {
+fn calibrate_inputs(
+    a: &CalibrateArgs,
+    model: &ErrorModel,
+    frame: FrameArg,
+) -> Vec<(String, String)> {
     vec![
         ("command".into(), "tau calibrate".into()),
         ("measurements".into(), input_name(&a.measurements)),
@@ -236,6 +289,13 @@ fn calibrate_inputs(a: &CalibrateArgs, model: &ErrorModel) -> Vec<(String, Strin
             path_or(a.validation.as_deref(), "none"),
         ),
         ("error model".into(), model.name().to_string()),
+        (
+            "frame".into(),
+            match frame {
+                FrameArg::Estimate => "estimate".to_string(),
+                FrameArg::Machine => "machine".to_string(),
+            },
+        ),
         ("solver".into(), a.solver.to_string()),
         ("residual".into(), a.residual.as_str().to_string()),
         ("restarts".into(), a.restarts.to_string()),
@@ -255,8 +315,10 @@ fn calibrate_inputs(a: &CalibrateArgs, model: &ErrorModel) -> Vec<(String, Strin
 pub struct ValidateJob {
     /// The machine to validate.
     pub machine: Machine,
-    /// The measurements.
+    /// The measurements (in the machine frame, or in the tracker frame with `register`).
     pub measurements: Vec<Measurement>,
+    /// Fit the frame to the measurements before validating (`--register`).
+    pub register: bool,
     /// Text or JSON.
     pub format: SummaryFormat,
     /// The figures' file, or standard output.
@@ -267,10 +329,18 @@ impl ValidateJob {
     /// Reads the machine and the measurements the flags name.
     pub fn new(a: &ValidateArgs) -> anyhow::Result<ValidateJob> {
         let machine = machine(a.geometry.as_deref(), a.angles)?;
-        let measurements = measurements(&a.measurements)?;
+        let frame = match &a.frame {
+            Some(p) => Some(read_frame(p)?.frame()),
+            None => None,
+        };
+        let mut measurements = measurements(&a.measurements)?;
+        if let Some(f) = frame {
+            measurements = f.map_measurements(&measurements);
+        }
         Ok(ValidateJob {
             machine,
             measurements,
+            register: a.register,
             format: a.format,
             output: a.output.clone(),
         })
@@ -508,6 +578,7 @@ pub(crate) fn files(command: &Command) -> Files {
         Command::Simulate(a) => f
             .input("--geometry", a.geometry.as_deref())
             .input("--poses", Some(&a.poses))
+            .input("--tracker-frame", a.tracker_frame.as_deref())
             .output("--output", a.output.as_deref()),
         Command::Calibrate(a) => f
             .input("--measurements", Some(&a.measurements))
@@ -516,10 +587,12 @@ pub(crate) fn files(command: &Command) -> Files {
             .input("--validation", a.validation.as_deref())
             .output("--output", a.output.as_deref())
             .output("--output-geometry", a.output_geometry.as_deref())
+            .output("--output-frame", a.output_frame.as_deref())
             .report("--report", a.report.as_deref()),
         Command::Validate(a) => f
             .input("--geometry", a.geometry.as_deref())
             .input("--measurements", Some(&a.measurements))
+            .input("--frame", a.frame.as_deref())
             .output("--output", a.output.as_deref()),
         Command::Report(a) => f
             .input("RESULT", Some(&a.result))

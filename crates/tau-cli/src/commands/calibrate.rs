@@ -27,6 +27,9 @@ pub fn run(job: CalibrateJob) -> anyhow::Result<ExitCode> {
     if let Some(p) = &job.output_geometry {
         write_atomic(p, (run.calibrated.to_json_string() + "\n").as_bytes())?;
     }
+    if let (Some(p), Some(frame)) = (&job.output_frame, &run.frame) {
+        write_atomic(p, frame.to_json_string().as_bytes())?;
+    }
     if let Some(dir) = &job.report {
         let path = write_report(dir, &result, job.force)?;
         eprintln!("report: {}", path.display());

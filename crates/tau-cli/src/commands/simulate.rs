@@ -7,7 +7,12 @@ use tau_error::{simulate, write_measurements};
 
 /// `tau simulate`.
 pub fn run(job: &SimulateJob) -> anyhow::Result<ExitCode> {
-    let ms = simulate(&job.truth, &job.poses, &job.noise, job.seed).map_err(simulate_failure)?;
+    let mut ms =
+        simulate(&job.truth, &job.poses, &job.noise, job.seed).map_err(simulate_failure)?;
+    if let Some(f) = &job.tracker_frame {
+        // The file gives machine <- tracker; the tracker sees R^T (machine - t).
+        ms = f.inverse().map_measurements(&ms);
+    }
     emit(job.output.as_deref(), &write_measurements(&ms))?;
     if job.output.is_some() {
         eprintln!(

@@ -1,7 +1,7 @@
 //! Flags of `tau simulate`, `tau calibrate`, `tau validate`, `tau report` and `tau demo`.
 
 use super::parse::{error_model, non_negative, positive, residual, solver};
-use super::{AngleArg, SummaryFormat};
+use super::{AngleArg, FrameArg, SummaryFormat};
 use clap::Args;
 use std::path::PathBuf;
 use tau_error::{ErrorModelKind, ResidualKind, SolverKind};
@@ -52,6 +52,7 @@ pub(super) const SIMULATE_EXAMPLES: &str = "\
 Examples:
   tau simulate --geometry true.json --poses poses.csv --output m.csv
   tau simulate --poses poses.csv --tracker-sigma-um 10 --encoder-sigma-um 1 --seed 7 --output m.csv
+  tau simulate --poses poses.csv --tracker-frame frame.json --output tracker.csv
 
 Output CSV: x,y,z,q1,q2,q3,c1,c2,c3 (metres; q are encoder readings).";
 
@@ -59,6 +60,8 @@ pub(super) const CALIBRATE_EXAMPLES: &str = "\
 Examples:
   tau calibrate --measurements m.csv
   tau calibrate --measurements m.csv --error-model full --validation v.csv --report out/
+  tau calibrate --measurements tracker.csv --error-model full --output-frame frame.json
+  tau calibrate --measurements m.csv --frame machine
   tau calibrate --measurements m.csv --solver hybrid --restarts 8 --seed 1 --output result.json \\
       --output-geometry calibrated.json
 
@@ -69,9 +72,12 @@ pub(super) const VALIDATE_EXAMPLES: &str = "\
 Examples:
   tau validate --geometry calibrated.json --measurements v.csv
   tau validate --measurements v.csv --format json
+  tau validate --geometry calibrated.json --measurements v.csv --frame frame.json
+  tau validate --geometry calibrated.json --measurements v.csv --register
 
 Prints rms_um (sqrt of the mean of |e|^2, e the 3-D TCP error of a pose), max_um and the
-per-axis figures, in micrometres.";
+per-axis figures, in micrometres. With --register the frame takes 6 degrees of freedom from
+the 3M residuals: rms_dof_um = sqrt(3 sum |e|^2 / (3M - 6)) is printed beside rms_um.";
 
 pub(super) const REPORT_EXAMPLES: &str = "\
 Examples:
@@ -105,6 +111,10 @@ pub struct SimulateArgs {
     /// Seed of the noise.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
+    /// Write the measured TCPs in this tracker frame (a frame file, machine = R tracker + t):
+    /// tracker = R^T (machine - t); the readings stay as they are.
+    #[arg(long, value_name = "FILE")]
+    pub tracker_frame: Option<PathBuf>,
     /// Write the measurements to FILE instead of standard output.
     #[arg(long, value_name = "FILE")]
     pub output: Option<PathBuf>,
@@ -127,6 +137,16 @@ pub struct CalibrateArgs {
     /// Error model (default: link6, or thesis3 for a thesis geometry).
     #[arg(long, value_parser = error_model)]
     pub error_model: Option<ErrorModelKind>,
+    /// The measured TCPs' frame: `estimate` (a tracker's frame: its 6 parameters are estimated
+    /// with the geometry, started from a closed-form registration; the default for 6-link
+    /// models) or `machine` (already in the machine frame; the default, and the only choice,
+    /// for thesis3).
+    #[arg(long, value_enum)]
+    pub frame: Option<FrameArg>,
+    /// Write the estimated frame (rotation, translation, covariance of its 6 parameters) to
+    /// FILE, for `tau validate --frame`; needs the frame estimated.
+    #[arg(long, value_name = "FILE")]
+    pub output_frame: Option<PathBuf>,
     /// Solver.
     #[arg(long, default_value = "lm", value_parser = solver)]
     pub solver: SolverKind,
@@ -194,6 +214,14 @@ pub struct ValidateArgs {
     /// Measurements CSV (`-`: standard input).
     #[arg(long, value_name = "FILE")]
     pub measurements: PathBuf,
+    /// The measurements are in the tracker frame of this frame file (`tau calibrate
+    /// --output-frame`: the same tracker set-up); they are mapped into the machine frame.
+    #[arg(long, value_name = "FILE", conflicts_with = "register")]
+    pub frame: Option<PathBuf>,
+    /// The measurements are in an unknown tracker frame (the tracker was moved): fit the
+    /// frame's 6 parameters to them with the geometry fixed and report it.
+    #[arg(long)]
+    pub register: bool,
     /// Output format.
     #[arg(long, value_enum, default_value_t = SummaryFormat::Text)]
     pub format: SummaryFormat,

@@ -81,6 +81,15 @@ pub enum Format {
     Json,
 }
 
+/// Where the measured TCPs of a calibration are (`tau calibrate --frame`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum FrameArg {
+    /// In a tracker's frame: estimate the frame (6 parameters) with the geometry.
+    Estimate,
+    /// Already in the machine's frame.
+    Machine,
+}
+
 /// Output format of a command that prints a summary or a report of figures: there is no CSV
 /// of these, so `csv` is not offered.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
