@@ -74,6 +74,8 @@ fn calibrated(dir: &Path) {
         dir,
         &[
             "calibrate",
+            "--frame",
+            "machine",
             "--measurements",
             "m.csv",
             "--tracker-sigma-um",
@@ -255,6 +257,8 @@ fn the_calibrated_geometry_with_its_covariance_works_with_every_command_and_a_ba
         dir,
         &[
             "calibrate",
+            "--frame",
+            "machine",
             "--geometry",
             "cal.json",
             "--measurements",
@@ -422,6 +426,8 @@ fn plan_to_a_target_holds_when_the_planned_calibration_is_validated_on_the_works
             dir,
             &[
                 "calibrate",
+                "--frame",
+                "machine",
                 "--measurements",
                 "m.csv",
                 "--tracker-sigma-um",

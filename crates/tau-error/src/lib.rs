@@ -1,6 +1,7 @@
 #![doc = include_str!("../README.md")]
 
 pub mod atomic;
+pub mod frame;
 pub mod geometry_file;
 pub mod identify;
 pub mod measurement;
@@ -19,6 +20,9 @@ pub use table::{
     Column, DataError, Row, STDIN_NAME, Table, input_name, is_stdin, read_input, read_input_text,
 };
 
+pub use frame::{
+    Frame, FrameError, FrameFile, FrameFit, fit_frame, read_frame, register, register_measurements,
+};
 pub use geometry_file::{
     GeometryFile, GeometryFileError, geometry_json, geometry_text, parse_geometry,
 };
@@ -33,7 +37,7 @@ pub use measurement::{
 pub use model::{ErrorModel, ErrorModelKind, ModelError, ResidualKind, residual};
 pub use pipeline::{
     BoundsError, CalibrationRun, Perturbation, PipelineError, ResultFile, calibrate,
-    default_error_model, perturbed_machine, read_bounds,
+    default_error_model, perturbed_machine, read_bounds, start_frame,
 };
 pub use plan::{
     Observability, PlanError, Region, Selection, TargetPlan, observability, plan, plan_to_target,

@@ -3,20 +3,26 @@
 use crate::flags::SummaryFormat;
 use crate::output::{JobFailed, emit, outlier_warnings, validate_failure};
 use crate::values::ValidateJob;
+use serde::Serialize;
 use std::process::ExitCode;
 use tau_error::{
-    ErrorModel, ValidationPrediction, predict_validation, readings_out_of_range, validate,
+    ErrorModel, FrameError, FrameFit, Measurement, ValidationPrediction, fit_frame,
+    predict_validation, readings_out_of_range, validate,
 };
 
-/// The predicted validation RMS of the job's geometry from its covariance, if it has one.
-fn prediction(job: &ValidateJob) -> anyhow::Result<Option<ValidationPrediction>> {
+/// The predicted validation RMS of the job's geometry on `measurements` (machine frame) from
+/// its covariance, if it has one.
+fn prediction(
+    job: &ValidateJob,
+    measurements: &[Measurement],
+) -> anyhow::Result<Option<ValidationPrediction>> {
     let Some(cov) = &job.covariance else {
         return Ok(None);
     };
     let model = ErrorModel::new(cov.error_model, &job.machine)?;
     let x = model.nominal().to_vec();
     let block = cov.block(&model, &x)?;
-    let p = predict_validation(&model, &x, &block, &job.measurements, job.noise.as_ref())
+    let p = predict_validation(&model, &x, &block, measurements, job.noise.as_ref())
         .map_err(|e| JobFailed(e.to_string()))?;
     Ok(Some(p))
 }
@@ -26,17 +32,78 @@ fn um(v: Option<f64>) -> String {
         .unwrap_or_else(|| "- (noise not known: give --tracker-sigma-um)".to_string())
 }
 
+/// What the JSON adds after the report's fields: the prediction's fields, the registration.
+#[derive(Serialize)]
+struct Extra<'a> {
+    #[serde(flatten)]
+    prediction: Option<&'a ValidationPrediction>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    registration: Option<&'a FrameFit>,
+}
+
+/// The registered frame, for the text summary: translation, angles, their standard
+/// deviations and the degrees of freedom used.
+fn registration_text(fit: Option<&FrameFit>) -> String {
+    let Some(fit) = fit else {
+        return String::new();
+    };
+    let f = &fit.frame;
+    let t = f.translation_m;
+    let rpy = f.frame().rpy().map(f64::to_degrees);
+    let mut s = format!(
+        "registered frame (machine = R tracker + t): t = ({:.6}, {:.6}, {:.6}) m, roll {:.6} \
+         pitch {:.6} yaw {:.6} deg\n",
+        t[0], t[1], t[2], rpy[0], rpy[1], rpy[2]
+    );
+    if let Some(sd) = f.std {
+        s += &format!(
+            "std x {:.3} y {:.3} z {:.3} um, rx {:.3} ry {:.3} rz {:.3} urad\n",
+            sd[0] * 1e6,
+            sd[1] * 1e6,
+            sd[2] * 1e6,
+            sd[3] * 1e6,
+            sd[4] * 1e6,
+            sd[5] * 1e6
+        );
+    }
+    s += &format!(
+        "the frame used {} of the {} degrees of freedom: rms_dof_um {:.3} (sqrt(3 sum |e|^2 / (3M - 6)))\n",
+        fit.dof_used,
+        fit.dof_used + fit.dof_left,
+        fit.rms_dof_um
+    );
+    s
+}
+
 /// `tau validate`.
 pub fn run(job: &ValidateJob) -> anyhow::Result<ExitCode> {
     for flag in readings_out_of_range(&job.machine, &job.measurements) {
         eprintln!("warning: {}", flag.message);
     }
-    let v = validate(&job.machine, &job.measurements).map_err(validate_failure)?;
-    let predicted = prediction(job)?;
+    let fit = if job.register {
+        Some(
+            fit_frame(&job.machine, &job.measurements).map_err(|e| match e {
+                FrameError::Measurement { .. } => anyhow::Error::new(JobFailed(e.to_string())),
+                other => anyhow::Error::new(other),
+            })?,
+        )
+    } else {
+        None
+    };
+    let mapped = fit
+        .as_ref()
+        .map(|f| f.frame.frame().map_measurements(&job.measurements));
+    let measurements = mapped.as_deref().unwrap_or(&job.measurements);
+    let v = validate(&job.machine, measurements).map_err(validate_failure)?;
+    let predicted = prediction(job, measurements)?;
     let text = match job.format {
-        SummaryFormat::Json => v.to_json_string_with(predicted.as_ref())?,
+        SummaryFormat::Json => v.to_json_string_with(Some(&Extra {
+            prediction: predicted.as_ref(),
+            registration: fit.as_ref(),
+        }))?,
         SummaryFormat::Text => {
-            let mut s = format!(
+            let mut s = registration_text(fit.as_ref());
+            s += &format!(
                 "{} poses: rms_um {:.3}, max_um {:.3}, mean_um {:.3}\nper axis rms_um x {:.3} y {:.3} z {:.3}; max_um x {:.3} y {:.3} z {:.3}\n",
                 v.poses,
                 v.rms_um,

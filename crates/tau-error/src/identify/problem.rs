@@ -2,7 +2,7 @@
 //! fitness over the same parameters for the Complex method.
 
 use crate::measurement::Measurement;
-use crate::model::{ErrorModel, ResidualKind, residual};
+use crate::model::{ErrorModel, ResidualKind};
 use nalgebra::DMatrix;
 use rayon::prelude::*;
 use tau_kin::{Machine, Mat3, Vec3};
@@ -52,7 +52,9 @@ impl Problem<'_> {
             .par_iter()
             .enumerate()
             .map(|(i, m)| {
-                residual(&kin, m, self.kind).map_err(|e| infeasible(format!("{}: {e}", m.label(i))))
+                self.model
+                    .residual(&kin, x, m, self.kind)
+                    .map_err(|e| infeasible(format!("{}: {e}", m.label(i))))
             })
             .collect();
         rs.into_iter().collect()

@@ -2,6 +2,7 @@
 //! write and `tau report` reads.
 
 use super::run::CalibrationRun;
+use crate::frame::FrameFile;
 use crate::identify::Calibration;
 use crate::screen::RangeFlag;
 use crate::validate::ValidationReport;
@@ -25,6 +26,10 @@ pub struct ResultFile {
     /// Calibration measurements outside the nominal track ranges; left out when none.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub measurements_out_of_range: Vec<RangeFlag>,
+    /// The estimated measurement frame (tracker to machine) with the covariance of its six
+    /// parameters, when it was estimated; its parameters also appear as `frame.*` parameters.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub frame: Option<FrameFile>,
 }
 
 impl ResultFile {
@@ -38,6 +43,7 @@ impl ResultFile {
             validation_before: run.validation.as_ref().map(|v| v.0.clone()),
             validation_after: run.validation.as_ref().map(|v| v.1.clone()),
             measurements_out_of_range: run.out_of_range.clone(),
+            frame: run.frame.clone(),
         }
     }
 

@@ -97,6 +97,29 @@ impl ParameterCovariance {
         })
     }
 
+    /// The marginal covariance of the parameters for which `keep(name)` holds (the rows and
+    /// columns of the others dropped); `None` when none is kept.
+    pub fn marginal(&self, keep: impl Fn(&str) -> bool) -> Option<ParameterCovariance> {
+        let idx: Vec<usize> = (0..self.parameters.len())
+            .filter(|&i| keep(&self.parameters[i]))
+            .collect();
+        if idx.is_empty() {
+            return None;
+        }
+        Some(ParameterCovariance {
+            error_model: self.error_model,
+            parameters: idx.iter().map(|&i| self.parameters[i].clone()).collect(),
+            units: idx.iter().map(|&i| self.units[i].clone()).collect(),
+            matrix: idx
+                .iter()
+                .map(|&i| idx.iter().map(|&j| self.matrix[i][j]).collect())
+                .collect(),
+            sigma2: self.sigma2,
+            degrees_of_freedom: self.degrees_of_freedom,
+            noise: self.noise,
+        })
+    }
+
     /// Checks the covariance as a file gives it, naming the field under `path`: unique
     /// parameter names, a unit (`m` or `rad`) per parameter, a square finite symmetric matrix
     /// of their size with a non-negative diagonal, a finite non-negative `sigma2`, a valid
