@@ -295,7 +295,7 @@ fn millimetres_are_a_unit_error_with_a_hint() {
         r.stderr
             .starts_with("error: TCP position (1400.000, 200.000, 1100.000) is ")
             && r.stderr
-                .contains("it looks like millimetres; tau reads metres"),
+                .contains("it looks like millimetres, but is read as metres: pass --units mm"),
         "{}",
         r.stderr
     );

@@ -6,10 +6,10 @@ mod output;
 mod values;
 
 use clap::Parser;
-use commands::{calibrate, demo, kinematics, planning, report, simulate, validate};
-use flags::{Cli, Command};
+use commands::{calibrate, demo, kinematics, measurements, planning, report, simulate, validate};
+use flags::{Cli, Command, MeasurementsCommand};
 use std::process::ExitCode;
-use values::{CalibrateJob, DemoJob, ReportJob, SimulateJob, ValidateJob};
+use values::{CalibrateJob, DemoJob, MergeJob, ReportJob, SimulateJob, ValidateJob};
 
 fn main() -> ExitCode {
     let args = Cli::parse();
@@ -38,5 +38,8 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Path(a) => planning::path_cmd(&a),
         Command::Plan(a) => planning::plan_cmd(&a),
         Command::Observability(a) => planning::observability_cmd(&a),
+        Command::Measurements(m) => match m.command {
+            MeasurementsCommand::Merge(a) => measurements::merge(&MergeJob::new(&a)?),
+        },
     }
 }

@@ -4,16 +4,18 @@
 //! that one check keeps every output off every input before anything is read.
 
 use crate::flags::{
-    AngleArg, CalibrateArgs, Command, DemoArgs, PathKind, ReportArgs, SimulateArgs, SummaryFormat,
-    ValidateArgs,
+    AngleArg, CalibrateArgs, Command, DemoArgs, MeasurementsCommand, MergeArgs, PathKind,
+    ReportArgs, SimulateArgs, SummaryFormat, Units, ValidateArgs,
 };
 use crate::output::report::report_files;
 use anyhow::Context;
 use std::path::{Path, PathBuf};
 use tau_error::{
-    ErrorModel, ErrorModelKind, IdentifyOptions, Measurement, Noise, PoseRows, ResultFile,
-    SolverKind, check_measurement_units, check_pose_units, default_error_model, input_name,
-    is_stdin, read_bounds, read_input_text, read_measurements, read_pose_rows,
+    Declared, EncoderRow, ErrorModel, ErrorModelKind, IdentifyOptions, Measurement, Noise,
+    PoseRows, ResultFile, SolverKind, TrackerPoint, check_measurement_units, check_pose_units,
+    check_reading_units, check_tcp_units, default_error_model, input_name, is_stdin, read_bounds,
+    read_controller_log, read_input_text, read_measurements_in, read_pose_rows_in,
+    read_tracker_export,
 };
 use tau_kin::AngleReading;
 use tau_kin::Machine;
@@ -43,25 +45,38 @@ pub fn error_model(kind: Option<ErrorModelKind>, machine: &Machine) -> anyhow::R
     Ok(ErrorModel::new(kind, machine)?)
 }
 
-/// Reads a measurement file that must have at least one row, in metres for `machine` (a
-/// position that can only be millimetres is refused, [`check_measurement_units`]).
-pub fn measurements(path: &Path, machine: &Machine) -> anyhow::Result<Vec<Measurement>> {
-    let ms = read_measurements(path)?;
+/// The unit `--units` declares for a command's position file (and what is typed).
+pub fn declared(units: Units) -> Declared {
+    Declared::new(units.into(), "--units")
+}
+
+fn no_rows(path: &Path) -> anyhow::Error {
+    anyhow::anyhow!("{}: 0 data rows, at least 1 needed", input_name(path))
+}
+
+/// Reads a measurement file that must have at least one row, in the declared unit, checked
+/// for `machine` (a value the unit cannot explain is refused, [`check_measurement_units`]).
+pub fn measurements(
+    path: &Path,
+    machine: &Machine,
+    declared: &Declared,
+) -> anyhow::Result<Vec<Measurement>> {
+    let ms = read_measurements_in(path, declared.unit)?;
     if ms.is_empty() {
-        anyhow::bail!("{}: 0 data rows, at least 1 needed", input_name(path));
+        return Err(no_rows(path));
     }
-    check_measurement_units(machine, &ms)?;
+    check_measurement_units(machine, &ms, declared)?;
     Ok(ms)
 }
 
-/// Reads a poses file that must have at least one row, in metres for `machine`
-/// ([`check_pose_units`]), with the line of each pose.
-pub fn poses(path: &Path, machine: &Machine) -> anyhow::Result<PoseRows> {
-    let rows = read_pose_rows(path)?;
+/// Reads a poses file that must have at least one row, in the declared unit, checked for
+/// `machine` ([`check_pose_units`]), with the line of each pose.
+pub fn poses(path: &Path, machine: &Machine, declared: &Declared) -> anyhow::Result<PoseRows> {
+    let rows = read_pose_rows_in(path, declared.unit)?;
     if rows.poses.is_empty() {
-        anyhow::bail!("{}: 0 data rows, at least 1 needed", input_name(path));
+        return Err(no_rows(path));
     }
-    check_pose_units(machine, &rows)?;
+    check_pose_units(machine, &rows, declared)?;
     Ok(rows)
 }
 
@@ -99,7 +114,7 @@ impl SimulateJob {
     /// Reads the machine and the poses the flags name.
     pub fn new(a: &SimulateArgs) -> anyhow::Result<SimulateJob> {
         let truth = machine(a.geometry.as_deref(), a.angles)?;
-        let poses = poses(&a.poses, &truth)?;
+        let poses = poses(&a.poses, &truth, &declared(a.units))?;
         Ok(SimulateJob {
             truth,
             truth_label: path_or(a.geometry.as_deref(), "the built-in nominal geometry"),
@@ -150,9 +165,10 @@ impl CalibrateJob {
         let nominal = machine(a.geometry.as_deref(), a.angles)?;
         let model = error_model(a.error_model, &nominal)?;
         let options = identify_options(a, &model)?;
-        let measurements = measurements(&a.measurements, model.nominal_kinematics())?;
+        let units = declared(a.units);
+        let measurements = measurements(&a.measurements, model.nominal_kinematics(), &units)?;
         let validation = match &a.validation {
-            Some(p) => Some(self::measurements(p, model.nominal_kinematics())?),
+            Some(p) => Some(self::measurements(p, model.nominal_kinematics(), &units)?),
             None => None,
         };
         let inputs = calibrate_inputs(a, &model);
@@ -271,7 +287,7 @@ impl ValidateJob {
     /// Reads the machine and the measurements the flags name.
     pub fn new(a: &ValidateArgs) -> anyhow::Result<ValidateJob> {
         let machine = machine(a.geometry.as_deref(), a.angles)?;
-        let measurements = measurements(&a.measurements, &machine)?;
+        let measurements = measurements(&a.measurements, &machine, &declared(a.units))?;
         Ok(ValidateJob {
             machine,
             measurements,
@@ -346,6 +362,53 @@ impl DemoJob {
             quiet: a.quiet,
             format: a.format,
         }
+    }
+}
+
+/// `tau measurements merge`: the two files of a session, read in their units and checked, and
+/// where the measurements go.
+pub struct MergeJob {
+    /// The tracker export's points, metres.
+    pub tracker: Vec<TrackerPoint>,
+    /// The controller log's rows, metres.
+    pub encoders: Vec<EncoderRow>,
+    /// How messages name the two files: tracker export, controller log.
+    pub names: (String, String),
+    /// The measurements file, or standard output.
+    pub output: Option<PathBuf>,
+}
+
+impl MergeJob {
+    /// Reads both files in their declared units; each must have a row, and its values must
+    /// be plausible in its unit for the machine of `--geometry`.
+    pub fn new(a: &MergeArgs) -> anyhow::Result<MergeJob> {
+        let machine = machine(a.geometry.as_deref(), None)?;
+        let tracker_units = Declared::new(a.tracker_units.into(), "--tracker-units");
+        let encoder_units = Declared::new(a.encoder_units.into(), "--encoder-units");
+        let tracker = read_tracker_export(&a.tracker, tracker_units.unit)?;
+        if tracker.is_empty() {
+            return Err(no_rows(&a.tracker));
+        }
+        let encoders = read_controller_log(&a.encoders, encoder_units.unit)?;
+        if encoders.is_empty() {
+            return Err(no_rows(&a.encoders));
+        }
+        let points: Vec<_> = tracker
+            .iter()
+            .map(|p| (p.tcp, Some(p.origin.clone())))
+            .collect();
+        check_tcp_units(&machine, &points, &tracker_units)?;
+        let readings: Vec<_> = encoders
+            .iter()
+            .map(|r| (r.q, Some(r.origin.clone())))
+            .collect();
+        check_reading_units(&machine, &readings, &encoder_units)?;
+        Ok(MergeJob {
+            tracker,
+            encoders,
+            names: (input_name(&a.tracker), input_name(&a.encoders)),
+            output: a.output.clone(),
+        })
     }
 }
 
@@ -543,5 +606,12 @@ pub(crate) fn files(command: &Command) -> Files {
         Command::Observability(a) => f
             .input("--poses", Some(&a.poses))
             .input("--geometry", a.geometry.as_deref()),
+        Command::Measurements(m) => match &m.command {
+            MeasurementsCommand::Merge(a) => f
+                .input("--tracker", Some(&a.tracker))
+                .input("--encoders", Some(&a.encoders))
+                .input("--geometry", a.geometry.as_deref())
+                .output("--output", a.output.as_deref()),
+        },
     }
 }

@@ -7,23 +7,28 @@ pub mod model;
 pub mod pipeline;
 pub mod plan;
 pub mod screen;
+pub mod session;
 pub mod simulate;
 pub mod table;
 pub mod thesis;
+pub mod units;
 pub mod validate;
 
 pub use atomic::{WriteError, write_atomic};
 pub use table::{
-    Column, DataError, Row, STDIN_NAME, Table, input_name, is_stdin, read_input, read_input_text,
+    Column, DataError, Row, STDIN_NAME, Table, UnknownColumns, input_name, is_stdin, read_input,
+    read_input_text,
 };
+pub use units::{Declared, LengthUnit};
 
 pub use identify::{
     Calibration, FixedParameter, IdentifyError, IdentifyOptions, ParameterEstimate, SolverKind,
     SolverStats, identify,
 };
 pub use measurement::{
-    Measurement, Origin, PoseRows, PoseSpec, parse_measurements, parse_pose_rows, parse_poses,
-    read_measurements, read_pose_rows, read_poses, write_measurements, write_poses,
+    Measurement, Origin, PoseRows, PoseSpec, parse_measurements, parse_measurements_in,
+    parse_pose_rows, parse_pose_rows_in, parse_poses, read_measurements, read_measurements_in,
+    read_pose_rows, read_pose_rows_in, read_poses, write_measurements, write_poses,
 };
 pub use model::{ErrorModel, ErrorModelKind, ModelError, ResidualKind, residual};
 pub use pipeline::{
@@ -31,7 +36,13 @@ pub use pipeline::{
     default_error_model, perturbed_machine, read_bounds,
 };
 pub use plan::{Observability, PlanError, Region, Selection, observability, plan, select_poses};
-pub use screen::{RangeFlag, check_measurement_units, check_pose_units, readings_out_of_range};
+pub use screen::{
+    RangeFlag, TypedUnitError, check_measurement_units, check_pose_units, check_reading_units,
+    check_tcp_units, implausible_message, readings_out_of_range, typed_readings, typed_tcp,
+};
+pub use session::{
+    EncoderRow, SessionError, TrackerPoint, merge, read_controller_log, read_tracker_export,
+};
 pub use simulate::{EncoderNoise, Noise, SimulateError, TrackerNoise, simulate};
 pub use validate::{
     ErrorFigures, Outlier, ValidateError, ValidationReport, outlier_threshold_um, validate,

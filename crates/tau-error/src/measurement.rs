@@ -9,12 +9,16 @@
 //!   (default `1,1,1`), an optional text `id` and an optional positive `weight` (default 1; it
 //!   multiplies the pose's squared residuals in the identification).
 //!
+//! Both are in metres unless the reader is told the file's unit (`*_in` readers take a
+//! [`LengthUnit`]; lengths are converted to metres as they are read, written back in metres).
+//!
 //! Columns may come in any order; a misspelt or repeated column is an error, as is every bad
 //! field, named by file, line, column and value ([`DataError`]). Writers return the text (the
 //! caller writes files atomically); numbers are written in the shortest form that reads back
 //! to the same `f64`, so a write-read round trip is exact.
 
 use crate::table::{Column, DataError, Row, Table, input_name, read_input};
+use crate::units::LengthUnit;
 use rayon::prelude::*;
 use std::fmt::Write as _;
 use std::path::Path;
@@ -141,7 +145,8 @@ pub const MEASUREMENT_COLUMNS: [Column; 11] = [
     Column::optional("weight"),
 ];
 
-fn config_of(t: &Table, row: &Row) -> Result<Config, DataError> {
+/// The configuration bits `c1..c3` of `row` (default `1,1,1`).
+pub(crate) fn config_of(t: &Table, row: &Row) -> Result<Config, DataError> {
     let d = Config::THESIS_DEFAULT.bits();
     let bits = [
         t.bit(row, "c1", d[0])?,
@@ -152,17 +157,20 @@ fn config_of(t: &Table, row: &Row) -> Result<Config, DataError> {
     Config::new(bits).map_err(|e| t.invalid(row, "c1", &e.to_string()))
 }
 
-fn vec3(t: &Table, row: &Row, cols: [&str; 3]) -> Result<Vec3, DataError> {
-    Ok(Vec3::new(
-        t.number(row, cols[0], None)?,
-        t.number(row, cols[1], None)?,
-        t.number(row, cols[2], None)?,
-    ))
+/// The three lengths in `cols` of `row`, in metres (read in `unit`).
+pub(crate) fn vec3(
+    t: &Table,
+    row: &Row,
+    cols: [&str; 3],
+    unit: LengthUnit,
+) -> Result<Vec3, DataError> {
+    let m = |c: &str| Ok::<f64, DataError>(unit.to_metres(t.number(row, c, None)?));
+    Ok(Vec3::new(m(cols[0])?, m(cols[1])?, m(cols[2])?))
 }
 
 /// `parse` of every row of `t`, in parallel; the error is the first bad row's, as when read
 /// one by one.
-fn parse_rows<T: Send>(
+pub(crate) fn parse_rows<T: Send>(
     t: &Table,
     parse: impl Fn(&Row) -> Result<T, DataError> + Sync + Send,
 ) -> Result<Vec<T>, DataError> {
@@ -177,10 +185,19 @@ pub fn parse_poses(file: &str, bytes: &[u8]) -> Result<Vec<PoseSpec>, DataError>
 
 /// Parses a poses file's bytes with the line of each pose (`file` names it in messages).
 pub fn parse_pose_rows(file: &str, bytes: &[u8]) -> Result<PoseRows, DataError> {
+    parse_pose_rows_in(file, bytes, LengthUnit::Metre)
+}
+
+/// Parses a poses file's bytes written in `unit`, positions converted to metres.
+pub fn parse_pose_rows_in(
+    file: &str,
+    bytes: &[u8],
+    unit: LengthUnit,
+) -> Result<PoseRows, DataError> {
     let t = Table::parse(file, bytes, &POSE_COLUMNS)?;
     let poses = parse_rows(&t, |row| {
         Ok(PoseSpec {
-            tcp: vec3(&t, row, ["x", "y", "z"])?,
+            tcp: vec3(&t, row, ["x", "y", "z"], unit)?,
             config: config_of(&t, row)?,
         })
     })?;
@@ -198,12 +215,27 @@ pub fn read_poses(path: &Path) -> Result<Vec<PoseSpec>, DataError> {
 
 /// Reads a poses file with the line of each pose (standard input for `-`).
 pub fn read_pose_rows(path: &Path) -> Result<PoseRows, DataError> {
+    read_pose_rows_in(path, LengthUnit::Metre)
+}
+
+/// Reads a poses file written in `unit` (standard input for `-`), positions in metres.
+pub fn read_pose_rows_in(path: &Path, unit: LengthUnit) -> Result<PoseRows, DataError> {
     let bytes = read_input(path)?;
-    parse_pose_rows(&input_name(path), &bytes)
+    parse_pose_rows_in(&input_name(path), &bytes, unit)
 }
 
 /// Parses a measurements file's bytes (`file` names it in messages).
 pub fn parse_measurements(file: &str, bytes: &[u8]) -> Result<Vec<Measurement>, DataError> {
+    parse_measurements_in(file, bytes, LengthUnit::Metre)
+}
+
+/// Parses a measurements file's bytes written in `unit`: positions and encoder readings are
+/// converted to metres.
+pub fn parse_measurements_in(
+    file: &str,
+    bytes: &[u8],
+    unit: LengthUnit,
+) -> Result<Vec<Measurement>, DataError> {
     let t = Table::parse(file, bytes, &MEASUREMENT_COLUMNS)?;
     parse_rows(&t, |row| {
         let weight = t.number(row, "weight", Some(1.0))?;
@@ -215,8 +247,8 @@ pub fn parse_measurements(file: &str, bytes: &[u8]) -> Result<Vec<Measurement>, 
             Some(s) => Some(s.to_string()),
         };
         Ok(Measurement {
-            tcp: vec3(&t, row, ["x", "y", "z"])?,
-            q: vec3(&t, row, ["q1", "q2", "q3"])?,
+            tcp: vec3(&t, row, ["x", "y", "z"], unit)?,
+            q: vec3(&t, row, ["q1", "q2", "q3"], unit)?,
             config: config_of(&t, row)?,
             id,
             weight,
@@ -230,8 +262,13 @@ pub fn parse_measurements(file: &str, bytes: &[u8]) -> Result<Vec<Measurement>, 
 
 /// Reads a measurements file (standard input for `-`).
 pub fn read_measurements(path: &Path) -> Result<Vec<Measurement>, DataError> {
+    read_measurements_in(path, LengthUnit::Metre)
+}
+
+/// Reads a measurements file written in `unit` (standard input for `-`), lengths in metres.
+pub fn read_measurements_in(path: &Path, unit: LengthUnit) -> Result<Vec<Measurement>, DataError> {
     let bytes = read_input(path)?;
-    parse_measurements(&input_name(path), &bytes)
+    parse_measurements_in(&input_name(path), &bytes, unit)
 }
 
 /// The poses as CSV text with header `x,y,z,c1,c2,c3`.
@@ -321,6 +358,20 @@ mod tests {
             m.origin = None;
         }
         assert_eq!(back, vec![a, b]);
+    }
+
+    #[test]
+    fn millimetre_files_are_read_in_metres() {
+        let text = "x,y,z,q1,q2,q3,weight\n1400,-200.5,1100,1000,1200,1100,2\n";
+        let mm = parse_measurements_in("m.csv", text.as_bytes(), LengthUnit::Millimetre).unwrap();
+        assert_eq!(mm[0].tcp, Vec3::new(1.4, -0.2005, 1.1));
+        assert_eq!(mm[0].q, Vec3::new(1.0, 1.2, 1.1));
+        assert_eq!(mm[0].weight, 2.0, "a weight is no length");
+        let p =
+            parse_pose_rows_in("p.csv", b"x,y,z\n1400,200,1100\n", LengthUnit::Millimetre).unwrap();
+        assert_eq!(p.poses[0].tcp, Vec3::new(1.4, 0.2, 1.1));
+        let m = parse_measurements("m.csv", text.as_bytes()).unwrap();
+        assert_eq!(m[0].tcp.x, 1400.0, "metres by default");
     }
 
     #[test]

@@ -4,13 +4,16 @@
 //! - **Units**: a TCP position farther than [`PLAUSIBLE_SIZES`](tau_kin::PLAUSIBLE_SIZES) times the machine's size from
 //!   its centre, or an encoder reading that puts its cart that far, is refused as a unit error
 //!   ([`Machine::check_plausible_tcp`], [`Machine::check_plausible_readings`]); the error names
-//!   the file, line, column and value.
+//!   the file, line, column and value, and the fix for the file's declared unit
+//!   ([`Declared`]): "pass --units mm". The same rule, turned round, refuses a file declared
+//!   in millimetres whose every row would be plausible read as metres: it is a file in metres.
 //! - **Ranges**: a measurement whose true cart position (reading minus encoder offset) lies
 //!   outside its track's `range` ([`Machine::check_range`]) was not taken by the machine the
 //!   geometry describes; it is listed as a [`RangeFlag`], not refused.
 
 use crate::measurement::{Measurement, Origin, PoseRows};
 use crate::table::DataError;
+use crate::units::{Declared, LengthUnit};
 use serde::{Deserialize, Serialize};
 use tau_kin::{KinError, Machine, Vec3};
 
@@ -49,8 +52,45 @@ fn field_error(
     }
 }
 
-/// The reason of a unit error, after the value: "is part of TCP position ..., N m from ...".
-fn unit_reason(e: &KinError) -> String {
+/// What the declared unit makes of a position too far from the machine: "it looks like
+/// millimetres, but is read as metres: pass --units mm", or, for a file declared in
+/// millimetres, that it is no position of the machine in either unit.
+fn verdict(declared: &Declared) -> String {
+    match declared.unit {
+        LengthUnit::Metre => format!(
+            "it looks like millimetres, but is read as metres: {}",
+            declared.fix(LengthUnit::Millimetre)
+        ),
+        unit => format!(
+            "no position of this machine, even read as {} (the declared unit); check the \
+             values",
+            unit.name()
+        ),
+    }
+}
+
+/// The message of a unit error of a value typed on the command line: the [`KinError`]'s own
+/// words, with the fix for the declared unit (other errors as they are).
+pub fn implausible_message(e: &KinError, declared: &Declared) -> String {
+    match e {
+        KinError::Implausible {
+            what,
+            value,
+            distance_m,
+            size_m,
+            factor,
+        } => format!(
+            "{what} {value} is {distance_m:.1} m from the machine, more than {factor} times its \
+             size ({size_m:.3} m): {}",
+            verdict(declared)
+        ),
+        other => other.to_string(),
+    }
+}
+
+/// The reason of a unit error of a file's field, after the value: "is part of TCP position
+/// ..., N m from ...", and what the declared unit makes of it.
+fn unit_reason(e: &KinError, declared: &Declared) -> String {
     match e {
         KinError::Implausible {
             what,
@@ -60,67 +100,269 @@ fn unit_reason(e: &KinError) -> String {
             factor,
         } => format!(
             "is part of {what} {value}, {distance_m:.1} m from the machine, more than {factor} \
-             times its size ({size_m:.3} m): it looks like millimetres; tau reads metres"
+             times its size ({size_m:.3} m): {}",
+            verdict(declared)
         ),
         other => other.to_string(),
     }
 }
 
-/// The TCP check of one row: the column farthest from the machine's centre names it.
-fn tcp_row(
+/// A row of positions to screen: its index (0-based), its values in metres, where it was read.
+type Located<'a> = (usize, Vec3, Option<&'a Origin>);
+
+/// The TCP check of rows: the column farthest from the machine's centre names a bad row.
+fn tcp_rows<'a>(
     machine: &Machine,
-    t: &Vec3,
-    origin: Option<&Origin>,
-    index: usize,
+    rows: impl Iterator<Item = Located<'a>>,
+    declared: &Declared,
 ) -> Result<(), DataError> {
-    if let Err(e) = machine.check_plausible_tcp(t) {
-        let c = machine.centre();
-        let k = (0..3)
-            .max_by(|&a, &b| (t[a] - c[a]).abs().total_cmp(&(t[b] - c[b]).abs()))
-            .unwrap_or(0);
-        return Err(field_error(
-            origin,
-            index,
-            ["x", "y", "z"][k],
-            t[k],
-            unit_reason(&e),
-        ));
+    for (i, t, origin) in rows {
+        if let Err(e) = machine.check_plausible_tcp(&t) {
+            let c = machine.centre();
+            let k = (0..3)
+                .max_by(|&a, &b| (t[a] - c[a]).abs().total_cmp(&(t[b] - c[b]).abs()))
+                .unwrap_or(0);
+            let raw = declared.unit.from_metres(t[k]);
+            return Err(field_error(
+                origin,
+                i,
+                ["x", "y", "z"][k],
+                raw,
+                unit_reason(&e, declared),
+            ));
+        }
     }
     Ok(())
 }
 
-/// Refuses a poses file with a position that cannot be metres (see the module docs).
-pub fn check_pose_units(machine: &Machine, rows: &PoseRows) -> Result<(), DataError> {
-    for (i, p) in rows.poses.iter().enumerate() {
-        tcp_row(machine, &p.tcp, Some(&rows.origin(i)), i)?;
-    }
-    Ok(())
-}
-
-/// Refuses measurements with a TCP position or an encoder reading that cannot be metres (see
-/// the module docs); the error names file, line, column and value.
-pub fn check_measurement_units(
+/// The encoder check of rows: each arm's reading alone (the others at the workspace's middle).
+fn reading_rows<'a>(
     machine: &Machine,
-    measurements: &[Measurement],
+    rows: impl Iterator<Item = Located<'a>>,
+    declared: &Declared,
 ) -> Result<(), DataError> {
-    for (i, m) in measurements.iter().enumerate() {
-        tcp_row(machine, &m.tcp, m.origin.as_ref(), i)?;
+    let middle = machine.encoder_readings(&machine.default_fk_start());
+    for (i, q, origin) in rows {
         for a in 0..3 {
-            let mut one = machine.encoder_readings(&machine.default_fk_start());
-            one[a] = m.q[a];
+            let mut one = middle;
+            one[a] = q[a];
             if let Err(e) = machine.check_plausible_readings(&one) {
-                let column = ["q1", "q2", "q3"][a];
+                let raw = declared.unit.from_metres(q[a]);
                 return Err(field_error(
-                    m.origin.as_ref(),
+                    origin,
                     i,
-                    column,
-                    m.q[a],
-                    unit_reason(&e),
+                    ["q1", "q2", "q3"][a],
+                    raw,
+                    unit_reason(&e, declared),
                 ));
             }
         }
     }
     Ok(())
+}
+
+/// What the rows hold, for the rule of a file declared in millimetres.
+#[derive(Clone, Copy, PartialEq)]
+enum Held {
+    Tcp,
+    Readings,
+}
+
+/// The rule for a file declared in millimetres: where every row, its numbers read as metres,
+/// passes the plausibility rule ([`Machine::check_plausible_tcp`] or
+/// [`Machine::check_plausible_readings`]), the file is metres declared as millimetres (a
+/// Gantry-Tau's positions in millimetres are hundreds to thousands, implausible as metres).
+/// The error names the row and column of the file's largest value. An empty file passes.
+fn not_metres<'a>(
+    machine: &Machine,
+    rows: impl Iterator<Item = Located<'a>> + Clone,
+    held: Held,
+    declared: &Declared,
+) -> Result<(), DataError> {
+    if declared.unit == LengthUnit::Metre {
+        return Ok(());
+    }
+    let as_metres = |v: &Vec3| v.map(|x| declared.unit.from_metres(x));
+    let all_plausible = rows.clone().all(|(_, v, _)| match held {
+        Held::Tcp => machine.check_plausible_tcp(&as_metres(&v)).is_ok(),
+        Held::Readings => machine.check_plausible_readings(&as_metres(&v)).is_ok(),
+    });
+    if !all_plausible {
+        return Ok(());
+    }
+    let mut largest: Option<(f64, usize, usize, Option<&Origin>)> = None;
+    let mut count = 0;
+    for (i, v, origin) in rows {
+        count += 1;
+        for k in 0..3 {
+            let raw = declared.unit.from_metres(v[k]);
+            if largest.is_none_or(|(r, ..)| raw.abs() > r.abs()) {
+                largest = Some((raw, i, k, origin));
+            }
+        }
+    }
+    let Some((raw, i, k, origin)) = largest else {
+        return Ok(());
+    };
+    let columns = match held {
+        Held::Tcp => ["x", "y", "z"],
+        Held::Readings => ["q1", "q2", "q3"],
+    };
+    let what = match held {
+        Held::Tcp => "position",
+        Held::Readings => "encoder reading",
+    };
+    Err(field_error(
+        origin,
+        i,
+        columns[k],
+        raw,
+        format!(
+            "is the largest value of a file declared in {}, but read as metres every {what} \
+             of its {count} rows lies within {} times the machine's size ({:.3} m) of it: the \
+             file looks like metres; {}",
+            declared.unit.name(),
+            tau_kin::PLAUSIBLE_SIZES,
+            machine.size_m(),
+            declared.fix(LengthUnit::Metre)
+        ),
+    ))
+}
+
+/// A unit error of numbers typed on the command line (they have no file or line).
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("{0}")]
+pub struct TypedUnitError(pub String);
+
+/// Numbers typed in the declared unit, in metres, checked by the rule of files: refused when
+/// implausible in that unit, and, declared millimetres, when plausible as metres.
+fn typed(
+    machine: &Machine,
+    raw: &Vec3,
+    held: Held,
+    declared: &Declared,
+) -> Result<Vec3, TypedUnitError> {
+    let metres = raw.map(|v| declared.unit.to_metres(v));
+    let check = |v: &Vec3| match held {
+        Held::Tcp => machine.check_plausible_tcp(v),
+        Held::Readings => machine.check_plausible_readings(v),
+    };
+    check(&metres).map_err(|e| TypedUnitError(implausible_message(&e, declared)))?;
+    if declared.unit != LengthUnit::Metre && check(raw).is_ok() {
+        let what = match held {
+            Held::Tcp => "TCP position",
+            Held::Readings => "encoder readings",
+        };
+        return Err(TypedUnitError(format!(
+            "{what} {} {} {}, read as {}, lie within {} times the machine's size ({:.3} m) of \
+             it even read as metres: they look like metres; {}",
+            raw[0],
+            raw[1],
+            raw[2],
+            declared.unit.name(),
+            tau_kin::PLAUSIBLE_SIZES,
+            machine.size_m(),
+            declared.fix(LengthUnit::Metre)
+        )));
+    }
+    Ok(metres)
+}
+
+/// A TCP position typed in the declared unit, in metres, checked as a file's would be.
+pub fn typed_tcp(
+    machine: &Machine,
+    raw: &Vec3,
+    declared: &Declared,
+) -> Result<Vec3, TypedUnitError> {
+    typed(machine, raw, Held::Tcp, declared)
+}
+
+/// Encoder readings typed in the declared unit, in metres, checked as a file's would be.
+pub fn typed_readings(
+    machine: &Machine,
+    raw: &Vec3,
+    declared: &Declared,
+) -> Result<Vec3, TypedUnitError> {
+    typed(machine, raw, Held::Readings, declared)
+}
+
+/// Refuses a poses file with a position that cannot be in its declared unit (see the module
+/// docs).
+pub fn check_pose_units(
+    machine: &Machine,
+    rows: &PoseRows,
+    declared: &Declared,
+) -> Result<(), DataError> {
+    let origins: Vec<Origin> = (0..rows.poses.len()).map(|i| rows.origin(i)).collect();
+    let located = || {
+        rows.poses
+            .iter()
+            .zip(&origins)
+            .enumerate()
+            .map(|(i, (p, o))| (i, p.tcp, Some(o)))
+    };
+    tcp_rows(machine, located(), declared)?;
+    not_metres(machine, located(), Held::Tcp, declared)
+}
+
+/// Refuses TCP positions (metres, read in the declared unit) that cannot be in that unit,
+/// each with where it was read (see the module docs).
+pub fn check_tcp_units(
+    machine: &Machine,
+    rows: &[(Vec3, Option<Origin>)],
+    declared: &Declared,
+) -> Result<(), DataError> {
+    let located = || {
+        rows.iter()
+            .enumerate()
+            .map(|(i, (t, o))| (i, *t, o.as_ref()))
+    };
+    tcp_rows(machine, located(), declared)?;
+    not_metres(machine, located(), Held::Tcp, declared)
+}
+
+/// Refuses encoder readings (metres, read in the declared unit) that cannot be in that unit,
+/// each with where it was read (see the module docs).
+pub fn check_reading_units(
+    machine: &Machine,
+    rows: &[(Vec3, Option<Origin>)],
+    declared: &Declared,
+) -> Result<(), DataError> {
+    let located = || {
+        rows.iter()
+            .enumerate()
+            .map(|(i, (q, o))| (i, *q, o.as_ref()))
+    };
+    reading_rows(machine, located(), declared)?;
+    not_metres(machine, located(), Held::Readings, declared)
+}
+
+/// Refuses measurements with a TCP position or an encoder reading that cannot be in the
+/// declared unit (see the module docs); the error names file, line, column and value.
+pub fn check_measurement_units(
+    machine: &Machine,
+    measurements: &[Measurement],
+    declared: &Declared,
+) -> Result<(), DataError> {
+    for (i, m) in measurements.iter().enumerate() {
+        tcp_rows(
+            machine,
+            std::iter::once((i, m.tcp, m.origin.as_ref())),
+            declared,
+        )?;
+        reading_rows(
+            machine,
+            std::iter::once((i, m.q, m.origin.as_ref())),
+            declared,
+        )?;
+    }
+    let located = || {
+        measurements
+            .iter()
+            .enumerate()
+            .map(|(i, m)| (i, m.tcp, m.origin.as_ref()))
+    };
+    not_metres(machine, located(), Held::Tcp, declared)
 }
 
 /// The measurements whose encoder readings put a cart outside its track's range on `machine`
@@ -161,24 +403,26 @@ pub fn readings_out_of_range(machine: &Machine, measurements: &[Measurement]) ->
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::measurement::{parse_measurements, parse_pose_rows};
+    use crate::measurement::{parse_measurements, parse_pose_rows, parse_pose_rows_in};
     use tau_kin::links::{LinkGeometry, LinkModel};
 
     #[test]
     fn a_pose_in_millimetres_names_file_line_and_column() {
         let m = Machine::links_nominal();
         let rows = parse_pose_rows("p.csv", b"x,y,z\n1.4,0.2,1.1\n1400,200,1100\n").unwrap();
-        let e = check_pose_units(&m, &rows).unwrap_err().to_string();
+        let e = check_pose_units(&m, &rows, &Declared::metres())
+            .unwrap_err()
+            .to_string();
         assert!(
             e.starts_with("p.csv:3: column `x`: \"1400\" is part of TCP position"),
             "{e}"
         );
         assert!(
-            e.ends_with("it looks like millimetres; tau reads metres"),
+            e.ends_with("it looks like millimetres, but is read as metres: pass --units mm"),
             "{e}"
         );
         let ok = parse_pose_rows("p.csv", b"x,y,z\n1.4,0.2,1.1\n").unwrap();
-        assert!(check_pose_units(&m, &ok).is_ok());
+        assert!(check_pose_units(&m, &ok, &Declared::metres()).is_ok());
     }
 
     #[test]
@@ -189,12 +433,101 @@ mod tests {
             b"x,y,z,q1,q2,q3\n1.4,0.2,1.1,1,1.2,1.1\n1.4,0.2,1.1,1,1200,1.1\n",
         )
         .unwrap();
-        let e = check_measurement_units(&m, &ms).unwrap_err().to_string();
+        let e = check_measurement_units(&m, &ms, &Declared::metres())
+            .unwrap_err()
+            .to_string();
         assert!(
             e.starts_with("m.csv:3: column `q2`: \"1200\" is part of encoder reading q2 = 1200 m"),
             "{e}"
         );
-        assert!(check_measurement_units(&m, &ms[..1]).is_ok());
+        assert!(check_measurement_units(&m, &ms[..1], &Declared::metres()).is_ok());
+    }
+
+    const MM: Declared = Declared::new(LengthUnit::Millimetre, "--tracker-units");
+
+    #[test]
+    fn a_file_declared_millimetres_in_metres_names_its_largest_value() {
+        let m = Machine::links_nominal();
+        let text = b"x,y,z\n1.4,0.2,1.1\n\n1.9,-0.1,1.3\n";
+        let rows = parse_pose_rows_in("t.csv", text, LengthUnit::Millimetre).unwrap();
+        let e = check_pose_units(&m, &rows, &MM).unwrap_err().to_string();
+        assert!(
+            e.starts_with(
+                "t.csv:4: column `x`: \"1.9\" is the largest value of a file declared in \
+                 millimetres, but read as metres every position of its 2 rows lies within 10 \
+                 times the machine's size"
+            ),
+            "{e}"
+        );
+        assert!(
+            e.ends_with("the file looks like metres; pass --tracker-units m"),
+            "{e}"
+        );
+        // The same numbers in millimetres pass; one row of them in a metres file is refused.
+        let good = parse_pose_rows_in(
+            "t.csv",
+            b"x,y,z\n1400,200,1100\n1900,-100,1300\n",
+            LengthUnit::Millimetre,
+        )
+        .unwrap();
+        assert!(check_pose_units(&m, &good, &MM).is_ok());
+        assert_eq!(good.poses[1].tcp, Vec3::new(1.9, -0.1, 1.3));
+    }
+
+    #[test]
+    fn millimetres_and_metres_are_told_apart_at_the_rule_s_edge() {
+        // The rule: a file declared mm is metres when every row read as metres lies within 10
+        // sizes of the centre. The nominal machine's centre c and size s by their own
+        // functions; a row at c + (d, 0, 0) (numbers as written) passes the rule read as
+        // metres exactly when d <= 10 s, so a file of it declared mm is refused for d just
+        // inside and accepted for d just outside.
+        let m = Machine::links_nominal();
+        let (c, s) = (m.centre(), m.size_m());
+        for (d, refused) in [(10.0 * s * 0.999, true), (10.0 * s * 1.001, false)] {
+            let written = c + Vec3::new(d, 0.0, 0.0);
+            let rows = vec![(written.map(|v| v / 1e3), None)];
+            let r = check_tcp_units(&m, &rows, &MM);
+            assert_eq!(r.is_err(), refused, "{d} {r:?}");
+        }
+        // Readings: a log of metres declared mm, and the same numbers times 1000.
+        let log = vec![(Vec3::new(1.0, 1.2, 1.1).map(|v| v / 1e3), None)];
+        let e = check_reading_units(&m, &log, &MM).unwrap_err().to_string();
+        assert!(
+            e.starts_with("(measurements):1: column `q2`: \"1.2\" is the largest value"),
+            "{e}"
+        );
+        let log = vec![(Vec3::new(1.0, 1.2, 1.1), None)];
+        assert!(check_reading_units(&m, &log, &MM).is_ok());
+        // A value implausible even in millimetres says so.
+        let far = vec![(Vec3::new(1.0, 1.2e6, 1.1), None)];
+        let e = check_reading_units(&m, &far, &MM).unwrap_err().to_string();
+        assert!(e.contains("even read as millimetres"), "{e}");
+        assert!(e.contains("\"1200000000\""), "{e}");
+    }
+
+    #[test]
+    fn typed_numbers_follow_the_rule_of_files() {
+        let m = Machine::links_nominal();
+        let mm = Declared::new(LengthUnit::Millimetre, "--units");
+        let t = typed_tcp(&m, &Vec3::new(1400.0, 200.0, 1100.0), &mm).unwrap();
+        assert_eq!(t, Vec3::new(1.4, 0.2, 1.1));
+        let e = typed_tcp(&m, &Vec3::new(1.4, 0.2, 1.1), &mm).unwrap_err().0;
+        assert!(
+            e.starts_with("TCP position 1.4 0.2 1.1, read as millimetres,"),
+            "{e}"
+        );
+        assert!(e.ends_with("they look like metres; pass --units m"), "{e}");
+        let e = typed_tcp(&m, &Vec3::new(1400.0, 200.0, 1100.0), &Declared::metres())
+            .unwrap_err()
+            .0;
+        assert!(
+            e.starts_with("TCP position (1400.000, 200.000, 1100.000) is 17"),
+            "{e}"
+        );
+        assert!(e.ends_with("but is read as metres: pass --units mm"), "{e}");
+        let q = typed_readings(&m, &Vec3::new(1000.0, 1200.0, 1100.0), &mm).unwrap();
+        assert_eq!(q, Vec3::new(1.0, 1.2, 1.1));
+        assert!(typed_readings(&m, &Vec3::new(1.0, 1.2, 1.1), &mm).is_err());
     }
 
     #[test]

@@ -140,6 +140,16 @@ pub struct Row {
     fields: Vec<String>,
 }
 
+/// What the reader does with a header column it does not know.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum UnknownColumns {
+    /// Refuse it: a misspelt column is an error (every file of tau's own formats).
+    #[default]
+    Refuse,
+    /// Keep it and ignore it (a tracker export's time or temperature columns).
+    Ignore,
+}
+
 /// A column's name and whether it must be present.
 #[derive(Clone, Copy, Debug)]
 pub struct Column {
@@ -273,6 +283,17 @@ impl Table {
 
     /// Parses the bytes of a file named `file` (used in messages) with the given columns.
     pub fn parse(file: &str, bytes: &[u8], columns: &[Column]) -> Result<Table, DataError> {
+        Table::parse_with(file, bytes, columns, UnknownColumns::Refuse)
+    }
+
+    /// Parses as [`Table::parse`], doing with columns not in `columns` what `unknown` says
+    /// (ignored ones still count for the fields of every line).
+    pub fn parse_with(
+        file: &str,
+        bytes: &[u8],
+        columns: &[Column],
+        unknown: UnknownColumns,
+    ) -> Result<Table, DataError> {
         let bytes = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(bytes);
         let mut reader = csv::ReaderBuilder::new()
             .has_headers(false)
@@ -318,6 +339,9 @@ impl Table {
             if !columns.iter().any(|c| c.name == name) {
                 if let Some(message) = separator_message(name) {
                     return Err(header_error(message));
+                }
+                if unknown == UnknownColumns::Ignore {
+                    continue;
                 }
                 return Err(header_error(format!(
                     "unknown column `{name}` (the columns are {})",
@@ -499,6 +523,43 @@ mod tests {
         assert_eq!(t.number(r, "y", None).unwrap(), -1e-3);
         assert_eq!(t.bit(r, "c1", 1).unwrap(), 1);
         assert_eq!(t.bit(&t.rows()[0], "c1", 1).unwrap(), 0);
+    }
+
+    #[test]
+    fn unknown_columns_are_ignored_only_when_asked() {
+        let text = "time,x,temp,y\n12:00,1,20.5,2\n12:01,3,,4\n";
+        let t =
+            Table::parse_with("t.csv", text.as_bytes(), &POSES, UnknownColumns::Ignore).unwrap();
+        let xy: Vec<(f64, f64)> = t
+            .rows()
+            .iter()
+            .map(|r| {
+                (
+                    t.number(r, "x", None).unwrap(),
+                    t.number(r, "y", None).unwrap(),
+                )
+            })
+            .collect();
+        assert_eq!(xy, [(1.0, 2.0), (3.0, 4.0)]);
+        assert!(!t.has("time"));
+        assert!(
+            parse(text)
+                .unwrap_err()
+                .to_string()
+                .contains("unknown column `time`")
+        );
+        // Still refused when ignoring: a missing column, a ragged line, a `;` header.
+        let ignore = |s: &str| {
+            Table::parse_with("t.csv", s.as_bytes(), &POSES, UnknownColumns::Ignore)
+                .unwrap_err()
+                .to_string()
+        };
+        assert!(ignore("time,x\n1,2\n").starts_with("t.csv:1: missing column `y`"));
+        assert_eq!(
+            ignore("time,x,y\n1,2\n"),
+            "t.csv:2: 2 fields, but the header has 3 columns (time,x,y)"
+        );
+        assert!(ignore("x;y\n1;2\n").starts_with("t.csv:1: the header is separated by `;`"));
     }
 
     #[test]

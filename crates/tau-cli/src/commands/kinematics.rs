@@ -2,11 +2,15 @@
 
 use crate::flags::{AngleArg, FkArgs, Format, IkArgs, ModelArgs, ModelKind};
 use crate::output::{JobFailed, emit, kin_error_is_input, num};
+use crate::values::declared;
 use anyhow::Context;
 use rayon::prelude::*;
 use serde_json::{Value, json};
 use std::process::ExitCode;
-use tau_error::{Column, PoseRows, PoseSpec, Table, check_pose_units, input_name, read_input_text};
+use tau_error::{
+    Column, LengthUnit, Origin, PoseRows, PoseSpec, Table, check_pose_units, check_reading_units,
+    input_name, read_input_text, typed_readings, typed_tcp,
+};
 use tau_kin::links::{LinkGeometry, LinkModel};
 use tau_kin::{
     Config, KinError, Machine, MachineJoints, MachinePose, ThesisGeometry, ThesisModel, Vec3,
@@ -215,11 +219,13 @@ fn render(layout: &Layout, rows: &[Solved], format: Format) -> anyhow::Result<St
 pub fn ik(a: &IkArgs) -> anyhow::Result<ExitCode> {
     let machine = load_machine(&a.model)?;
     let format = a.format.unwrap_or(Format::Text);
+    let units = declared(a.units);
+    let unit: LengthUnit = units.unit;
     let ik = |t: &Vec3, config| machine.ik_joints(t, config).map(Printed::from);
     let rows = match &a.input {
         None => {
-            let t = Vec3::new(a.tcp[0], a.tcp[1], a.tcp[2]);
-            machine.check_plausible_tcp(&t)?;
+            let typed = Vec3::new(a.tcp[0], a.tcp[1], a.tcp[2]);
+            let t = typed_tcp(&machine, &typed, &units)?;
             let config = a.config.unwrap_or_default();
             let result = ik(&t, config);
             if let Err(e) = &result {
@@ -250,9 +256,9 @@ pub fn ik(a: &IkArgs) -> anyhow::Result<ExitCode> {
                 .par_iter()
                 .map(|row| {
                     let t = Vec3::new(
-                        table.number(row, "x", None)?,
-                        table.number(row, "y", None)?,
-                        table.number(row, "z", None)?,
+                        unit.to_metres(table.number(row, "x", None)?),
+                        unit.to_metres(table.number(row, "y", None)?),
+                        unit.to_metres(table.number(row, "z", None)?),
                     );
                     let config = Config::new([
                         table.bit(row, "c1", 1)?,
@@ -276,7 +282,7 @@ pub fn ik(a: &IkArgs) -> anyhow::Result<ExitCode> {
                     .collect(),
                 lines: table.rows().iter().map(|r| r.line()).collect(),
             };
-            check_pose_units(&machine, &located)?;
+            check_pose_units(&machine, &located, &units)?;
             rows
         }
     };
@@ -296,12 +302,14 @@ pub fn ik(a: &IkArgs) -> anyhow::Result<ExitCode> {
 pub fn fk(a: &FkArgs) -> anyhow::Result<ExitCode> {
     let machine = load_machine(&a.model)?;
     let format = a.format.unwrap_or(Format::Text);
-    let global_near = a.near.map(Vec3::from);
+    let units = declared(a.units);
+    let unit: LengthUnit = units.unit;
+    let global_near = a.near.map(|n| Vec3::from(n.map(|v| unit.to_metres(v))));
     let mut inputs: Vec<(Vec3, Config, Option<Vec3>)> = Vec::new();
     match &a.input {
         None => {
-            let q = Vec3::new(a.q[0], a.q[1], a.q[2]);
-            machine.check_plausible_readings(&q)?;
+            let typed = Vec3::new(a.q[0], a.q[1], a.q[2]);
+            let q = typed_readings(&machine, &typed, &units)?;
             inputs.push((q, a.config.unwrap_or_default(), global_near));
         }
         Some(path) => {
@@ -338,9 +346,9 @@ pub fn fk(a: &FkArgs) -> anyhow::Result<ExitCode> {
                 .par_iter()
                 .map(|row| {
                     let q = Vec3::new(
-                        table.number(row, "q1", None)?,
-                        table.number(row, "q2", None)?,
-                        table.number(row, "q3", None)?,
+                        unit.to_metres(table.number(row, "q1", None)?),
+                        unit.to_metres(table.number(row, "q2", None)?),
+                        unit.to_metres(table.number(row, "q3", None)?),
                     );
                     let config = Config::new([
                         table.bit(row, "c1", 1)?,
@@ -349,20 +357,29 @@ pub fn fk(a: &FkArgs) -> anyhow::Result<ExitCode> {
                     ])?;
                     let near = if has_near[0] {
                         Some(Vec3::new(
-                            table.number(row, "near_x", None)?,
-                            table.number(row, "near_y", None)?,
-                            table.number(row, "near_z", None)?,
+                            unit.to_metres(table.number(row, "near_x", None)?),
+                            unit.to_metres(table.number(row, "near_y", None)?),
+                            unit.to_metres(table.number(row, "near_z", None)?),
                         ))
                     } else {
                         None
                     };
-                    machine
-                        .check_plausible_readings(&q)
-                        .with_context(|| format!("{}:{}", table.file(), row.line()))?;
                     Ok((q, config, near.or(global_near)))
                 })
                 .collect();
             inputs = parsed.into_iter().collect::<anyhow::Result<_>>()?;
+            let located: Vec<(Vec3, Option<Origin>)> = inputs
+                .iter()
+                .zip(table.rows())
+                .map(|((q, ..), row)| {
+                    let at = Origin {
+                        file: table.file().to_string(),
+                        line: row.line(),
+                    };
+                    (*q, Some(at))
+                })
+                .collect();
+            check_reading_units(&machine, &located, &units)?;
         }
     }
     // Each row starts from its own guess, else the previous row's solution, else the model's

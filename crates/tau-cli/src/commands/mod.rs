@@ -4,6 +4,7 @@
 pub mod calibrate;
 pub mod demo;
 pub mod kinematics;
+pub mod measurements;
 pub mod planning;
 pub mod report;
 pub mod simulate;

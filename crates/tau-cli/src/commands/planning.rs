@@ -148,7 +148,7 @@ pub fn plan_cmd(a: &PlanArgs) -> anyhow::Result<ExitCode> {
 pub fn observability_cmd(a: &ObservabilityArgs) -> anyhow::Result<ExitCode> {
     let kin = values::machine(a.geometry.as_deref(), None)?;
     let model = values::error_model(a.error_model, &kin)?;
-    let rows = values::poses(&a.poses, &kin)?;
+    let rows = values::poses(&a.poses, &kin, &values::declared(a.units))?;
     let o = plan::observability(&model, &rows.poses, a.residual).map_err(|e| match e {
         PlanError::Pose { index, .. } => {
             anyhow::Error::new(JobFailed(format!("{}: {e}", rows.origin(index - 1))))

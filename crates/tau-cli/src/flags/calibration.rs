@@ -1,7 +1,7 @@
 //! Flags of `tau simulate`, `tau calibrate`, `tau validate`, `tau report` and `tau demo`.
 
 use super::parse::{error_model, non_negative, positive, residual, solver};
-use super::{AngleArg, SummaryFormat};
+use super::{AngleArg, SummaryFormat, Units};
 use clap::Args;
 use std::path::PathBuf;
 use tau_error::{ErrorModelKind, ResidualKind, SolverKind};
@@ -98,6 +98,9 @@ pub struct SimulateArgs {
     /// Poses CSV (header `x,y,z[,c1,c2,c3]`; `-`: standard input).
     #[arg(long, value_name = "FILE")]
     pub poses: PathBuf,
+    /// Unit of length of the --poses file (outputs are metres).
+    #[arg(long, value_enum, default_value_t = Units::M)]
+    pub units: Units,
     /// Tracker noise, standard deviation per axis, micrometres.
     #[arg(long, default_value_t = 10.0, value_parser = non_negative)]
     pub tracker_sigma_um: f64,
@@ -122,6 +125,10 @@ pub struct CalibrateArgs {
     /// Measurements CSV (header `x,y,z,q1,q2,q3,c1,c2,c3[,id][,weight]`; `-`: standard input).
     #[arg(long, value_name = "FILE")]
     pub measurements: PathBuf,
+    /// Unit of length of the --measurements and --validation files (positions and encoder
+    /// readings) (outputs are metres).
+    #[arg(long, value_enum, default_value_t = Units::M)]
+    pub units: Units,
     /// Nominal geometry (JSON; `-`: standard input); default: the built-in nominal 6-link
     /// geometry.
     #[arg(long, value_name = "FILE")]
@@ -199,6 +206,9 @@ pub struct ValidateArgs {
     /// Measurements CSV (`-`: standard input).
     #[arg(long, value_name = "FILE")]
     pub measurements: PathBuf,
+    /// Unit of length of the --measurements file (positions and encoder readings) (outputs are metres).
+    #[arg(long, value_enum, default_value_t = Units::M)]
+    pub units: Units,
     /// Output format.
     #[arg(long, value_enum, default_value_t = SummaryFormat::Text)]
     pub format: SummaryFormat,

@@ -1,7 +1,7 @@
 //! Flags of `tau ik` and `tau fk`, and the choice of kinematic model.
 
-use super::Format;
 use super::parse::{config, finite, triple};
+use super::{Format, Units};
 use clap::{Args, ValueEnum};
 use std::path::PathBuf;
 use tau_kin::{AngleReading, Config};
@@ -89,6 +89,9 @@ pub struct IkArgs {
     /// Output format.
     #[arg(long, value_enum)]
     pub format: Option<Format>,
+    /// Unit of length of X Y Z and the --input file (outputs are metres).
+    #[arg(long, value_enum, default_value_t = Units::M)]
+    pub units: Units,
     #[command(flatten)]
     pub model: ModelArgs,
 }
@@ -121,6 +124,9 @@ pub struct FkArgs {
     /// Output format.
     #[arg(long, value_enum)]
     pub format: Option<Format>,
+    /// Unit of length of Q1 Q2 Q3, --near and the --input file (outputs are metres).
+    #[arg(long, value_enum, default_value_t = Units::M)]
+    pub units: Units,
     #[command(flatten)]
     pub model: ModelArgs,
 }

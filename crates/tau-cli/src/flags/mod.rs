@@ -5,10 +5,12 @@ mod calibration;
 mod kinematics;
 mod parse;
 mod planning;
+mod session;
 
 pub use calibration::{CalibrateArgs, DemoArgs, ReportArgs, SimulateArgs, ValidateArgs};
 pub use kinematics::{AngleArg, FkArgs, IkArgs, ModelArgs, ModelKind};
 pub use planning::{ObservabilityArgs, PathArgs, PathKind, PlanArgs};
+pub use session::{MeasurementsArgs, MeasurementsCommand, MergeArgs};
 
 use clap::{Parser, Subcommand, ValueEnum};
 
@@ -23,6 +25,10 @@ Any input FILE may be `-`, standard input (one input per command). No output rep
 input: an output that is one of the command's inputs (however its path is spelt, through a
 link too) is refused and nothing is written. Outputs are written whole or not at all; a new
 one gets the permissions the umask gives, a replaced one keeps its own.
+
+Lengths are metres unless a file's unit is declared: `--units mm` for the position file of a
+command (and what is typed), `--tracker-units` / `--encoder-units` for the two files of
+`tau measurements merge`. Outputs are metres.
 
 Exit codes: 0 success, 1 the job could not be done (e.g. a pose is out of reach),
 2 unusable input or flags.";
@@ -68,6 +74,27 @@ pub(crate) enum Command {
     /// Observability of a pose set for an error model: singular values, O1..O4.
     #[command(after_help = planning::OBSERVABILITY_EXAMPLES)]
     Observability(ObservabilityArgs),
+    /// Measurement files: join a tracker export and a controller log into one.
+    Measurements(MeasurementsArgs),
+}
+
+/// The unit of length of a file of positions (and of positions typed with it).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, ValueEnum)]
+pub enum Units {
+    /// Metres.
+    #[default]
+    M,
+    /// Millimetres.
+    Mm,
+}
+
+impl From<Units> for tau_error::LengthUnit {
+    fn from(u: Units) -> Self {
+        match u {
+            Units::M => tau_error::LengthUnit::Metre,
+            Units::Mm => tau_error::LengthUnit::Millimetre,
+        }
+    }
 }
 
 /// Output format.

@@ -1,7 +1,7 @@
 //! Flags of `tau path`, `tau plan` and `tau observability`.
 
 use super::parse::{config, counts3, error_model, positive, residual, triple};
-use super::{AngleArg, SummaryFormat};
+use super::{AngleArg, SummaryFormat, Units};
 use clap::{Args, Subcommand};
 use std::path::PathBuf;
 use tau_error::{ErrorModelKind, ResidualKind};
@@ -176,6 +176,9 @@ pub struct ObservabilityArgs {
     /// Poses CSV (header `x,y,z[,c1,c2,c3]`; `-`: standard input).
     #[arg(long, value_name = "FILE")]
     pub poses: PathBuf,
+    /// Unit of length of the --poses file (outputs are metres).
+    #[arg(long, value_enum, default_value_t = Units::M)]
+    pub units: Units,
     /// Nominal geometry (JSON; `-`: standard input); default: the built-in nominal 6-link
     /// geometry.
     #[arg(long, value_name = "FILE")]
