@@ -321,3 +321,98 @@ fn merge_refuses_to_write_over_an_input() {
     );
     assert_eq!(std::fs::read_to_string(d.path().join(&e)).unwrap(), before);
 }
+
+#[test]
+fn a_tool_offset_moves_ik_and_fk_to_the_tool_point() {
+    let d = temp_dir();
+    let r = tau(d.path(), &["ik", "1.4", "0.2", "1.1", "--format", "json"]);
+    assert_eq!(r.code, 0, "{r:?}");
+    // The built-in geometry with a tool 0.25 m below the reflector.
+    let nominal = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../crates/tau-kin/geometries/links.json"),
+    )
+    .unwrap();
+    let tooled = nominal.replacen(
+        "\"units\": \"m\",",
+        "\"units\": \"m\",\n  \"tool\": [0, 0, -0.25],",
+        1,
+    );
+    write(d.path(), "tool.json", &tooled);
+    let q_of = |args: &[&str]| -> Vec<f64> {
+        let r = tau(d.path(), args);
+        assert_eq!(r.code, 0, "{r:?}");
+        let v: serde_json::Value = serde_json::from_str(&r.stdout).unwrap();
+        let key = if args[0] == "ik" { "q" } else { "tcp" };
+        v[0][key]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect()
+    };
+    // Nominal platforms keep R = I: the tool point (1.4, 0.2, 0.85) needs the readings of
+    // the reflector at (1.4, 0.2, 1.1), to the IK's own tolerance.
+    let tool_q = q_of(&[
+        "ik",
+        "1.4",
+        "0.2",
+        "0.85",
+        "--geometry",
+        "tool.json",
+        "--format",
+        "json",
+    ]);
+    let tcp_q = q_of(&["ik", "1.4", "0.2", "1.1", "--format", "json"]);
+    for (a, b) in tool_q.iter().zip(&tcp_q) {
+        assert!((a - b).abs() < 1e-10, "{tool_q:?} {tcp_q:?}");
+    }
+    // fk of those readings is the tool point with the tool, the reflector without.
+    let q: Vec<String> = tool_q.iter().map(|v| v.to_string()).collect();
+    let fk = |geometry: Option<&str>| {
+        let mut a = vec!["fk", &q[0], &q[1], &q[2], "--format", "json"];
+        if let Some(g) = geometry {
+            a.extend(["--geometry", g]);
+        }
+        q_of(&a)
+    };
+    let at_tool = fk(Some("tool.json"));
+    let at_tcp = fk(None);
+    for (got, want) in at_tool.iter().zip([1.4, 0.2, 0.85]) {
+        assert!((got - want).abs() < 1e-10, "{at_tool:?}");
+    }
+    for (got, want) in at_tcp.iter().zip([1.4, 0.2, 1.1]) {
+        assert!((got - want).abs() < 1e-10, "{at_tcp:?}");
+    }
+    // Measurements are of the reflector: validation ignores the tool.
+    let (t, e, _) = session(d.path());
+    let r = tau(
+        d.path(),
+        &[
+            "measurements",
+            "merge",
+            "--tracker",
+            &t,
+            "--encoders",
+            &e,
+            "--tracker-units",
+            "mm",
+            "--encoder-units",
+            "mm",
+            "--output",
+            "M.csv",
+        ],
+    );
+    assert_eq!(r.code, 0, "{r:?}");
+    let r = tau(
+        d.path(),
+        &[
+            "validate",
+            "--measurements",
+            "M.csv",
+            "--geometry",
+            "tool.json",
+        ],
+    );
+    assert!(r.stdout.starts_with("5 poses: rms_um 0.000"), "{r:?}");
+}

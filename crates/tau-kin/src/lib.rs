@@ -6,6 +6,7 @@ pub mod linalg;
 pub mod links;
 mod machine;
 pub mod thesis;
+mod tool;
 
 pub use branch::Config;
 pub use error::{KinError, Point};

@@ -221,7 +221,7 @@ pub fn ik(a: &IkArgs) -> anyhow::Result<ExitCode> {
     let format = a.format.unwrap_or(Format::Text);
     let units = declared(a.units);
     let unit: LengthUnit = units.unit;
-    let ik = |t: &Vec3, config| machine.ik_joints(t, config).map(Printed::from);
+    let ik = |t: &Vec3, config| machine.ik_tool_joints(t, config).map(Printed::from);
     let rows = match &a.input {
         None => {
             let typed = Vec3::new(a.tcp[0], a.tcp[1], a.tcp[2]);
@@ -388,12 +388,13 @@ pub fn fk(a: &FkArgs) -> anyhow::Result<ExitCode> {
     let solve = |&(q, config, near): &(Vec3, Config, Option<Vec3>), previous: Option<Vec3>| {
         // The q typed or read are encoder readings; the kinematics take true cart positions.
         let positions = machine.positions_from_readings(&q);
-        let guess = near
-            .or(previous)
-            .unwrap_or_else(|| machine.default_fk_start());
+        // A guess of the tool point (the TCP where the geometry has no tool offset).
+        let guess = near.or(previous).unwrap_or_else(|| {
+            machine.default_fk_start() + machine.tool_offset().unwrap_or_else(Vec3::zeros)
+        });
         let fk = || {
             machine
-                .fk_pose(&positions, config, &guess)
+                .fk_tool_pose(&positions, config, &guess)
                 .map(Printed::from)
         };
         let row = |result, distance| Solved {
@@ -409,7 +410,7 @@ pub fn fk(a: &FkArgs) -> anyhow::Result<ExitCode> {
         if !a.all {
             return vec![row(fk(), None)];
         }
-        match machine.fk_all(&positions, config, &guess) {
+        match machine.fk_all_tool(&positions, config, &guess) {
             Err(e) => vec![row(Err(e), None)],
             Ok(sols) if sols.is_empty() => vec![row(fk(), None)],
             Ok(sols) => sols

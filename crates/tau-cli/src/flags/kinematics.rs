@@ -15,8 +15,11 @@ Output CSV: x,y,z,c1,c2,c3,q1,q2,q3[,rx,ry,rz],status (metres; rx..rz, the platf
 orientation as a rotation vector in radians, for --model links). For the 6-link model q are
 encoder readings: cart position plus the track's encoder_offset. status is `ok` or the reason
 (out of reach; or a cart outside its track's `range`: \"... is outside the track range ...\").
-Exit code 1 if any row could not be solved; 2 for a position that can only be millimetres
-(tau reads metres).";
+Exit code 1 if any row could not be solved; 2 for a position the declared unit (--units,
+default m) cannot explain.
+
+The point: the TCP (the reflector's centre, the point calibration works on), or, where the
+6-link geometry has a `tool` offset, the tool point t + R tool.";
 
 pub(super) const FK_EXAMPLES: &str = "\
 Examples:
@@ -26,7 +29,9 @@ Examples:
 
 Output CSV: q1,q2,q3,c1,c2,c3,x,y,z[,rx,ry,rz][,distance],status (metres, radians). In a
 batch, each row starts from the previous row's solution unless it has near_x..near_z.
-Readings that put a cart outside its track's `range` fail (exit 1, or the row's status).";
+Readings that put a cart outside its track's `range` fail (exit 1, or the row's status).
+x,y,z is the TCP (the reflector's centre), or, where the 6-link geometry has a `tool` offset,
+the tool point t + R tool.";
 
 /// Which kinematic model.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -73,7 +78,8 @@ pub struct ModelArgs {
 #[derive(Debug, Args)]
 #[command(allow_negative_numbers = true)]
 pub struct IkArgs {
-    /// TCP position X Y Z, metres.
+    /// TCP position X Y Z (the tool point where the geometry has a `tool`), metres (see
+    /// --units).
     #[arg(num_args = 3, value_names = ["X", "Y", "Z"], value_parser = finite,
           required_unless_present = "input", conflicts_with = "input")]
     pub tcp: Vec<f64>,
@@ -100,7 +106,7 @@ pub struct IkArgs {
 #[derive(Debug, Args)]
 #[command(allow_negative_numbers = true)]
 pub struct FkArgs {
-    /// Cart positions Q1 Q2 Q3, metres.
+    /// Encoder readings Q1 Q2 Q3, metres (see --units).
     #[arg(num_args = 3, value_names = ["Q1", "Q2", "Q3"], value_parser = finite,
           required_unless_present = "input", conflicts_with = "input")]
     pub q: Vec<f64>,

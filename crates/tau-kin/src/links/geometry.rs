@@ -52,6 +52,11 @@ pub struct LinkGeometry {
     pub tracks: [Track; 3],
     /// Links 1..6 (index 0..5).
     pub links: [Link; 6],
+    /// The tool point in platform coordinates, offset from the TCP (the point the tracker's
+    /// reflector marks) at `R = I`, metres; `None`: the tool point is the TCP. Not a
+    /// calibration parameter: the kinematics and the calibration work on the TCP, `tau ik` and
+    /// `tau fk` on the tool point ([`LinkModel::ik_tool`](super::LinkModel::ik_tool)).
+    pub tool: Option<Vec3>,
 }
 
 fn invalid(field: String, reason: String) -> KinError {
@@ -156,6 +161,14 @@ impl LinkGeometry {
                     format!("must be positive and finite, got {} m {which}", l.length),
                 ));
             }
+        }
+        if let Some(tool) = &self.tool
+            && !finite3(tool)
+        {
+            return Err(invalid(
+                "tool".to_string(),
+                format!("must be finite, got {}", fmt3(tool)),
+            ));
         }
         for arm in 1..=N_ARMS {
             if !self.links.iter().any(|l| l.arm == arm) {

@@ -162,7 +162,7 @@ pub(super) fn parse(text: &str) -> Result<LinkGeometry, KinError> {
             format!("not valid JSON: {e}"),
         )
     })?;
-    let m = object(&v, "", &["name", "units", "tracks", "links"])?;
+    let m = object(&v, "", &["name", "units", "tool", "tracks", "links"])?;
     let name = match required(m, "", "name")? {
         Value::String(s) => s.clone(),
         other => {
@@ -201,10 +201,15 @@ pub(super) fn parse(text: &str) -> Result<LinkGeometry, KinError> {
     for (j, l) in lv.iter().enumerate() {
         links[j] = link(l, &format!("links[{j}]"))?;
     }
+    let tool = match m.get("tool") {
+        None => None,
+        Some(t) => Some(vec3(t, "tool")?),
+    };
     Ok(LinkGeometry {
         name,
         tracks,
         links,
+        tool,
     })
 }
 
@@ -303,6 +308,9 @@ pub(super) fn write(g: &LinkGeometry) -> String {
     s.push_str("{\n");
     s.push_str(&format!("  \"name\": {name},\n"));
     s.push_str("  \"units\": \"m\",\n");
+    if let Some(t) = &g.tool {
+        s.push_str(&format!("  \"tool\": {},\n", arr(t.as_slice())));
+    }
     s.push_str("  \"tracks\": [\n");
     for (i, t) in g.tracks.iter().enumerate() {
         s.push_str(&format!(

@@ -63,6 +63,7 @@ mod jacobian;
 mod json;
 mod model;
 mod solve;
+mod tool;
 
 pub use cluster::ClusterModel;
 pub use geometry::{
