@@ -34,15 +34,52 @@ fn demo_writes_a_report_with_real_plots_and_calibration_improves_accuracy() {
         [
             "calibrated-full.json",
             "calibrated-link6.json",
+            "controller-log.csv",
             "measurements.csv",
             "poses.csv",
             "report",
             "result-full.json",
             "result-link6.json",
+            "tracker-export.csv",
             "true-geometry.json",
+            "validation-controller-log.csv",
+            "validation-tracker-export.csv",
             "validation.csv"
         ]
     );
+    // The session files are millimetres, and the command the demo's merge stands for
+    // makes the same measurements file of them.
+    let tracker = std::fs::read_to_string(run.join("tracker-export.csv")).unwrap();
+    let first: Vec<f64> = tracker
+        .lines()
+        .nth(1)
+        .unwrap()
+        .split(',')
+        .skip(1)
+        .map(|v| v.parse().unwrap())
+        .collect();
+    assert!(first.iter().any(|v| v.abs() > 500.0), "{first:?} in mm");
+    let r = tau(
+        &run,
+        &[
+            "measurements",
+            "merge",
+            "--tracker",
+            "tracker-export.csv",
+            "--encoders",
+            "controller-log.csv",
+            "--tracker-units",
+            "mm",
+            "--encoder-units",
+            "mm",
+        ],
+    );
+    assert_eq!(r.code, 0, "{r:?}");
+    assert_eq!(
+        r.stdout,
+        std::fs::read_to_string(run.join("measurements.csv")).unwrap()
+    );
+    assert!(r.stdout.starts_with("x,y,z,q1,q2,q3,c1,c2,c3,id\n"));
     let html = std::fs::read_to_string(run.join("report/report.html")).unwrap();
     for section in [
         "Summary",

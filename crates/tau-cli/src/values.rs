@@ -11,11 +11,9 @@ use crate::output::report::report_files;
 use anyhow::Context;
 use std::path::{Path, PathBuf};
 use tau_error::{
-    Declared, EncoderRow, ErrorModel, ErrorModelKind, IdentifyOptions, Measurement, Noise,
-    PoseRows, ResultFile, SolverKind, TrackerPoint, check_measurement_units, check_pose_units,
-    check_reading_units, check_tcp_units, default_error_model, input_name, is_stdin, read_bounds,
-    read_controller_log, read_input_text, read_measurements_in, read_pose_rows_in,
-    read_tracker_export,
+    Declared, ErrorModel, ErrorModelKind, IdentifyOptions, Measurement, Noise, PoseRows,
+    ResultFile, SolverKind, check_measurement_units, check_pose_units, default_error_model,
+    input_name, is_stdin, read_bounds, read_input_text, read_measurements_in, read_pose_rows_in,
 };
 use tau_kin::AngleReading;
 use tau_kin::Machine;
@@ -365,48 +363,32 @@ impl DemoJob {
     }
 }
 
-/// `tau measurements merge`: the two files of a session, read in their units and checked, and
-/// where the measurements go.
+/// `tau measurements merge`: the machine the units are checked on, the two files of a
+/// session with their declared units, and where the measurements go.
 pub struct MergeJob {
-    /// The tracker export's points, metres.
-    pub tracker: Vec<TrackerPoint>,
-    /// The controller log's rows, metres.
-    pub encoders: Vec<EncoderRow>,
-    /// How messages name the two files: tracker export, controller log.
-    pub names: (String, String),
+    /// The machine of `--geometry` (or the built-in nominal one).
+    pub machine: Machine,
+    /// The tracker export and its unit (declared by `--tracker-units`).
+    pub tracker: (PathBuf, Declared),
+    /// The controller log and its unit (declared by `--encoder-units`).
+    pub encoders: (PathBuf, Declared),
     /// The measurements file, or standard output.
     pub output: Option<PathBuf>,
 }
 
 impl MergeJob {
-    /// Reads both files in their declared units; each must have a row, and its values must
-    /// be plausible in its unit for the machine of `--geometry`.
+    /// Reads the geometry; the files are read by the command.
     pub fn new(a: &MergeArgs) -> anyhow::Result<MergeJob> {
-        let machine = machine(a.geometry.as_deref(), None)?;
-        let tracker_units = Declared::new(a.tracker_units.into(), "--tracker-units");
-        let encoder_units = Declared::new(a.encoder_units.into(), "--encoder-units");
-        let tracker = read_tracker_export(&a.tracker, tracker_units.unit)?;
-        if tracker.is_empty() {
-            return Err(no_rows(&a.tracker));
-        }
-        let encoders = read_controller_log(&a.encoders, encoder_units.unit)?;
-        if encoders.is_empty() {
-            return Err(no_rows(&a.encoders));
-        }
-        let points: Vec<_> = tracker
-            .iter()
-            .map(|p| (p.tcp, Some(p.origin.clone())))
-            .collect();
-        check_tcp_units(&machine, &points, &tracker_units)?;
-        let readings: Vec<_> = encoders
-            .iter()
-            .map(|r| (r.q, Some(r.origin.clone())))
-            .collect();
-        check_reading_units(&machine, &readings, &encoder_units)?;
         Ok(MergeJob {
-            tracker,
-            encoders,
-            names: (input_name(&a.tracker), input_name(&a.encoders)),
+            machine: machine(a.geometry.as_deref(), None)?,
+            tracker: (
+                a.tracker.clone(),
+                Declared::new(a.tracker_units.into(), "--tracker-units"),
+            ),
+            encoders: (
+                a.encoders.clone(),
+                Declared::new(a.encoder_units.into(), "--encoder-units"),
+            ),
             output: a.output.clone(),
         })
     }

@@ -41,7 +41,8 @@ pub use screen::{
     check_tcp_units, implausible_message, readings_out_of_range, typed_readings, typed_tcp,
 };
 pub use session::{
-    EncoderRow, SessionError, TrackerPoint, merge, read_controller_log, read_tracker_export,
+    EncoderRow, SessionError, SessionFile, TrackerPoint, merge, merge_files, read_controller_log,
+    read_tracker_export, write_controller_log, write_tracker_export,
 };
 pub use simulate::{EncoderNoise, Noise, SimulateError, TrackerNoise, simulate};
 pub use validate::{

@@ -287,7 +287,7 @@ pub fn write_poses(poses: &[PoseSpec]) -> String {
 }
 
 /// Quotes a text field for CSV when it needs it (comma, quote, line end or outer spaces).
-fn csv_text(s: &str) -> String {
+pub(crate) fn csv_text(s: &str) -> String {
     let needs = s.contains([',', '"', '\n', '\r']) || s.trim() != s;
     if needs {
         format!("\"{}\"", s.replace('"', "\"\""))

@@ -13,13 +13,14 @@
 //! controller log's order, carry their id (so every later message names the point the operator
 //! recorded) and the tracker row as their origin.
 
-use crate::measurement::{Measurement, Origin, config_of, parse_rows, vec3};
+use crate::measurement::{Measurement, Origin, config_of, csv_text, parse_rows, vec3};
+use crate::screen::{check_reading_units, check_tcp_units};
 use crate::table::{Column, DataError, Row, Table, UnknownColumns, input_name, read_input};
-use crate::units::LengthUnit;
+use crate::units::{Declared, LengthUnit};
 use std::collections::HashMap;
 use std::fmt;
 use std::path::Path;
-use tau_kin::{Config, Vec3};
+use tau_kin::{Config, Machine, Vec3};
 
 /// The columns of a tracker export that tau reads (others are ignored).
 pub const TRACKER_COLUMNS: [Column; 4] = [
@@ -274,6 +275,88 @@ pub fn merge(
         .collect())
 }
 
+/// One file of a session: where it is and its declared unit.
+#[derive(Clone, Copy, Debug)]
+pub struct SessionFile<'a> {
+    /// The file (`-`: standard input).
+    pub path: &'a Path,
+    /// Its unit and how it is declared.
+    pub declared: Declared,
+}
+
+fn no_rows(file: &str) -> SessionError {
+    SessionError::Data(DataError::TooFewRows {
+        file: file.to_string(),
+        found: 0,
+        needed: 1,
+        why: String::new(),
+    })
+}
+
+/// Reads a tracker export and a controller log in their declared units, refuses values the
+/// unit cannot explain on `machine` ([`check_tcp_units`], [`check_reading_units`]) and an
+/// empty file, and joins them ([`merge`]): what `tau measurements merge` does before writing.
+pub fn merge_files(
+    machine: &Machine,
+    tracker: SessionFile,
+    encoders: SessionFile,
+) -> Result<Vec<Measurement>, SessionError> {
+    let (tracker_name, encoder_name) = (input_name(tracker.path), input_name(encoders.path));
+    let points = read_tracker_export(tracker.path, tracker.declared.unit)?;
+    if points.is_empty() {
+        return Err(no_rows(&tracker_name));
+    }
+    let rows = read_controller_log(encoders.path, encoders.declared.unit)?;
+    if rows.is_empty() {
+        return Err(no_rows(&encoder_name));
+    }
+    let located: Vec<_> = points
+        .iter()
+        .map(|p| (p.tcp, Some(p.origin.clone())))
+        .collect();
+    check_tcp_units(machine, &located, &tracker.declared)?;
+    let located: Vec<_> = rows.iter().map(|r| (r.q, Some(r.origin.clone()))).collect();
+    check_reading_units(machine, &located, &encoders.declared)?;
+    merge(&points, &rows, &tracker_name, &encoder_name)
+}
+
+/// The id of measurement `index` (0-based) in a session file: its own, else `P1`, `P2`, ...
+fn session_id(m: &Measurement, index: usize) -> String {
+    m.id.clone().unwrap_or_else(|| format!("P{}", index + 1))
+}
+
+/// The measurements' TCP positions as a tracker export in `unit`: header `id,x,y,z`, ids as in
+/// [`write_controller_log`] (the measurement's own, else `P1`, `P2`, ...).
+pub fn write_tracker_export(measurements: &[Measurement], unit: LengthUnit) -> String {
+    let mut s = String::from("id,x,y,z\n");
+    for (i, m) in measurements.iter().enumerate() {
+        let t = m.tcp.map(|v| unit.from_metres(v));
+        s += &format!("{},{},{},{}\n", csv_text(&session_id(m, i)), t.x, t.y, t.z);
+    }
+    s
+}
+
+/// The measurements' encoder readings as a controller log in `unit`: header
+/// `id,q1,q2,q3,c1,c2,c3`, ids as in [`write_tracker_export`].
+pub fn write_controller_log(measurements: &[Measurement], unit: LengthUnit) -> String {
+    let mut s = String::from("id,q1,q2,q3,c1,c2,c3\n");
+    for (i, m) in measurements.iter().enumerate() {
+        let q = m.q.map(|v| unit.from_metres(v));
+        let b = m.config.bits();
+        s += &format!(
+            "{},{},{},{},{},{},{}\n",
+            csv_text(&session_id(m, i)),
+            q.x,
+            q.y,
+            q.z,
+            b[0],
+            b[1],
+            b[2]
+        );
+    }
+    s
+}
+
 impl fmt::Display for IdAt {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(f, "{}: id `{}`", self.origin, self.id)
@@ -360,6 +443,40 @@ mod tests {
                 let p = tracker.iter().find(|(i, _)| *i == id).unwrap().1;
                 assert_eq!(m.tcp, Vec3::from(p.map(|v| v / 1e3)));
                 assert_eq!(m.q, Vec3::from(q_of(k)));
+            }
+        }
+    }
+
+    #[test]
+    fn written_sessions_read_back_and_merge_to_the_measurements() {
+        // Positions and readings through millimetres and back: within one rounding of the
+        // metres (x * 1e3 then / 1e3 is off by at most an ulp), ids and bits exact.
+        let mut rng = Stream::chacha8(5);
+        let ms: Vec<Measurement> = (0..200)
+            .map(|k| {
+                let v = |rng: &mut Stream| {
+                    Vec3::new(rng.uniform_in(0.5, 2.0), rng.uniform_in(-0.2, 0.5), 1.1)
+                };
+                let c = Config::new([(k % 2) as u8, 1, ((k / 2) % 2) as u8]).unwrap();
+                let mut m = Measurement::new(v(&mut rng), v(&mut rng), c);
+                if k % 3 == 0 {
+                    m.id = Some(format!("pt, {k}"));
+                }
+                m
+            })
+            .collect();
+        let mm = LengthUnit::Millimetre;
+        let t =
+            parse_tracker_export("T.csv", write_tracker_export(&ms, mm).as_bytes(), mm).unwrap();
+        let e =
+            parse_controller_log("E.csv", write_controller_log(&ms, mm).as_bytes(), mm).unwrap();
+        let back = merge(&t, &e, "T.csv", "E.csv").unwrap();
+        for (k, (a, b)) in ms.iter().zip(&back).enumerate() {
+            let id = a.id.clone().unwrap_or(format!("P{}", k + 1));
+            assert_eq!(b.id.as_deref(), Some(id.as_str()));
+            assert_eq!(a.config, b.config);
+            for (x, y) in a.tcp.iter().chain(&a.q).zip(b.tcp.iter().chain(&b.q)) {
+                assert!((x - y).abs() <= f64::EPSILON * x.abs(), "{x} {y}");
             }
         }
     }

@@ -1,6 +1,8 @@
 //! `tau demo`: the whole job on built-in defaults. A perturbed machine is measured with
-//! realistic noise, calibrated with `link6` and `full`, validated on a separate pose set, and
-//! reported.
+//! realistic noise, each measurement set written as a tracker session writes it (a tracker
+//! export and a controller log, millimetres, two files) and merged by id with the library
+//! function behind `tau measurements merge`; the merged files are calibrated with `link6` and
+//! `full`, validated on the separate set, and reported.
 
 use crate::flags::SummaryFormat;
 use crate::output::pipeline_failure;
@@ -14,8 +16,10 @@ use std::path::Path;
 use std::process::ExitCode;
 use tau_error::plan::{self, Region};
 use tau_error::{
-    ErrorModel, ErrorModelKind, IdentifyOptions, Perturbation, ResidualKind, ResultFile, calibrate,
-    perturbed_machine, simulate, write_atomic, write_measurements, write_poses,
+    Declared, ErrorModel, ErrorModelKind, IdentifyOptions, LengthUnit, Measurement, Perturbation,
+    ResidualKind, ResultFile, SessionFile, calibrate, merge_files, perturbed_machine,
+    read_measurements, simulate, write_atomic, write_controller_log, write_measurements,
+    write_poses, write_tracker_export,
 };
 use tau_kin::Config;
 use tau_kin::Machine;
@@ -39,6 +43,41 @@ fn progress(quiet: bool, steps: u64) -> ProgressBar {
 
 fn write_text(dir: &Path, name: &str, text: &str) -> anyhow::Result<()> {
     Ok(write_atomic(&dir.join(name), text.as_bytes())?)
+}
+
+/// The unit the demo's tracker and controller write, as a shop floor's usually do.
+const SESSION_UNIT: LengthUnit = LengthUnit::Millimetre;
+
+/// A measurement set as a session produces it: `{stem}tracker-export.csv` (id,x,y,z of the
+/// reflector) and `{stem}controller-log.csv` (id,q1,q2,q3,c1,c2,c3), both millimetres, merged
+/// by id into `merged` (metres, with the ids) as `tau measurements merge --tracker-units mm
+/// --encoder-units mm` does; the measurements are read back from `merged`, as calibration
+/// reads them.
+fn session(
+    dir: &Path,
+    stem: &str,
+    merged: &str,
+    ms: &[Measurement],
+    machine: &Machine,
+) -> anyhow::Result<Vec<Measurement>> {
+    let tracker = format!("{stem}tracker-export.csv");
+    let log = format!("{stem}controller-log.csv");
+    write_text(dir, &tracker, &write_tracker_export(ms, SESSION_UNIT))?;
+    write_text(dir, &log, &write_controller_log(ms, SESSION_UNIT))?;
+    let (tracker, log) = (dir.join(tracker), dir.join(log));
+    let joined = merge_files(
+        machine,
+        SessionFile {
+            path: &tracker,
+            declared: Declared::new(SESSION_UNIT, "--tracker-units"),
+        },
+        SessionFile {
+            path: &log,
+            declared: Declared::new(SESSION_UNIT, "--encoder-units"),
+        },
+    )?;
+    write_text(dir, merged, &write_measurements(&joined))?;
+    Ok(read_measurements(&dir.join(merged))?)
 }
 
 /// `tau demo`.
@@ -88,24 +127,24 @@ pub fn run(job: &DemoJob) -> anyhow::Result<ExitCode> {
     bar.inc(1);
 
     bar.set_message("measuring");
-    let ms = simulate(&truth, &poses, &job.noise, splitmix64(seed ^ 3))?;
-    let vs = simulate(&truth, &vposes, &job.noise, splitmix64(seed ^ 4))?;
+    let measured = simulate(&truth, &poses, &job.noise, splitmix64(seed ^ 3))?;
+    let vmeasured = simulate(&truth, &vposes, &job.noise, splitmix64(seed ^ 4))?;
     write_text(
         dir,
         "true-geometry.json",
         &(truth_geometry.to_json_string() + "\n"),
     )?;
     write_text(dir, "poses.csv", &write_poses(&poses))?;
-    write_text(dir, "measurements.csv", &write_measurements(&ms))?;
-    write_text(dir, "validation.csv", &write_measurements(&vs))?;
+    let ms = session(dir, "", "measurements.csv", &measured, &nominal)?;
+    let vs = session(dir, "validation-", "validation.csv", &vmeasured, &nominal)?;
     bar.inc(1);
 
     let inputs: Vec<(String, String)> = vec![
         ("command".into(), format!("tau demo --seed {seed} --out {}", dir.display())),
         ("seed".into(), seed.to_string()),
         ("true machine".into(), "true-geometry.json (nominal with seeded errors: lengths +-2 mm, joints +-1 mm, encoder offsets +-0.5 mm)".into()),
-        ("measurements".into(), format!("measurements.csv ({} poses chosen for the full model's O1 from {candidates} random candidates)", ms.len())),
-        ("validation".into(), format!("validation.csv ({} poses)", vs.len())),
+        ("measurements".into(), format!("measurements.csv ({} poses chosen for the full model's O1 from {candidates} random candidates), merged by id from tracker-export.csv and controller-log.csv (millimetres)", ms.len())),
+        ("validation".into(), format!("validation.csv ({} poses), merged from validation-tracker-export.csv and validation-controller-log.csv (millimetres)", vs.len())),
         ("noise".into(), format!("tracker sigma {tracker_sigma_um} um per axis, encoder sigma {encoder_sigma_um} um")),
         ("tau version".into(), env!("CARGO_PKG_VERSION").to_string()),
     ];

@@ -11,9 +11,12 @@ Examples:
   tau demo
   tau demo --out demo-run --seed 7 --force
 
-Writes into DIR: true-geometry.json, poses.csv, measurements.csv, validation.csv,
-result-link6.json, result-full.json, calibrated-link6.json, calibrated-full.json and
-report/report.html (the full model's report).";
+Writes into DIR: true-geometry.json, poses.csv; each measurement set as a tracker session
+writes it, a tracker export and a controller log in millimetres (tracker-export.csv,
+controller-log.csv; validation-tracker-export.csv, validation-controller-log.csv), merged by
+id as `tau measurements merge` does into measurements.csv and validation.csv (metres, with the
+ids), from which it calibrates; result-link6.json, result-full.json, calibrated-link6.json,
+calibrated-full.json and report/report.html (the full model's report).";
 
 /// Flags of `tau demo`.
 #[derive(Debug, Args)]
