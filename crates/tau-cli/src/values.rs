@@ -4,18 +4,19 @@
 //! that one check keeps every output off every input before anything is read.
 
 use crate::flags::{
-    AngleArg, CalibrateArgs, Command, DemoArgs, FrameArg, PathKind, ReportArgs, SimulateArgs,
-    SummaryFormat, ValidateArgs,
+    AngleArg, CalibrateArgs, Command, DemoArgs, FrameArg, MeasurementsCommand, MergeArgs, PathKind,
+    ReportArgs, SimulateArgs, SummaryFormat, Units, ValidateArgs,
 };
 use crate::output::JobFailed;
 use crate::output::report::report_files;
 use anyhow::Context;
 use std::path::{Path, PathBuf};
 use tau_error::{
-    ErrorModel, ErrorModelKind, Frame, FrameError, GeometryFile, IdentifyOptions, Measurement,
-    Noise, ParameterCovariance, PoseRows, ResultFile, SolverKind, check_measurement_units,
-    check_pose_units, default_error_model, input_name, is_stdin, parse_geometry, read_bounds,
-    read_frame, read_input_text, read_measurements, read_pose_rows, start_frame,
+    Declared, ErrorModel, ErrorModelKind, Frame, FrameError, GeometryFile, IdentifyOptions,
+    Measurement, Noise, ParameterCovariance, PoseRows, ResultFile, SolverKind,
+    check_measurement_units, check_pose_units, default_error_model, input_name, is_stdin,
+    parse_geometry, read_bounds, read_frame, read_input_text, read_measurements_in,
+    read_pose_rows_in, start_frame,
 };
 use tau_kin::AngleReading;
 use tau_kin::Machine;
@@ -55,25 +56,38 @@ pub fn error_model(kind: Option<ErrorModelKind>, machine: &Machine) -> anyhow::R
     Ok(ErrorModel::new(kind, machine)?)
 }
 
-/// Reads a measurement file that must have at least one row, in metres for `machine` (a
-/// position that can only be millimetres is refused, [`check_measurement_units`]).
-pub fn measurements(path: &Path, machine: &Machine) -> anyhow::Result<Vec<Measurement>> {
-    let ms = read_measurements(path)?;
+/// The unit `--units` declares for a command's position file (and what is typed).
+pub fn declared(units: Units) -> Declared {
+    Declared::new(units.into(), "--units")
+}
+
+fn no_rows(path: &Path) -> anyhow::Error {
+    anyhow::anyhow!("{}: 0 data rows, at least 1 needed", input_name(path))
+}
+
+/// Reads a measurement file that must have at least one row, in the declared unit, checked
+/// for `machine` (a value the unit cannot explain is refused, [`check_measurement_units`]).
+pub fn measurements(
+    path: &Path,
+    machine: &Machine,
+    declared: &Declared,
+) -> anyhow::Result<Vec<Measurement>> {
+    let ms = read_measurements_in(path, declared.unit)?;
     if ms.is_empty() {
-        anyhow::bail!("{}: 0 data rows, at least 1 needed", input_name(path));
+        return Err(no_rows(path));
     }
-    check_measurement_units(machine, &ms)?;
+    check_measurement_units(machine, &ms, declared)?;
     Ok(ms)
 }
 
-/// Reads a poses file that must have at least one row, in metres for `machine`
-/// ([`check_pose_units`]), with the line of each pose.
-pub fn poses(path: &Path, machine: &Machine) -> anyhow::Result<PoseRows> {
-    let rows = read_pose_rows(path)?;
+/// Reads a poses file that must have at least one row, in the declared unit, checked for
+/// `machine` ([`check_pose_units`]), with the line of each pose.
+pub fn poses(path: &Path, machine: &Machine, declared: &Declared) -> anyhow::Result<PoseRows> {
+    let rows = read_pose_rows_in(path, declared.unit)?;
     if rows.poses.is_empty() {
-        anyhow::bail!("{}: 0 data rows, at least 1 needed", input_name(path));
+        return Err(no_rows(path));
     }
-    check_pose_units(machine, &rows)?;
+    check_pose_units(machine, &rows, declared)?;
     Ok(rows)
 }
 
@@ -113,7 +127,7 @@ impl SimulateJob {
     /// Reads the machine and the poses the flags name.
     pub fn new(a: &SimulateArgs) -> anyhow::Result<SimulateJob> {
         let truth = machine(a.geometry.as_deref(), a.angles)?;
-        let poses = poses(&a.poses, &truth)?;
+        let poses = poses(&a.poses, &truth, &declared(a.units))?;
         Ok(SimulateJob {
             truth,
             truth_label: path_or(a.geometry.as_deref(), "the built-in nominal geometry"),
@@ -170,9 +184,10 @@ impl CalibrateJob {
         let nominal = machine(a.geometry.as_deref(), a.angles)?;
         let mut model = error_model(a.error_model, &nominal)?;
         let frame = frame_mode(a, &model)?;
-        let measurements = measurements(&a.measurements, model.nominal_kinematics())?;
+        let units = declared(a.units);
+        let measurements = measurements(&a.measurements, model.nominal_kinematics(), &units)?;
         let validation = match &a.validation {
-            Some(p) => Some(self::measurements(p, model.nominal_kinematics())?),
+            Some(p) => Some(self::measurements(p, model.nominal_kinematics(), &units)?),
             None => None,
         };
         // Fewer than 3 measurements cannot be registered; the identification then says how
@@ -382,7 +397,7 @@ impl ValidateJob {
             Some(p) => Some(read_frame(p)?.frame()),
             None => None,
         };
-        let mut measurements = measurements(&a.measurements, &file.machine)?;
+        let mut measurements = measurements(&a.measurements, &file.machine, &declared(a.units))?;
         if let Some(f) = frame {
             measurements = f.map_measurements(&measurements);
         }
@@ -463,6 +478,37 @@ impl DemoJob {
             quiet: a.quiet,
             format: a.format,
         }
+    }
+}
+
+/// `tau measurements merge`: the machine the units are checked on, the two files of a
+/// session with their declared units, and where the measurements go.
+pub struct MergeJob {
+    /// The machine of `--geometry` (or the built-in nominal one).
+    pub machine: Machine,
+    /// The tracker export and its unit (declared by `--tracker-units`).
+    pub tracker: (PathBuf, Declared),
+    /// The controller log and its unit (declared by `--encoder-units`).
+    pub encoders: (PathBuf, Declared),
+    /// The measurements file, or standard output.
+    pub output: Option<PathBuf>,
+}
+
+impl MergeJob {
+    /// Reads the geometry; the files are read by the command.
+    pub fn new(a: &MergeArgs) -> anyhow::Result<MergeJob> {
+        Ok(MergeJob {
+            machine: machine(a.geometry.as_deref(), None)?,
+            tracker: (
+                a.tracker.clone(),
+                Declared::new(a.tracker_units.into(), "--tracker-units"),
+            ),
+            encoders: (
+                a.encoders.clone(),
+                Declared::new(a.encoder_units.into(), "--encoder-units"),
+            ),
+            output: a.output.clone(),
+        })
     }
 }
 
@@ -663,5 +709,12 @@ pub(crate) fn files(command: &Command) -> Files {
         Command::Observability(a) => f
             .input("--poses", Some(&a.poses))
             .input("--geometry", a.geometry.as_deref()),
+        Command::Measurements(m) => match &m.command {
+            MeasurementsCommand::Merge(a) => f
+                .input("--tracker", Some(&a.tracker))
+                .input("--encoders", Some(&a.encoders))
+                .input("--geometry", a.geometry.as_deref())
+                .output("--output", a.output.as_deref()),
+        },
     }
 }

@@ -1,7 +1,7 @@
 //! Flags of `tau simulate`, `tau calibrate`, `tau validate`, `tau report` and `tau demo`.
 
 use super::parse::{error_model, non_negative, positive, residual, solver};
-use super::{AngleArg, FrameArg, SummaryFormat};
+use super::{AngleArg, FrameArg, SummaryFormat, Units};
 use clap::Args;
 use std::path::PathBuf;
 use tau_error::{ErrorModelKind, ResidualKind, SolverKind};
@@ -11,9 +11,12 @@ Examples:
   tau demo
   tau demo --out demo-run --seed 7 --force
 
-Writes into DIR: true-geometry.json, poses.csv, measurements.csv, validation.csv,
-result-link6.json, result-full.json, calibrated-link6.json, calibrated-full.json and
-report/report.html (the full model's report).";
+Writes into DIR: true-geometry.json, poses.csv; each measurement set as a tracker session
+writes it, a tracker export and a controller log in millimetres (tracker-export.csv,
+controller-log.csv; validation-tracker-export.csv, validation-controller-log.csv), merged by
+id as `tau measurements merge` does into measurements.csv and validation.csv (metres, with the
+ids), from which it calibrates; result-link6.json, result-full.json, calibrated-link6.json,
+calibrated-full.json and report/report.html (the full model's report).";
 
 /// Flags of `tau demo`.
 #[derive(Debug, Args)]
@@ -112,6 +115,9 @@ pub struct SimulateArgs {
     /// Poses CSV (header `x,y,z[,c1,c2,c3]`; `-`: standard input).
     #[arg(long, value_name = "FILE")]
     pub poses: PathBuf,
+    /// Unit of length of the --poses file (outputs are metres).
+    #[arg(long, value_enum, default_value_t = Units::M)]
+    pub units: Units,
     /// Tracker noise, standard deviation per axis, micrometres.
     #[arg(long, default_value_t = 10.0, value_parser = non_negative)]
     pub tracker_sigma_um: f64,
@@ -140,6 +146,10 @@ pub struct CalibrateArgs {
     /// Measurements CSV (header `x,y,z,q1,q2,q3,c1,c2,c3[,id][,weight]`; `-`: standard input).
     #[arg(long, value_name = "FILE")]
     pub measurements: PathBuf,
+    /// Unit of length of the --measurements and --validation files (positions and encoder
+    /// readings) (outputs are metres).
+    #[arg(long, value_enum, default_value_t = Units::M)]
+    pub units: Units,
     /// Nominal geometry (JSON; `-`: standard input); default: the built-in nominal 6-link
     /// geometry.
     #[arg(long, value_name = "FILE")]
@@ -244,6 +254,9 @@ pub struct ValidateArgs {
     /// frame's 6 parameters to them with the geometry fixed and report it.
     #[arg(long)]
     pub register: bool,
+    /// Unit of length of the --measurements file (positions and encoder readings) (outputs are metres).
+    #[arg(long, value_enum, default_value_t = Units::M)]
+    pub units: Units,
     /// Output format.
     #[arg(long, value_enum, default_value_t = SummaryFormat::Text)]
     pub format: SummaryFormat,
