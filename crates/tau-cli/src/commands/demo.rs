@@ -1,8 +1,9 @@
 //! `tau demo`: the whole job on built-in defaults. A perturbed machine is measured with
 //! realistic noise, each measurement set written as a tracker session writes it (a tracker
 //! export and a controller log, millimetres, two files) and merged by id with the library
-//! function behind `tau measurements merge`; the merged files are calibrated with `link6` and
-//! `full`, validated on the separate set, and reported.
+//! function behind `tau measurements merge`, in the frame of a tracker standing beside the
+//! machine; the merged files are calibrated with `link6` and `full` (the tracker's frame
+//! estimated with the geometry), validated on the separate set, and reported.
 
 use crate::flags::SummaryFormat;
 use crate::output::pipeline_failure;
@@ -16,15 +17,15 @@ use std::path::Path;
 use std::process::ExitCode;
 use tau_error::plan::{self, Region};
 use tau_error::{
-    Declared, ErrorModel, ErrorModelKind, IdentifyOptions, LengthUnit, Measurement, Perturbation,
-    ResidualKind, ResultFile, SessionFile, calibrate, merge_files, perturbed_machine,
-    read_measurements, simulate, write_atomic, write_controller_log, write_measurements,
-    write_poses, write_tracker_export,
+    Declared, ErrorModel, ErrorModelKind, Frame, FrameFile, IdentifyOptions, LengthUnit,
+    Measurement, Perturbation, ResidualKind, ResultFile, SessionFile, calibrate, merge_files,
+    perturbed_machine, read_measurements, simulate, start_frame, write_atomic,
+    write_controller_log, write_measurements, write_poses, write_tracker_export,
 };
-use tau_kin::Config;
 use tau_kin::Machine;
 use tau_kin::links::LinkModel;
-use tau_opt::splitmix64;
+use tau_kin::{Config, Vec3};
+use tau_opt::{Stream, splitmix64};
 
 /// Poses whose kinematic condition number exceeds this are not measured.
 const MAX_CONDITION: f64 = 50.0;
@@ -78,6 +79,19 @@ fn session(
     )?;
     write_text(dir, merged, &write_measurements(&joined))?;
     Ok(read_measurements(&dir.join(merged))?)
+}
+
+/// The demo's tracker set-up (machine <- tracker): heading 90 degrees plus a seeded few,
+/// tilt under half a degree, 3 m beside the machine and 1 m lower.
+fn tracker_frame(seed: u64) -> Frame {
+    let mut s = Stream::splitmix(splitmix64(seed ^ 5));
+    let deg = std::f64::consts::PI / 180.0;
+    Frame::from_rpy(
+        s.symmetric(0.5 * deg),
+        s.symmetric(0.5 * deg),
+        (90.0 + s.symmetric(5.0)) * deg,
+        Vec3::new(1.4 + s.symmetric(0.2), 3.0 + s.symmetric(0.2), 1.0),
+    )
 }
 
 /// `tau demo`.
@@ -135,6 +149,17 @@ pub fn run(job: &DemoJob) -> anyhow::Result<ExitCode> {
         &(truth_geometry.to_json_string() + "\n"),
     )?;
     write_text(dir, "poses.csv", &write_poses(&poses))?;
+    // The tracker stands beside the machine in its own frame: turned about the vertical and
+    // a few metres away, as a tracker is set up; the demo measures in that frame.
+    let tracker = tracker_frame(seed);
+    write_text(
+        dir,
+        "tracker-frame-true.json",
+        &FrameFile::new(&tracker, None).to_json_string(),
+    )?;
+    let to_tracker = tracker.inverse();
+    let measured = to_tracker.map_measurements(&measured);
+    let vmeasured = to_tracker.map_measurements(&vmeasured);
     let ms = session(dir, "", "measurements.csv", &measured, &nominal)?;
     let vs = session(dir, "validation-", "validation.csv", &vmeasured, &nominal)?;
     bar.inc(1);
@@ -143,7 +168,7 @@ pub fn run(job: &DemoJob) -> anyhow::Result<ExitCode> {
         ("command".into(), format!("tau demo --seed {seed} --out {}", dir.display())),
         ("seed".into(), seed.to_string()),
         ("true machine".into(), "true-geometry.json (nominal with seeded errors: lengths +-2 mm, joints +-1 mm, encoder offsets +-0.5 mm)".into()),
-        ("measurements".into(), format!("measurements.csv ({} poses chosen for the full model's O1 from {candidates} random candidates), merged by id from tracker-export.csv and controller-log.csv (millimetres)", ms.len())),
+        ("measurements".into(), format!("measurements.csv ({} poses chosen for the full model's O1 from {candidates} random candidates), merged by id from tracker-export.csv and controller-log.csv (millimetres, in the tracker's frame: tracker-frame-true.json; estimated: frame-full.json)", ms.len())),
         ("validation".into(), format!("validation.csv ({} poses), merged from validation-tracker-export.csv and validation-controller-log.csv (millimetres)", vs.len())),
         ("noise".into(), format!("tracker sigma {tracker_sigma_um} um per axis, encoder sigma {encoder_sigma_um} um")),
         ("tau version".into(), env!("CARGO_PKG_VERSION").to_string()),
@@ -152,8 +177,15 @@ pub fn run(job: &DemoJob) -> anyhow::Result<ExitCode> {
     let mut runs = Vec::new();
     for kind in [ErrorModelKind::Link6, ErrorModelKind::Full] {
         bar.set_message(format!("calibrating {}", kind.as_str()));
-        let model = ErrorModel::new(kind, &nominal)?;
+        let model = start_frame(ErrorModel::new(kind, &nominal)?, &ms)?;
         let run = calibrate(model, &ms, Some(&vs), &opts).map_err(pipeline_failure)?;
+        if let Some(frame) = &run.frame {
+            write_text(
+                dir,
+                &format!("frame-{}.json", kind.as_str()),
+                &frame.to_json_string(),
+            )?;
+        }
         let mut file_inputs = inputs.clone();
         file_inputs.push(("error model".into(), run.model.name().to_string()));
         let file = ResultFile::from_run(&run, file_inputs);
