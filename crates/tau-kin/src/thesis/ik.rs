@@ -25,7 +25,7 @@
 //! The terms that depend on neither the lengths nor the pose ([`ModelTerms`]) and those that
 //! depend on the pose only ([`PoseTerms`]) are computed once, outside the evaluation.
 
-use super::{AngleReading, ThesisGeometry, ThesisModel, check_finite_point};
+use super::{AngleReading, ThesisGeometry, ThesisModel, check_finite_point, trig};
 use crate::{Config, KinError, Point, Vec3};
 
 /// The value the appendix code puts in place of a cart position that is not real, metres.
@@ -58,11 +58,18 @@ fn rotation_radians(c: f64) -> (f64, f64) {
     (c, (1.0 - c * c).max(0.0).sqrt())
 }
 
-/// `cos(b)`, `sin(b)` with `b = acosd(c)` used as radians, as the appendix does.
+/// The angle fed to `RotY` in the thesis-degrees reading: `acosd(c)`, used as radians.
+#[inline(always)]
+fn beta_thesis_degrees(c: f64) -> f64 {
+    trig::acos(c).to_degrees()
+}
+
+/// `cos(b)`, `sin(b)` with `b = acosd(c)` used as radians, as the appendix does; through the
+/// branch-free [`trig`] routines, so that a block of poses vectorises.
 #[inline(always)]
 fn rotation_thesis_degrees(c: f64) -> (f64, f64) {
-    let b = c.acos().to_degrees();
-    (b.cos(), b.sin())
+    let (sin, cos) = trig::sin_cos(beta_thesis_degrees(c));
+    (cos, sin)
 }
 
 /// `cos`, `sin` of the angle fed to `RotY` in reading `angles`.
@@ -311,7 +318,7 @@ impl PoseBlock {
         }
         let mut cb = [0.0f64; LANES];
         let mut sb = [0.0f64; LANES];
-        // One loop per reading, so that the radian one has no call and vectorises.
+        // One loop per reading, each without calls or branches, so that both vectorise.
         match m.angles {
             AngleReading::Radians => {
                 for i in 0..LANES {
@@ -419,7 +426,7 @@ impl ThesisModel {
         let c = self.platform(tcp)?.1;
         Ok(match self.angles() {
             AngleReading::Radians => c.acos(),
-            AngleReading::ThesisDegrees => c.acos().to_degrees(),
+            AngleReading::ThesisDegrees => beta_thesis_degrees(c),
         })
     }
 

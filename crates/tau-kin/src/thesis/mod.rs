@@ -28,7 +28,8 @@
 //! [`AngleReading`] (`reading`), [`ThesisModel`] (`model`), the IK once in its one-pose and
 //! blocked layouts (`ik`: [`ThesisModel::ik`], [`thesis_invkin`], [`PoseBlock`]), its
 //! Jacobians (`jacobian`), forward kinematics (`fk`), the two paths and the `optimalpath` rule
-//! (`paths`: [`ThesisPath`]) and the printed path tables (`printed`).
+//! (`paths`: [`ThesisPath`]), the printed path tables (`printed`) and the branch-free `acos`,
+//! `sin`, `cos` of the thesis-degrees reading (`trig`).
 
 mod fk;
 mod geometry;
@@ -38,6 +39,7 @@ mod model;
 mod paths;
 mod printed;
 mod reading;
+mod trig;
 
 pub use fk::{FK_TOLERANCE_M, FkSolution};
 pub use geometry::{THESIS_GEOMETRY_JSON, ThesisGeometry};
