@@ -1,6 +1,8 @@
 #![doc = include_str!("../README.md")]
 
+pub mod assess;
 pub mod atomic;
+pub mod checksum;
 pub mod geometry_file;
 pub mod identify;
 pub mod measurement;

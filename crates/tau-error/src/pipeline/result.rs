@@ -2,6 +2,7 @@
 //! write and `tau report` reads.
 
 use super::run::CalibrationRun;
+use crate::assess::Accuracy;
 use crate::identify::Calibration;
 use crate::screen::RangeFlag;
 use crate::validate::ValidationReport;
@@ -25,6 +26,12 @@ pub struct ResultFile {
     /// Calibration measurements outside the nominal track ranges; left out when none.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub measurements_out_of_range: Vec<RangeFlag>,
+    /// What a report needs beyond the identification: noise floor, predicted accuracy over
+    /// the validation set and the workspace, the poses, the calibrated geometry and the
+    /// validation measurements ([`crate::assess::accuracy`](mod@crate::assess::accuracy));
+    /// absent in files written before it existed.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub accuracy: Option<Accuracy>,
 }
 
 impl ResultFile {
@@ -38,7 +45,14 @@ impl ResultFile {
             validation_before: run.validation.as_ref().map(|v| v.0.clone()),
             validation_after: run.validation.as_ref().map(|v| v.1.clone()),
             measurements_out_of_range: run.out_of_range.clone(),
+            accuracy: None,
         }
+    }
+
+    /// The same document with its accuracy section ([`crate::assess::accuracy()`]).
+    pub fn with_accuracy(mut self, accuracy: Accuracy) -> ResultFile {
+        self.accuracy = Some(accuracy);
+        self
     }
 
     /// The document as pretty-printed JSON (no final newline).

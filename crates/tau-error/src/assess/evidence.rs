@@ -1,0 +1,163 @@
+//! The facts of a calibration that the verdict and the advice are drawn from, as plain data
+//! (so that each rule is tested on facts made up for it).
+
+use crate::pipeline::ResultFile;
+use serde::{Deserialize, Serialize};
+
+/// A validation pose flagged as a gross error.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct FlaggedPose {
+    /// How messages name it: `v.csv:4: measurement 3 (id P7)`.
+    pub label: String,
+    /// Its error, micrometres.
+    pub error_um: f64,
+    /// The threshold it exceeds, micrometres.
+    pub threshold_um: f64,
+}
+
+/// An outlier of the identification, as a result file lists it (`outliers`, when the
+/// identification tests for them).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct IdentificationOutlier {
+    /// The measurement (its id or number).
+    pub id: String,
+    /// Its residual, micrometres, if given.
+    pub residual_um: Option<f64>,
+    /// The test value, if given.
+    pub test: Option<f64>,
+    /// What was done with it (`removed`, `down-weighted`, `kept`).
+    pub action: String,
+}
+
+/// The predicted error of one slice of the workspace map where it exceeds a target.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ThinRegion {
+    /// The slice's height, metres.
+    pub z_m: f64,
+    /// The box of the points above the target: x from, to; y from, to (metres).
+    pub x_m: [f64; 2],
+    /// y from, to (metres).
+    pub y_m: [f64; 2],
+    /// The largest predicted error there, micrometres.
+    pub max_um: f64,
+}
+
+/// The facts of a calibration the verdict and the advice use.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Evidence {
+    /// The error model's name.
+    pub error_model: String,
+    /// Calibration measurements.
+    pub calibration_poses: usize,
+    /// Validation poses (0: no validation set).
+    pub validation_poses: usize,
+    /// Validation RMS with the nominal geometry, micrometres.
+    pub before_rms_um: Option<f64>,
+    /// Validation max with the nominal geometry, micrometres.
+    pub before_max_um: Option<f64>,
+    /// Validation RMS with the calibrated geometry, micrometres.
+    pub after_rms_um: Option<f64>,
+    /// Validation max with the calibrated geometry, micrometres.
+    pub after_max_um: Option<f64>,
+    /// The predicted validation RMS, micrometres.
+    pub predicted_rms_um: Option<f64>,
+    /// The noise floor of the validation shots, micrometres.
+    pub noise_floor_um: Option<f64>,
+    /// Whether the floor was estimated from the residuals (not given).
+    pub noise_floor_estimated: bool,
+    /// Validation poses flagged as gross errors.
+    pub validation_outliers: Vec<FlaggedPose>,
+    /// The identification's outliers.
+    pub identification_outliers: Vec<IdentificationOutlier>,
+    /// Condition number of the identification Jacobian.
+    pub condition_number: f64,
+    /// Calibration measurements outside the track ranges: their messages.
+    pub out_of_range: Vec<String>,
+    /// The slices of the workspace map where the predicted error exceeds the region target
+    /// (see [`super::advice`]), with that target.
+    pub thin_regions: Vec<ThinRegion>,
+    /// The target of `thin_regions`, micrometres.
+    pub region_target_um: Option<f64>,
+}
+
+/// The identification outliers of a result document, read leniently from its `outliers`
+/// list (objects with `id`, `residual_um` or `residual`, `test`, `action`); none when it has
+/// no such list.
+pub fn identification_outliers(document: &serde_json::Value) -> Vec<IdentificationOutlier> {
+    let Some(list) = document.get("outliers").and_then(|v| v.as_array()) else {
+        return Vec::new();
+    };
+    let text = |v: Option<&serde_json::Value>| match v {
+        Some(serde_json::Value::String(s)) => Some(s.clone()),
+        Some(serde_json::Value::Null) | None => None,
+        Some(other) => Some(other.to_string()),
+    };
+    list.iter()
+        .map(|o| IdentificationOutlier {
+            id: text(o.get("id"))
+                .or_else(|| text(o.get("measurement")))
+                .unwrap_or_else(|| "?".to_string()),
+            residual_um: o
+                .get("residual_um")
+                .and_then(|v| v.as_f64())
+                .or_else(|| o.get("residual").and_then(|v| v.as_f64()).map(|r| r * 1e6)),
+            test: o
+                .get("test")
+                .or_else(|| o.get("test_value"))
+                .and_then(|v| v.as_f64()),
+            action: text(o.get("action")).unwrap_or_else(|| "flagged".to_string()),
+        })
+        .collect()
+}
+
+impl Evidence {
+    /// The evidence of a result file, with the identification outliers found in its
+    /// document ([`identification_outliers`]).
+    pub fn from_result(r: &ResultFile, outliers: Vec<IdentificationOutlier>) -> Evidence {
+        let c = &r.calibration;
+        let acc = r.accuracy.as_ref();
+        let after = r.validation_after.as_ref();
+        let floor = acc.and_then(|a| a.noise_floor_um);
+        let target = floor.map(|f| f * super::advice::REGION_TARGET_OF_FLOOR);
+        let thin_regions = match (acc.and_then(|a| a.workspace.as_ref()), target) {
+            (Some(map), Some(t)) => super::advice::thin_regions(map, t),
+            _ => Vec::new(),
+        };
+        Evidence {
+            error_model: c.error_model.as_str().to_string(),
+            calibration_poses: c.measurements,
+            validation_poses: after.map_or(0, |v| v.poses),
+            before_rms_um: r.validation_before.as_ref().map(|v| v.rms_um),
+            before_max_um: r.validation_before.as_ref().map(|v| v.max_um),
+            after_rms_um: after.map(|v| v.rms_um),
+            after_max_um: after.map(|v| v.max_um),
+            predicted_rms_um: acc
+                .and_then(|a| a.predicted_validation.as_ref())
+                .and_then(|p| p.predicted_rms_um),
+            noise_floor_um: floor,
+            noise_floor_estimated: acc
+                .is_some_and(|a| a.noise_source == super::NoiseSource::Residuals),
+            validation_outliers: after
+                .map(|v| {
+                    v.outliers
+                        .iter()
+                        .map(|o| FlaggedPose {
+                            label: o.label.clone(),
+                            error_um: o.error_um,
+                            threshold_um: o.threshold_um,
+                        })
+                        .collect()
+                })
+                .unwrap_or_default(),
+            identification_outliers: outliers,
+            condition_number: c.condition_number,
+            out_of_range: r
+                .measurements_out_of_range
+                .iter()
+                .map(|f| f.message.clone())
+                .collect(),
+            thin_regions,
+            region_target_um: target,
+        }
+    }
+}
