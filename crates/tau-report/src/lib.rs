@@ -1,6 +1,8 @@
 #![doc = include_str!("../README.md")]
 
+pub mod compare;
 pub mod html;
+pub mod maps;
 pub mod plots;
 
 use serde::{Deserialize, Serialize};
@@ -38,6 +40,104 @@ pub struct ReportData {
     pub summary: Vec<(String, String)>,
     /// The inputs that repeat the run: label and value (files, seed, options, version).
     pub inputs: Vec<(String, String)>,
+    /// The verdict and its badge; `None` draws no first screen verdict.
+    #[serde(default)]
+    pub verdict: Option<VerdictData>,
+    /// The accuracy figures of the first screen.
+    #[serde(default)]
+    pub accuracy: AccuracyFigures,
+    /// The predicted TCP error over the workspace, with the poses.
+    #[serde(default)]
+    pub workspace: Option<MapData>,
+    /// Validation poses flagged as gross errors.
+    #[serde(default)]
+    pub validation_outliers: Vec<OutlierRow>,
+    /// Outliers of the identification (when the result lists them).
+    #[serde(default)]
+    pub identification_outliers: Vec<OutlierRow>,
+    /// What to do next.
+    #[serde(default)]
+    pub advice: Vec<AdviceRow>,
+    /// What could not be computed, and why.
+    #[serde(default)]
+    pub notes: Vec<String>,
+}
+
+/// The verdict of the first screen.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct VerdictData {
+    /// `pass`, `attention` or `fail`.
+    pub badge: String,
+    /// Why this badge.
+    pub reason: String,
+    /// The rule behind the badges.
+    pub rule: String,
+    /// The verdict in one sentence.
+    pub sentence: String,
+}
+
+/// The validated and predicted TCP accuracy, micrometres.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct AccuracyFigures {
+    /// Validation poses (0: none).
+    pub poses: usize,
+    /// RMS with the nominal geometry.
+    pub before_rms_um: Option<f64>,
+    /// Max with the nominal geometry.
+    pub before_max_um: Option<f64>,
+    /// RMS with the calibrated geometry.
+    pub after_rms_um: Option<f64>,
+    /// Max with the calibrated geometry.
+    pub after_max_um: Option<f64>,
+    /// RMS and max with the calibrated geometry without the outliers, and their count.
+    pub without_outliers: Option<(f64, f64, usize)>,
+    /// The predicted validation RMS.
+    pub predicted_rms_um: Option<f64>,
+    /// Its estimation part.
+    pub predicted_estimation_um: Option<f64>,
+    /// The noise floor (the noise part).
+    pub noise_floor_um: Option<f64>,
+    /// Where the noise floor comes from.
+    pub noise_source: String,
+}
+
+/// The workspace map: predicted TCP error on slices, and the poses measured.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct MapData {
+    /// Columns' x, metres.
+    pub x_m: Vec<f64>,
+    /// Rows' y, metres.
+    pub y_m: Vec<f64>,
+    /// Slices' z, metres.
+    pub z_m: Vec<f64>,
+    /// `std_um[slice][row][column]`, micrometres; `None` where not reached.
+    pub std_um: Vec<Vec<Vec<Option<f64>>>>,
+    /// Calibration TCPs, metres.
+    pub calibration_m: Vec<[f64; 3]>,
+    /// Validation TCPs, metres.
+    pub validation_m: Vec<[f64; 3]>,
+}
+
+/// An outlier in the trust section.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct OutlierRow {
+    /// The pose (file, line, id).
+    pub pose: String,
+    /// Its error or residual, micrometres.
+    pub error_um: Option<f64>,
+    /// The threshold or test value.
+    pub test: String,
+    /// What was done with it.
+    pub action: String,
+}
+
+/// One item of advice.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct AdviceRow {
+    /// The rule's id.
+    pub rule: String,
+    /// What to do.
+    pub text: String,
 }
 
 /// One estimated parameter.

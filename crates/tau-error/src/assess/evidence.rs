@@ -161,3 +161,98 @@ impl Evidence {
         }
     }
 }
+
+/// Names of a fixed parameter's reason shown at most.
+const PLAIN_NAMES: usize = 3;
+
+/// A fixed parameter's reason ([`crate::identify::rank`](mod@crate::identify::rank)) in
+/// plain words: "cannot be told apart from: a, b, c and 5 more" with at most three names; a
+/// reason of another form is returned as it is.
+pub fn fixed_in_plain_words(reason: &str) -> String {
+    let Some(start) = reason.find("combination of ") else {
+        return reason.to_string();
+    };
+    let list = &reason[start + "combination of ".len()..];
+    let list = list.split(" (distance").next().unwrap_or(list);
+    let (shown, more) = match list.rfind(" and ") {
+        Some(k) => {
+            let n = list[k + 5..]
+                .split(' ')
+                .next()
+                .and_then(|n| n.parse::<usize>().ok())
+                .unwrap_or(0);
+            (&list[..k], n)
+        }
+        None => (list, 0),
+    };
+    let names: Vec<&str> = shown
+        .split(", ")
+        .map(|item| item.split(" (").next().unwrap_or(item).trim())
+        .filter(|n| !n.is_empty())
+        .collect();
+    let total = names.len() + more;
+    let mut s = String::from("cannot be told apart from ");
+    s += &names
+        .iter()
+        .take(PLAIN_NAMES)
+        .copied()
+        .collect::<Vec<_>>()
+        .join(", ");
+    if total > PLAIN_NAMES.min(names.len()) {
+        s += &format!(" and {} more", total - PLAIN_NAMES.min(names.len()));
+    }
+    if reason.contains("standard deviation") {
+        s = format!("too poorly determined: {s}");
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn reasons_in_plain_words_name_at_most_three() {
+        let r = "linear combination of link1.base.y (+0.7276), link3.base.x (+0.4), \
+                 link2.platform.x (+0.4), link4.base.x (+0.39), link6.base.y (-0.4503), \
+                 track3.origin.x (-0.13) and 2 more (distance 1.4e-16 from their span)";
+        // 6 shown + 2 more = 8 names; 3 named, 5 more.
+        assert_eq!(
+            fixed_in_plain_words(r),
+            "cannot be told apart from link1.base.y, link3.base.x, link2.platform.x and 5 more"
+        );
+        assert_eq!(
+            fixed_in_plain_words(
+                "linear combination of link1.platform.z (-1) (distance 1.4e-16 from their span)"
+            ),
+            "cannot be told apart from link1.platform.z"
+        );
+        let p = "predicted standard deviation 2.0e-2 exceeds 1e-3 (nearly a linear combination \
+                 of link2.platform.x (+0.8003), track2.origin.x (+0.4712) and 16 more; distance \
+                 8.6e-5 from their span)";
+        assert_eq!(
+            fixed_in_plain_words(p),
+            "too poorly determined: cannot be told apart from link2.platform.x, track2.origin.x \
+             and 16 more"
+        );
+        assert_eq!(fixed_in_plain_words("no effect"), "no effect");
+    }
+
+    #[test]
+    fn outliers_are_read_leniently_and_absent_lists_give_none() {
+        let doc = serde_json::json!({"outliers": [
+            {"id": "P3", "residual": 4.0e-4, "test": 9.5, "action": "removed"},
+            {"measurement": 7, "residual_um": 250.0}
+        ]});
+        let o = identification_outliers(&doc);
+        assert_eq!(o.len(), 2);
+        assert_eq!(o[0].id, "P3");
+        assert!((o[0].residual_um.unwrap() - 400.0).abs() < 1e-9);
+        assert_eq!(o[0].test, Some(9.5));
+        assert_eq!(o[0].action, "removed");
+        assert_eq!(o[1].id, "7");
+        assert_eq!(o[1].residual_um, Some(250.0));
+        assert_eq!(o[1].action, "flagged");
+        assert!(identification_outliers(&serde_json::json!({"rank": 3})).is_empty());
+    }
+}
