@@ -7,7 +7,7 @@ use crate::flags::{
     AngleArg, CalibrateArgs, Command, DemoArgs, PathKind, ReportArgs, SimulateArgs, SummaryFormat,
     ValidateArgs,
 };
-use crate::output::report::report_files;
+use crate::output::report::{compare_files, report_files};
 use anyhow::Context;
 use std::path::{Path, PathBuf};
 use tau_error::{
@@ -264,6 +264,33 @@ fn calibrate_inputs(a: &CalibrateArgs, model: &ErrorModel) -> Vec<(String, Strin
         ),
         ("tau version".into(), env!("CARGO_PKG_VERSION").to_string()),
     ]
+    .into_iter()
+    .chain(checksums(&[
+        ("measurements", Some(a.measurements.as_path())),
+        ("geometry", a.geometry.as_deref()),
+        ("validation", a.validation.as_deref()),
+        ("bounds", a.bounds.as_deref()),
+    ]))
+    .collect()
+}
+
+/// `LABEL sha256` and the SHA-256 of each file given (not standard input), for the inputs of
+/// a result: a report shows them, so that the files on disk can be checked against the run.
+pub fn checksums(files: &[(&str, Option<&Path>)]) -> Vec<(String, String)> {
+    files
+        .iter()
+        .filter_map(|(label, p)| {
+            let p = (*p)?;
+            if is_stdin(p) {
+                return None;
+            }
+            let bytes = std::fs::read(p).ok()?;
+            Some((
+                format!("{label} sha256"),
+                tau_error::checksum::sha256_hex(&bytes),
+            ))
+        })
+        .collect()
 }
 
 /// `tau validate`: the machine, the measurements and where the figures go.
@@ -328,29 +355,60 @@ impl ValidateJob {
     }
 }
 
-/// `tau report`: the result document and the report's folder.
+/// What `tau report` draws: one result, or two compared.
+pub enum ReportInput {
+    /// One result: the file and its document (for the lists it carries that the result type
+    /// does not read, such as the identification's outliers).
+    One(ResultFile, serde_json::Value),
+    /// Two results and how the texts name them.
+    Compare([(ResultFile, String); 2]),
+}
+
+/// `tau report`: the result document(s) and the report's folder.
 pub struct ReportJob {
-    /// The result.
-    pub result: ResultFile,
+    /// The result, or the two compared.
+    pub input: ReportInput,
     /// The report's folder.
     pub out: PathBuf,
     /// Overwrite an existing report.
     pub force: bool,
 }
 
+/// Reads a result file and its JSON document.
+fn result_file(path: &Path) -> anyhow::Result<(ResultFile, serde_json::Value)> {
+    let text = read_input_text(path)?;
+    let bad = |e: serde_json::Error| {
+        anyhow::anyhow!(
+            "{}:{}: not a calibration result: {e}",
+            input_name(path),
+            e.line()
+        )
+    };
+    let result = ResultFile::from_json_str(&text).map_err(bad)?;
+    let document = serde_json::from_str(&text).map_err(bad)?;
+    Ok((result, document))
+}
+
 impl ReportJob {
-    /// Reads the result file the flags name.
+    /// Reads the result file(s) the flags name.
     pub fn new(a: &ReportArgs) -> anyhow::Result<ReportJob> {
-        let text = read_input_text(&a.result)?;
-        let result = ResultFile::from_json_str(&text).map_err(|e| {
-            anyhow::anyhow!(
-                "{}:{}: not a calibration result: {e}",
-                input_name(&a.result),
-                e.line()
-            )
-        })?;
+        let input = match (&a.compare, &a.result) {
+            (Some(pair), _) => {
+                let [pa, pb] = pair.as_slice() else {
+                    anyhow::bail!("--compare takes two result files");
+                };
+                let (ra, _) = result_file(pa)?;
+                let (rb, _) = result_file(pb)?;
+                ReportInput::Compare([(ra, input_name(pa)), (rb, input_name(pb))])
+            }
+            (None, Some(p)) => {
+                let (r, d) = result_file(p)?;
+                ReportInput::One(r, d)
+            }
+            (None, None) => anyhow::bail!("give a result file, or --compare A B"),
+        };
         Ok(ReportJob {
-            result,
+            input,
             out: a.out.clone(),
             force: a.force,
         })
@@ -467,6 +525,17 @@ impl Files {
         self
     }
 
+    fn compare(mut self, flag: &'static str, dir: &Path) -> Files {
+        for file in compare_files(dir) {
+            self.outputs.push(Output {
+                flag,
+                given: dir.to_path_buf(),
+                file,
+            });
+        }
+        self
+    }
+
     /// Refuses (exit 2, before anything is read or written) two inputs on standard input, an
     /// output that is one of the inputs, and two outputs that are one file; a file is the same
     /// however its path is spelt: relative or absolute, through a symbolic or a hard link.
@@ -572,9 +641,15 @@ pub(crate) fn files(command: &Command) -> Files {
             .input("--geometry", a.geometry.as_deref())
             .input("--measurements", Some(&a.measurements))
             .output("--output", a.output.as_deref()),
-        Command::Report(a) => f
-            .input("RESULT", Some(&a.result))
-            .report("--out", Some(&a.out)),
+        Command::Report(a) => match &a.compare {
+            Some(pair) => f
+                .input("--compare", pair.first().map(PathBuf::as_path))
+                .input("--compare", pair.get(1).map(PathBuf::as_path))
+                .compare("--out", &a.out),
+            None => f
+                .input("RESULT", a.result.as_deref())
+                .report("--out", Some(&a.out)),
+        },
         Command::Demo(_) => f,
         Command::Path(a) => {
             let geometry = match &a.kind {

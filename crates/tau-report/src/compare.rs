@@ -187,7 +187,10 @@ mod tests {
         let html = compare_page(&d);
         assert_eq!(html.matches("class=\"significant\"").count(), 1);
         assert!(html.contains("1 of 2 parameters changed by more than 3 standard deviations"));
-        assert!(html.contains("<td>1000.0</td><td>100.0</td><td>10.0</td>"), "{html}");
+        assert!(
+            html.contains("<td>1000.0</td><td>100.0</td><td>10.0</td>"),
+            "{html}"
+        );
         assert!(html.contains("not computed: b.json carries no validation measurements"));
     }
 }

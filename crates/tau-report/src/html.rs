@@ -185,7 +185,11 @@ fn first_screen(out: &mut String, data: &ReportData, figures: &[Figure]) {
         opt_um(a.noise_floor_um)
     );
     if let Some(v) = &data.verdict {
-        let _ = writeln!(out, "<p class=\"rule\">Badge rule: {}.</p>", escape(&v.rule));
+        let _ = writeln!(
+            out,
+            "<p class=\"rule\">Badge rule: {}.</p>",
+            escape(&v.rule)
+        );
     }
     out.push_str(
         "<nav><a href=\"#workspace\">Workspace</a><a href=\"#trust\">Can I trust it</a>\
@@ -258,11 +262,16 @@ poses were thin the error is larger.</p>\n",
 
     let a = &data.accuracy;
     out.push_str("<h2 id=\"trust\">Can I trust it</h2>\n<h3>Measured against predicted</h3>\n");
-    out.push_str("<table class=\"trust\">\n<tr><th class=\"name\">validation RMS</th><th>um</th></tr>\n");
+    out.push_str(
+        "<table class=\"trust\">\n<tr><th class=\"name\">validation RMS</th><th>um</th></tr>\n",
+    );
     for (label, v) in [
         ("measured (calibrated geometry)", a.after_rms_um),
         ("predicted", a.predicted_rms_um),
-        ("  of which the estimate's uncertainty", a.predicted_estimation_um),
+        (
+            "  of which the estimate's uncertainty",
+            a.predicted_estimation_um,
+        ),
         ("  of which the measurement noise", a.noise_floor_um),
     ] {
         let _ = writeln!(

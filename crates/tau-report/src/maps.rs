@@ -20,7 +20,11 @@ const VIRIDIS: [(f64, [f64; 3]); 5] = [
 
 /// The colour of `t` in [0, 1] on the map's scale (viridis, linear between five stops).
 pub fn scale_colour(t: f64) -> String {
-    let t = if t.is_finite() { t.clamp(0.0, 1.0) } else { 0.0 };
+    let t = if t.is_finite() {
+        t.clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
     let k = VIRIDIS
         .windows(2)
         .position(|w| t <= w[1].0)
@@ -79,7 +83,14 @@ font-family=\"sans-serif\" font-size=\"13\" role=\"img\" aria-label=\"Validation
         );
         return out;
     }
-    let lo = 10f64.powf(values.iter().copied().fold(f64::INFINITY, f64::min).log10().floor());
+    let lo = 10f64.powf(
+        values
+            .iter()
+            .copied()
+            .fold(f64::INFINITY, f64::min)
+            .log10()
+            .floor(),
+    );
     let hi = 10f64
         .powf(values.iter().copied().fold(0.0, f64::max).log10().ceil())
         .max(lo * 10.0);
@@ -132,7 +143,11 @@ font-family=\"sans-serif\" font-size=\"13\" role=\"img\" aria-label=\"Validation
                 out,
                 "<text x=\"{}\" y=\"{:.1}\" text-anchor=\"end\" fill=\"{colour}\">{label} {v:.1}</text>",
                 w - right - 4.0,
-                if label == "noise floor" { y + 15.0 } else { y - 5.0 }
+                if label == "noise floor" {
+                    y + 15.0
+                } else {
+                    y - 5.0
+                }
             );
         }
     }
@@ -211,7 +226,7 @@ pub fn workspace_map(map: &MapData) -> String {
     let cell = panel_w / nx.max(1) as f64;
     let panel_h = cell * ny.max(1) as f64;
     let (left, top, gap) = (54.0, 40.0, 34.0);
-    let legend_h = 70.0;
+    let legend_h = 80.0;
     let w = left + slices as f64 * (panel_w + gap);
     let h = top + panel_h + 40.0 + legend_h;
     let mut out = format!(
@@ -352,26 +367,26 @@ font-family=\"sans-serif\" font-size=\"13\" role=\"img\" aria-label=\"Predicted 
         left + bar_w + 14.0,
         ly + 12.0
     );
-    let mx = left + bar_w + 14.0;
+    let (mx, my) = (left, ly + 28.0);
     let _ = writeln!(
         out,
         "<circle cx=\"{:.1}\" cy=\"{:.1}\" r=\"4\" fill=\"none\" stroke=\"black\" stroke-width=\"1.2\"/><text x=\"{:.1}\" y=\"{:.1}\">calibration pose ({})</text>\
 <path d=\"M{:.1} {:.1}l8 8m0 -8l-8 8\" stroke=\"#d6004d\" stroke-width=\"2\"/><text x=\"{:.1}\" y=\"{:.1}\">validation pose ({}), on the nearest slice</text>\
 <rect x=\"{:.1}\" y=\"{:.1}\" width=\"10\" height=\"10\" fill=\"#e8e8e8\" stroke=\"#999\"/><text x=\"{:.1}\" y=\"{:.1}\">not reached</text>",
         mx + 4.0,
-        ly + 30.0,
-        mx + 14.0,
-        ly + 34.0,
+        my + 26.0,
+        mx + 10.0,
+        my + 30.0,
         map.calibration_m.len(),
         mx + 180.0,
-        ly + 26.0,
+        my + 22.0,
         mx + 194.0,
-        ly + 34.0,
+        my + 30.0,
         map.validation_m.len(),
         mx + 500.0,
-        ly + 25.0,
+        my + 21.0,
         mx + 514.0,
-        ly + 34.0
+        my + 30.0
     );
     out.push_str("</svg>");
     out
@@ -411,8 +426,14 @@ mod tests {
         assert_eq!(svg.matches("class=\"cell\"").count(), 8);
         // The lowest (2 um) is the scale's bottom, the highest (6 um) its top.
         assert_eq!(map_range(&map()), Some((2.0, 6.0)));
-        assert!(svg.contains(&format!("fill=\"{}\"><title>x 1.000 m, y 0.000 m: 2.00 um", scale_colour(0.0))));
-        assert!(svg.contains(&format!("fill=\"{}\"><title>x 2.000 m, y 1.000 m: 6.00 um", scale_colour(1.0))));
+        assert!(svg.contains(&format!(
+            "fill=\"{}\"><title>x 1.000 m, y 0.000 m: 2.00 um",
+            scale_colour(0.0)
+        )));
+        assert!(svg.contains(&format!(
+            "fill=\"{}\"><title>x 2.000 m, y 1.000 m: 6.00 um",
+            scale_colour(1.0)
+        )));
         assert_eq!(svg.matches("not reached</title>").count(), 2);
         assert_eq!(svg.matches("class=\"calibration\"").count(), 3);
         assert_eq!(svg.matches("class=\"validation\"").count(), 1);
@@ -424,7 +445,12 @@ mod tests {
 
     #[test]
     fn the_validation_plot_has_one_dot_per_value_and_the_reference_lines() {
-        let svg = validation_plot(&[100.0, 200.0, 300.0], &[1.0, 2.0, 3.0], Some(2.2), Some(1.7));
+        let svg = validation_plot(
+            &[100.0, 200.0, 300.0],
+            &[1.0, 2.0, 3.0],
+            Some(2.2),
+            Some(1.7),
+        );
         assert_eq!(svg.matches("class=\"before\"").count(), 3);
         assert_eq!(svg.matches("class=\"after\"").count(), 3);
         assert_eq!(svg.matches("class=\"ref\"").count(), 2);

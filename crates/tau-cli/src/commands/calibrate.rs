@@ -6,6 +6,7 @@ use crate::output::summary::summary_text;
 use crate::output::{emit, outlier_warnings, pipeline_failure, spinner};
 use crate::values::CalibrateJob;
 use std::process::ExitCode;
+use tau_error::assess::accuracy;
 use tau_error::{ResultFile, calibrate, write_atomic};
 
 /// `tau calibrate`.
@@ -25,7 +26,13 @@ pub fn run(job: CalibrateJob) -> anyhow::Result<ExitCode> {
     if let Some((_, after)) = &run.validation {
         eprint!("{}", outlier_warnings(after));
     }
-    let result = ResultFile::from_run(&run, job.inputs);
+    let accuracy = accuracy(
+        &run,
+        &job.measurements,
+        job.validation.as_deref(),
+        job.options.noise.as_ref(),
+    );
+    let result = ResultFile::from_run(&run, job.inputs).with_accuracy(accuracy);
     let json = result.to_json_string()? + "\n";
     if let Some(p) = &job.output {
         write_atomic(p, json.as_bytes())?;
@@ -34,7 +41,7 @@ pub fn run(job: CalibrateJob) -> anyhow::Result<ExitCode> {
         write_atomic(p, run.geometry_json().as_bytes())?;
     }
     if let Some(dir) = &job.report {
-        let path = write_report(dir, &result, job.force)?;
+        let path = write_report(dir, &result, &serde_json::to_value(&result)?, job.force)?;
         eprintln!("report: {}", path.display());
     }
     match job.format {

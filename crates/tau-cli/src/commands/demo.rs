@@ -6,12 +6,13 @@ use crate::flags::SummaryFormat;
 use crate::output::pipeline_failure;
 use crate::output::report::write_report;
 use crate::output::summary::summary_text;
-use crate::values::DemoJob;
+use crate::values::{DemoJob, checksums};
 use anyhow::Context;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::IsTerminal;
 use std::path::Path;
 use std::process::ExitCode;
+use tau_error::assess::accuracy;
 use tau_error::plan::{self, Region};
 use tau_error::{
     ErrorModel, ErrorModelKind, IdentifyOptions, Perturbation, ResidualKind, ResultFile, calibrate,
@@ -108,7 +109,14 @@ pub fn run(job: &DemoJob) -> anyhow::Result<ExitCode> {
         ("validation".into(), format!("validation.csv ({} poses)", vs.len())),
         ("noise".into(), format!("tracker sigma {tracker_sigma_um} um per axis, encoder sigma {encoder_sigma_um} um")),
         ("tau version".into(), env!("CARGO_PKG_VERSION").to_string()),
-    ];
+    ]
+    .into_iter()
+    .chain(checksums(&[
+        ("measurements.csv", Some(&dir.join("measurements.csv"))),
+        ("validation.csv", Some(&dir.join("validation.csv"))),
+        ("true-geometry.json", Some(&dir.join("true-geometry.json"))),
+    ]))
+    .collect();
     let opts = IdentifyOptions::default();
     let mut runs = Vec::new();
     for kind in [ErrorModelKind::Link6, ErrorModelKind::Full] {
@@ -117,7 +125,13 @@ pub fn run(job: &DemoJob) -> anyhow::Result<ExitCode> {
         let run = calibrate(model, &ms, Some(&vs), &opts).map_err(pipeline_failure)?;
         let mut file_inputs = inputs.clone();
         file_inputs.push(("error model".into(), run.model.name().to_string()));
-        let file = ResultFile::from_run(&run, file_inputs);
+        // The demo knows its noise: the floor is the simulated one.
+        let file = ResultFile::from_run(&run, file_inputs).with_accuracy(accuracy(
+            &run,
+            &ms,
+            Some(&vs),
+            Some(&job.noise),
+        ));
         write_text(
             dir,
             &format!("result-{}.json", kind.as_str()),
@@ -133,7 +147,12 @@ pub fn run(job: &DemoJob) -> anyhow::Result<ExitCode> {
     }
     bar.set_message("writing the report");
     let (full_run, full_file) = &runs[1];
-    let page = write_report(&dir.join("report"), full_file, true)?;
+    let page = write_report(
+        &dir.join("report"),
+        full_file,
+        &serde_json::to_value(full_file)?,
+        true,
+    )?;
     bar.inc(1);
     bar.finish_and_clear();
 

@@ -88,8 +88,15 @@ noise part is predicted when neither is known).";
 pub(super) const REPORT_EXAMPLES: &str = "\
 Examples:
   tau report result.json --out report/
+  tau report --compare before.json after.json --out comparison/
 
-Writes report/report.html (self-contained, opens from disk) and one SVG per figure.";
+Writes report/report.html (self-contained, opens from disk, no script) and one SVG per figure:
+first the verdict with its badge and rule, the validated accuracy before and after against the
+prediction and the noise floor, and the validation errors per pose; then the predicted error
+over the workspace, the trust section, the advice (rules in docs/report.md) and an appendix.
+--compare writes DIR/compare.html: the parameters both estimate, their change, the combined
+standard deviation and the changes above 3 sigma (also printed), and each calibration's
+accuracy on the other's validation set.";
 
 /// Flags of `tau simulate`.
 #[derive(Debug, Args)]
@@ -227,7 +234,12 @@ pub struct ValidateArgs {
 #[derive(Debug, Args)]
 pub struct ReportArgs {
     /// A result file written by `tau calibrate --output` (`-`: standard input).
-    pub result: PathBuf,
+    #[arg(required_unless_present = "compare", conflicts_with = "compare")]
+    pub result: Option<PathBuf>,
+    /// Compare two result files of one machine instead (writes DIR/compare.html): parameter
+    /// changes with their significance, each on the other's validation set.
+    #[arg(long, num_args = 2, value_names = ["A", "B"])]
+    pub compare: Option<Vec<PathBuf>>,
     /// Folder to write the report into (created if missing).
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,

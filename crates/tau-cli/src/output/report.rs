@@ -1,10 +1,19 @@
 //! A calibration result drawn as an HTML page with SVG plots (`tau report`, `--report DIR`,
-//! `tau demo`): the result document's numbers as tau-report's data, and the files.
+//! `tau demo`): the result document's numbers, its verdict and advice ([`tau_error::assess`])
+//! as tau-report's data, and the files; and the page comparing two results
+//! (`tau report --compare`).
 
 use anyhow::Context;
 use std::path::{Path, PathBuf};
+use tau_error::assess::{
+    self, Evidence, IdentificationOutlier, fixed_in_plain_words, identification_outliers,
+};
 use tau_error::{ResultFile, write_atomic};
-use tau_report::{FixedRow, ParameterRow, ReportData, html};
+use tau_report::compare::{ChangeRow, CompareData, CrossRow, compare_page};
+use tau_report::{
+    AccuracyFigures, AdviceRow, FixedRow, MapData, OutlierRow, ParameterRow, ReportData,
+    VerdictData, html,
+};
 
 fn norms_um(v: &[[f64; 3]], scale: f64) -> Vec<f64> {
     v.iter()
@@ -12,8 +21,14 @@ fn norms_um(v: &[[f64; 3]], scale: f64) -> Vec<f64> {
         .collect()
 }
 
-/// The report's data from a result file.
-pub fn report_data(r: &ResultFile) -> ReportData {
+/// The identification outliers of a result document (its `outliers` list, when the
+/// identification wrote one).
+pub fn document_outliers(document: &serde_json::Value) -> Vec<IdentificationOutlier> {
+    identification_outliers(document)
+}
+
+/// The report's data from a result file and the identification outliers its document lists.
+pub fn report_data(r: &ResultFile, outliers: Vec<IdentificationOutlier>) -> ReportData {
     let c = &r.calibration;
     let free: Vec<usize> = (0..c.parameters.len())
         .filter(|&i| !c.parameters[i].fixed)
@@ -36,7 +51,7 @@ pub fn report_data(r: &ResultFile) -> ReportData {
     let mut summary = vec![
         (
             "error model".to_string(),
-            format!("{:?}", c.error_model).to_lowercase(),
+            c.error_model.as_str().to_string(),
         ),
         ("measurements".to_string(), c.measurements.to_string()),
         (
@@ -71,25 +86,56 @@ pub fn report_data(r: &ResultFile) -> ReportData {
             ),
         ),
     ];
-    if let (Some(b), Some(a)) = (&r.validation_before, &r.validation_after) {
-        summary.push((
-            "validation TCP error RMS nominal -> calibrated".to_string(),
-            format!(
-                "{:.3} um -> {:.3} um ({} poses)",
-                b.rms_um, a.rms_um, a.poses
-            ),
-        ));
-        summary.push((
-            "validation TCP error max nominal -> calibrated".to_string(),
-            format!("{:.3} um -> {:.3} um", b.max_um, a.max_um),
-        ));
-    }
     for w in &c.warnings {
         summary.push(("warning".to_string(), w.clone()));
     }
+    let evidence = Evidence::from_result(r, outliers.clone());
+    let verdict = assess::verdict(&evidence);
+    let advice = assess::advise(&evidence);
+    let acc = r.accuracy.as_ref();
+    let prediction = acc.and_then(|a| a.predicted_validation.as_ref());
+    let after = r.validation_after.as_ref();
+    let accuracy = AccuracyFigures {
+        poses: evidence.validation_poses,
+        before_rms_um: evidence.before_rms_um,
+        before_max_um: evidence.before_max_um,
+        after_rms_um: evidence.after_rms_um,
+        after_max_um: evidence.after_max_um,
+        without_outliers: after.and_then(|v| {
+            v.without_outliers
+                .as_ref()
+                .map(|w| (w.rms_um, w.max_um, v.outliers.len()))
+        }),
+        predicted_rms_um: evidence.predicted_rms_um,
+        predicted_estimation_um: prediction.map(|p| p.predicted_estimation_rms_um),
+        noise_floor_um: evidence.noise_floor_um,
+        noise_source: match acc.map(|a| a.noise_source) {
+            Some(assess::NoiseSource::Given) => "from the given noise".to_string(),
+            Some(assess::NoiseSource::Residuals) => "estimated from the residuals".to_string(),
+            None => String::new(),
+        },
+    };
+    let workspace = acc.and_then(|a| {
+        a.workspace.as_ref().map(|m| MapData {
+            x_m: m.x_m.clone(),
+            y_m: m.y_m.clone(),
+            z_m: m.z_m.clone(),
+            std_um: m.std_um.clone(),
+            calibration_m: a.calibration_tcp_m.clone(),
+            validation_m: a.validation_measurements.iter().map(|v| v.tcp_m).collect(),
+        })
+    });
+    let mut notes: Vec<String> = acc.map(|a| a.notes.clone()).unwrap_or_default();
+    if acc.is_none() {
+        notes.push(
+            "this result file has no accuracy section (written by an older tau): no prediction, \
+             no noise floor, no workspace map"
+                .to_string(),
+        );
+    }
     ReportData {
-        title: format!("Calibration report: {}", r.inputs_value("error model")),
-        error_model: r.inputs_value("error model"),
+        title: format!("Calibration report: {}", c.error_model.as_str()),
+        error_model: c.error_model.as_str().to_string(),
         parameters: free
             .iter()
             .map(|&i| {
@@ -107,7 +153,7 @@ pub fn report_data(r: &ResultFile) -> ReportData {
             .iter()
             .map(|f| FixedRow {
                 name: f.name.clone(),
-                reason: f.reason.clone(),
+                reason: fixed_in_plain_words(&f.reason),
             })
             .collect(),
         correlation_names: free.iter().map(|&i| c.parameters[i].name.clone()).collect(),
@@ -121,19 +167,59 @@ pub fn report_data(r: &ResultFile) -> ReportData {
             .as_ref()
             .map(|v| norms_um(&v.per_pose_um, 1.0))
             .unwrap_or_default(),
-        validation_after_um: r
-            .validation_after
-            .as_ref()
+        validation_after_um: after
             .map(|v| norms_um(&v.per_pose_um, 1.0))
             .unwrap_or_default(),
         trace: c.stats.trace.clone(),
         summary,
         inputs: r.inputs.clone(),
+        verdict: Some(VerdictData {
+            badge: verdict.badge.as_str().to_string(),
+            reason: verdict.reason,
+            rule: verdict.rule,
+            sentence: verdict.sentence,
+        }),
+        accuracy,
+        workspace,
+        validation_outliers: after
+            .map(|v| {
+                v.outliers
+                    .iter()
+                    .map(|o| OutlierRow {
+                        pose: o.label.clone(),
+                        error_um: Some(o.error_um),
+                        test: format!("above the threshold {:.1} um", o.threshold_um),
+                        action: "kept in the headline figures; shown without beside".to_string(),
+                    })
+                    .collect()
+            })
+            .unwrap_or_default(),
+        identification_outliers: outliers
+            .iter()
+            .map(|o| OutlierRow {
+                pose: o.id.clone(),
+                error_um: o.residual_um,
+                test: o
+                    .test
+                    .map_or(String::new(), |t| format!("test value {t:.2}")),
+                action: o.action.clone(),
+            })
+            .collect(),
+        advice: advice
+            .into_iter()
+            .map(|a| AdviceRow {
+                rule: a.rule,
+                text: a.text,
+            })
+            .collect(),
+        notes,
     }
 }
 
 /// The report's page in its folder.
 const PAGE: &str = "report.html";
+/// The comparison's page in its folder.
+const COMPARE_PAGE: &str = "compare.html";
 
 /// Every file [`write_report`] writes into `dir`: the page and one SVG per figure.
 pub fn report_files(dir: &Path) -> Vec<PathBuf> {
@@ -146,10 +232,12 @@ pub fn report_files(dir: &Path) -> Vec<PathBuf> {
         .collect()
 }
 
-/// Writes `report.html` and one SVG per figure into `dir` (created if missing); refuses to
-/// overwrite an existing report unless `force`. Returns the page's path.
-pub fn write_report(dir: &Path, result: &ResultFile, force: bool) -> anyhow::Result<PathBuf> {
-    let page = dir.join(PAGE);
+/// Every file [`write_compare`] writes into `dir`.
+pub fn compare_files(dir: &Path) -> Vec<PathBuf> {
+    vec![dir.join(COMPARE_PAGE)]
+}
+
+fn prepare(dir: &Path, page: &Path, force: bool) -> anyhow::Result<()> {
     if page.exists() && !force {
         anyhow::bail!("{} exists; add --force to overwrite it", page.display());
     }
@@ -157,11 +245,77 @@ pub fn write_report(dir: &Path, result: &ResultFile, force: bool) -> anyhow::Res
         std::fs::create_dir(dir)
             .with_context(|| format!("cannot create folder {}", dir.display()))?;
     }
-    let data = report_data(result);
+    Ok(())
+}
+
+/// Writes `report.html` and one SVG per figure into `dir` (created if missing); refuses to
+/// overwrite an existing report unless `force`. `document` is the result as JSON, for the
+/// identification outliers it may list. Returns the page's path.
+pub fn write_report(
+    dir: &Path,
+    result: &ResultFile,
+    document: &serde_json::Value,
+    force: bool,
+) -> anyhow::Result<PathBuf> {
+    let page = dir.join(PAGE);
+    prepare(dir, &page, force)?;
+    let data = report_data(result, document_outliers(document));
     let figures = html::figures(&data)?;
     for f in &figures {
         write_atomic(&dir.join(format!("{}.svg", f.stem)), f.svg.as_bytes())?;
     }
     write_atomic(&page, html::page(&data, &figures).as_bytes())?;
     Ok(page)
+}
+
+/// The comparison page's data of `a` and `b`, named `names`.
+pub fn compare_data(a: &ResultFile, b: &ResultFile, names: [&str; 2]) -> CompareData {
+    let c = assess::compare(a, b, names);
+    CompareData {
+        title: format!("Two calibrations compared: {} and {}", names[0], names[1]),
+        names: [names[0].to_string(), names[1].to_string()],
+        error_models: c.error_models.clone(),
+        sigmas: assess::compare::SIGNIFICANT_SIGMAS,
+        rows: c
+            .parameters
+            .iter()
+            .map(|p| ChangeRow {
+                name: p.name.clone(),
+                unit: p.unit.clone(),
+                a: p.a,
+                b: p.b,
+                change: p.change,
+                std: p.std,
+                significance: p.significance,
+            })
+            .collect(),
+        significant: c.significant.clone(),
+        estimated_in_one: c.estimated_in_one.clone(),
+        cross: c
+            .cross
+            .iter()
+            .map(|x| CrossRow {
+                label: x.label.clone(),
+                figures: x.figures,
+                own_rms_um: x.own_rms_um,
+                note: x.note.clone(),
+            })
+            .collect(),
+    }
+}
+
+/// Writes `compare.html` into `dir` (created if missing); refuses to overwrite it unless
+/// `force`. Returns the page's path and the names of the significant changes.
+pub fn write_compare(
+    dir: &Path,
+    a: &ResultFile,
+    b: &ResultFile,
+    names: [&str; 2],
+    force: bool,
+) -> anyhow::Result<(PathBuf, Vec<String>)> {
+    let page = dir.join(COMPARE_PAGE);
+    prepare(dir, &page, force)?;
+    let data = compare_data(a, b, names);
+    write_atomic(&page, compare_page(&data).as_bytes())?;
+    Ok((page, data.significant))
 }

@@ -17,8 +17,8 @@
 //! The number of poses of `thin-region` assumes the estimation error falls as
 //! `1 / sqrt(poses)` near the added poses (a set of `M` poses grown to `M'` scales the
 //! covariance by `M / M'`): to bring `e_max` to the target takes `M' = M (e_max/target)^2`.
-//! The target, half the noise floor, keeps the estimation's share of the validated RMS below
-//! `sqrt(1 + 0.25) - 1 = 12 %`.
+//! The target, the noise floor, keeps the estimation's share of the validated RMS below
+//! `sqrt(1 + 1) - 1 = 41 %` everywhere on the map.
 
 use super::accuracy::WorkspaceMap;
 use super::evidence::{Evidence, ThinRegion};
@@ -32,7 +32,7 @@ pub const MISFIT_OF_FLOOR: f64 = 3.0;
 /// `ill-conditioned` fires above this condition number.
 pub const MAX_CONDITION: f64 = 1e4;
 /// The target of the predicted workspace error, as a fraction of the noise floor.
-pub const REGION_TARGET_OF_FLOOR: f64 = 0.5;
+pub const REGION_TARGET_OF_FLOOR: f64 = 1.0;
 /// Outliers named in one advice item at most (the rest are counted).
 const MAX_NAMED: usize = 5;
 
@@ -73,21 +73,30 @@ pub fn thin_regions(map: &WorkspaceMap, target_um: f64) -> Vec<ThinRegion> {
         let mut x = [f64::INFINITY, f64::NEG_INFINITY];
         let mut y = [f64::INFINITY, f64::NEG_INFINITY];
         let mut max_um = 0.0f64;
+        let mut worst_m = [0.0; 2];
+        let (mut above, mut reached) = (0usize, 0usize);
         for (r, row) in slice.iter().enumerate() {
             for (c, v) in row.iter().enumerate() {
+                reached += usize::from(v.is_some());
                 if let Some(v) = v.filter(|v| *v > target_um) {
+                    above += 1;
                     x = [x[0].min(map.x_m[c]), x[1].max(map.x_m[c])];
                     y = [y[0].min(map.y_m[r]), y[1].max(map.y_m[r])];
-                    max_um = max_um.max(v);
+                    if v > max_um {
+                        max_um = v;
+                        worst_m = [map.x_m[c], map.y_m[r]];
+                    }
                 }
             }
         }
-        if max_um > 0.0 {
+        if above > 0 {
             out.push(ThinRegion {
                 z_m: map.z_m[s],
                 x_m: x,
                 y_m: y,
                 max_um,
+                worst_m,
+                share: above as f64 / reached as f64,
             });
         }
     }
@@ -241,16 +250,20 @@ pub fn advise(e: &Evidence) -> Vec<Advice> {
             out.push(item(
                 "thin-region",
                 format!(
-                    "At z = {:.3} m the predicted TCP error reaches {} um (target {} um, half the \
-                     noise floor) in x {:.3}..{:.3} m, y {:.3}..{:.3} m: add about {n} poses \
-                     there (tau plan --target-um).",
+                    "At z = {:.3} m the predicted TCP error exceeds the target {} um (the noise \
+                     floor) on {:.0} % of the map (x {:.3}..{:.3} m, y {:.3}..{:.3} m), up to {} \
+                     um at x {:.3} m, y {:.3} m: add about {n} poses around there (tau plan \
+                     --target-um).",
                     r.z_m,
-                    um(r.max_um),
                     um(t),
+                    r.share * 100.0,
                     r.x_m[0],
                     r.x_m[1],
                     r.y_m[0],
-                    r.y_m[1]
+                    r.y_m[1],
+                    um(r.max_um),
+                    r.worst_m[0],
+                    r.worst_m[1]
                 ),
             ));
         }
@@ -482,6 +495,9 @@ mod tests {
         assert_eq!(r[0].x_m, [1.5, 2.0]);
         assert_eq!(r[0].y_m, [0.5, 0.5]);
         assert_eq!(r[0].max_um, 17.4);
+        assert_eq!(r[0].worst_m, [2.0, 0.5]);
+        // 2 of the slice's 5 reached points.
+        assert_eq!(r[0].share, 0.4);
     }
 
     #[test]
@@ -495,6 +511,12 @@ mod tests {
         // 17.4 is twice the target 8.7: 60 ((2)^2 - 1) = 180 poses.
         assert!(a[0].text.contains("add about 180 poses"), "{}", a[0].text);
         assert!(a[0].text.contains("z = 1.400 m") && a[0].text.contains("x 1.500..2.000 m"));
+        assert!(
+            a[0].text.contains("on 40 % of the map")
+                && a[0].text.contains("up to 17.4 um at x 2.000 m, y 0.500 m"),
+            "{}",
+            a[0].text
+        );
     }
 
     #[test]

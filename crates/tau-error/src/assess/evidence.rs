@@ -40,6 +40,10 @@ pub struct ThinRegion {
     pub y_m: [f64; 2],
     /// The largest predicted error there, micrometres.
     pub max_um: f64,
+    /// Where it is largest: x, y (metres).
+    pub worst_m: [f64; 2],
+    /// The share of the slice's reached points above the target (0 to 1).
+    pub share: f64,
 }
 
 /// The facts of a calibration the verdict and the advice use.

@@ -15,6 +15,7 @@ pub use accuracy::{
 pub use advice::{Advice, advise, poses_to_add, thin_regions};
 pub use compare::{Comparison, CrossValidation, ParameterChange, compare};
 pub use evidence::{
-    Evidence, FlaggedPose, IdentificationOutlier, ThinRegion, identification_outliers,
+    Evidence, FlaggedPose, IdentificationOutlier, ThinRegion, fixed_in_plain_words,
+    identification_outliers,
 };
 pub use verdict::{Badge, Verdict, verdict};
