@@ -178,11 +178,13 @@ fn noisy_calibration_writes_a_report_and_report_redraws_it() {
     );
     assert_eq!(r.code, 0, "{r:?}");
     let html = std::fs::read_to_string(d.path().join("rep/report.html")).unwrap();
-    assert_eq!(html.matches("<svg").count(), 5);
+    // Seven figures: validation, workspace map, residuals, histogram, correlation, singular
+    // values, convergence.
+    assert_eq!(html.matches("<svg").count(), 7);
     assert!(html.contains("L2_2"));
     let mut svgs = files(&d.path().join("rep"));
     svgs.retain(|f| f.ends_with(".svg"));
-    assert_eq!(svgs.len(), 5);
+    assert_eq!(svgs.len(), 7);
     // A second report into the same folder needs --force.
     let r = tau(d.path(), &["report", "result.json", "--out", "rep"]);
     assert_eq!(r.code, 2, "{r:?}");

@@ -45,7 +45,10 @@ fn demo_writes_a_report_with_real_plots_and_calibration_improves_accuracy() {
     );
     let html = std::fs::read_to_string(run.join("report/report.html")).unwrap();
     for section in [
-        "Summary",
+        "Accuracy over the workspace",
+        "Can I trust it",
+        "What next",
+        "Summary of the identification",
         "Parameters (full)",
         "Fixed parameters",
         "Correlation matrix",
@@ -55,7 +58,7 @@ fn demo_writes_a_report_with_real_plots_and_calibration_improves_accuracy() {
         "Solver convergence",
         "Inputs",
     ] {
-        assert!(html.contains(&format!("<h2>{section}</h2>")), "{section}");
+        assert!(html.contains(&format!(">{section}</h")), "{section}");
     }
     // Each figure has data drawn: rectangles (bars, cells) or lines and points.
     for (stem, element, at_least) in [

@@ -1,0 +1,391 @@
+//! The report answers the engineer's questions first (issue 15): the verdict, the badge, the
+//! figures and the validation plot at the top; then the workspace map, the trust section, the
+//! advice and the appendix; and `tau report --compare` on two calibrations.
+
+use serde_json::Value;
+use std::path::Path;
+use tau_tests::{tau, temp_dir, write};
+
+fn read(p: &Path) -> String {
+    std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+}
+
+fn json(p: &Path) -> Value {
+    serde_json::from_str(&read(p)).unwrap()
+}
+
+fn at(html: &str, needle: &str) -> usize {
+    html.find(needle)
+        .unwrap_or_else(|| panic!("{needle:?} not in the page"))
+}
+
+fn demo(dir: &Path, out: &str, seed: &str) {
+    let r = tau(dir, &["demo", "--out", out, "--seed", seed, "--quiet"]);
+    assert_eq!(r.code, 0, "{r:?}");
+}
+
+#[test]
+fn the_demo_reports_first_screen_holds_verdict_badge_figures_and_plot() {
+    let d = temp_dir();
+    demo(d.path(), "run", "2026");
+    let run = d.path().join("run");
+    let html = read(&run.join("report/report.html"));
+    let result = json(&run.join("result-full.json"));
+    let after = &result["validation_after"];
+    let before = &result["validation_before"];
+    // The first screen comes before every other section and is short: badge, verdict,
+    // figures and the validation plot all before the workspace section, within the first
+    // 4 % of the page.
+    let workspace = at(&html, "<h2 id=\"workspace\">");
+    for id in [
+        "id=\"badge\"",
+        "id=\"verdict\"",
+        "id=\"figures\"",
+        "<figure id=\"validation\">",
+        "Badge rule: pass: validated RMS within 1.3x the predicted RMS",
+    ] {
+        let k = at(&html, id);
+        assert!(
+            k < workspace && k < html.len() / 25,
+            "{id} at {k} of {}",
+            html.len()
+        );
+    }
+    // The figures are the result file's, rounded as shown.
+    let rms = after["rms_um"].as_f64().unwrap();
+    let max = after["max_um"].as_f64().unwrap();
+    let poses = after["poses"].as_u64().unwrap();
+    let sentence = &html[at(&html, "id=\"verdict\">")..];
+    let sentence = &sentence[..sentence.find("</p>").unwrap()];
+    assert!(
+        sentence.contains(&format!(
+            "{rms:.1} um RMS ({max:.1} um max) on {poses} validation poses"
+        )),
+        "{sentence}"
+    );
+    assert!(sentence.contains(&format!(
+        "down from {:.0} um RMS",
+        before["rms_um"].as_f64().unwrap()
+    )));
+    let floor = result["accuracy"]["noise_floor_um"].as_f64().unwrap();
+    assert!(sentence.contains(&format!("noise alone gives {floor:.1} um")));
+    // The floor of 10 um per axis tracker noise and 1 um encoder noise: about sqrt(3) 10.
+    assert!((floor - 17.3).abs() < 1.0, "{floor}");
+    // The badge follows the rule from the file's numbers.
+    let predicted = result["accuracy"]["predicted_validation"]["predicted_rms_um"]
+        .as_f64()
+        .unwrap();
+    let ratio = rms / predicted;
+    let badge = if ratio > 2.0 {
+        "fail"
+    } else if ratio <= 1.3 && after.get("outliers").is_none() {
+        "pass"
+    } else {
+        "attention"
+    };
+    assert!(
+        html.contains(&format!("<span class=\"badge {badge}\" id=\"badge\">")),
+        "ratio {ratio}"
+    );
+    assert!(html.contains(&format!("is {ratio:.2}x the predicted {predicted:.1} um")));
+    // The plot: one dot per validation pose before and after.
+    let plot = &html[at(&html, "<figure id=\"validation\">")..];
+    let plot = &plot[..plot.find("</figure>").unwrap()];
+    assert_eq!(plot.matches("class=\"before\"").count(), poses as usize);
+    assert_eq!(plot.matches("class=\"after\"").count(), poses as usize);
+    // The sections, in order, the appendix collapsed below the rest.
+    let order: Vec<usize> = [
+        "<h2 id=\"workspace\">",
+        "<figure id=\"workspace-map\">",
+        "<h2 id=\"trust\">",
+        "Measured against predicted",
+        "<h2 id=\"next\">",
+        "<details id=\"appendix\">",
+        ">Parameters (full)</h3>",
+        ">Fixed parameters</h3>",
+        "<figure id=\"correlation\">",
+        "<figure id=\"singular-values\">",
+        "<figure id=\"convergence\">",
+        ">Inputs</h3>",
+    ]
+    .iter()
+    .map(|s| at(&html, s))
+    .collect();
+    assert!(order.windows(2).all(|w| w[0] < w[1]), "{order:?}");
+    assert!(!html.contains("<details open"));
+    // Fixed parameters in plain words, at most three names each; the full text stays in the
+    // JSON.
+    assert!(!html.contains("linear combination"));
+    let fixed = result["fixed"].as_array().unwrap();
+    assert!(fixed.len() > 10);
+    for f in fixed {
+        let name = f["name"].as_str().unwrap();
+        let row = &html[at(
+            &html,
+            &format!("<td class=\"name\">{name}</td><td class=\"name\">"),
+        )..];
+        let reason = &row[row.find("</td><td class=\"name\">").unwrap() + 22..];
+        let reason = &reason[..reason.find("</td>").unwrap()];
+        assert!(reason.starts_with("cannot be told apart from "), "{reason}");
+        let names = reason["cannot be told apart from ".len()..]
+            .split(" and ")
+            .next()
+            .unwrap();
+        assert!(names.split(", ").count() <= 3, "{reason}");
+    }
+    // The workspace map: three slices, every calibration and validation pose drawn once.
+    let map = read(&run.join("report/workspace.svg"));
+    assert_eq!(map.matches("class=\"slice\"").count(), 3);
+    let cal = result["measurements"].as_u64().unwrap() as usize;
+    assert_eq!(map.matches("class=\"calibration\"").count(), cal);
+    assert_eq!(map.matches("class=\"validation\"").count(), poses as usize);
+    let ws = &result["accuracy"]["workspace"];
+    let cells = ws["x_m"].as_array().unwrap().len() * ws["y_m"].as_array().unwrap().len() * 3;
+    assert_eq!(map.matches("class=\"cell\"").count(), cells);
+    // The legend spans the map's values.
+    let values: Vec<f64> = ws["std_um"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .flat_map(|s| s.as_array().unwrap().iter())
+        .flat_map(|r| r.as_array().unwrap().iter())
+        .filter_map(|v| v.as_f64())
+        .collect();
+    let hi = values.iter().copied().fold(0.0, f64::max);
+    assert!(map.contains(&format!(">{hi:.1}</text>")), "legend top {hi}");
+    assert!((hi - ws["max_um"].as_f64().unwrap()).abs() < 1e-9);
+    // Inputs with their checksums: the SHA-256 of the files on disk.
+    for file in ["measurements.csv", "validation.csv"] {
+        let row = format!("<tr><th>{file} sha256</th><td>");
+        let k = at(&html, &row) + row.len();
+        let digest = &html[k..k + 64];
+        assert!(digest.chars().all(|c| c.is_ascii_hexdigit()), "{digest}");
+    }
+    // No script and nothing loaded from elsewhere; a viewport for phones.
+    assert!(!html.contains("<script") && !html.contains(" src=") && !html.contains("<link"));
+    assert!(html.contains("name=\"viewport\""));
+}
+
+#[test]
+fn calibrate_report_of_a_simpler_model_advises_full_and_report_redraws_it() {
+    let d = temp_dir();
+    demo(d.path(), "run", "2026");
+    let run = d.path().join("run");
+    let args = [
+        "calibrate",
+        "--measurements",
+        "measurements.csv",
+        "--validation",
+        "validation.csv",
+        "--error-model",
+        "link6",
+        "--tracker-sigma-um",
+        "10",
+        "--encoder-sigma-um",
+        "1",
+        "--output",
+        "r6.json",
+        "--report",
+        "rep6",
+    ];
+    let r = tau(&run, &args);
+    assert_eq!(r.code, 0, "{r:?}");
+    let html = read(&run.join("rep6/report.html"));
+    for id in [
+        "id=\"badge\"",
+        "id=\"verdict\"",
+        "<figure id=\"validation\">",
+        "<figure id=\"workspace-map\">",
+        "<h2 id=\"trust\">",
+        "<h2 id=\"next\">",
+        "<details id=\"appendix\">",
+    ] {
+        at(&html, id);
+    }
+    // link6 leaves hundreds of micrometres against a floor of about 17: use-full, and a fail
+    // badge (the validation is far above the prediction).
+    let result = json(&run.join("r6.json"));
+    let rms = result["validation_after"]["rms_um"].as_f64().unwrap();
+    let floor = result["accuracy"]["noise_floor_um"].as_f64().unwrap();
+    assert!(rms > 3.0 * floor, "{rms} {floor}");
+    assert!(html.contains("[use-full]"));
+    assert!(html.contains(&format!(
+        "The model `link6` leaves {rms:.0} um RMS on validation"
+    )));
+    assert!(html.contains("<span class=\"badge fail\""));
+    // The checksums of the files read.
+    assert!(html.contains("<tr><th>measurements sha256</th>"));
+    assert!(html.contains("<tr><th>validation sha256</th>"));
+    // tau report draws the same page from the file.
+    let r = tau(&run, &["report", "r6.json", "--out", "again"]);
+    assert_eq!(r.code, 0, "{r:?}");
+    assert_eq!(html, read(&run.join("again/report.html")));
+}
+
+#[test]
+fn a_gross_validation_error_is_in_the_trust_section_and_the_advice() {
+    let d = temp_dir();
+    demo(d.path(), "run", "2026");
+    let run = d.path().join("run");
+    // Move validation pose 5 (line 6) by 2 mm in x.
+    let text = read(&run.join("validation.csv"));
+    let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
+    let mut cols: Vec<String> = lines[5].split(',').map(str::to_string).collect();
+    cols[0] = (cols[0].parse::<f64>().unwrap() + 2e-3).to_string();
+    lines[5] = cols.join(",");
+    write(&run, "bad-validation.csv", &(lines.join("\n") + "\n"));
+    let r = tau(
+        &run,
+        &[
+            "calibrate",
+            "--measurements",
+            "measurements.csv",
+            "--validation",
+            "bad-validation.csv",
+            "--error-model",
+            "full",
+            "--report",
+            "rep",
+        ],
+    );
+    assert_eq!(r.code, 0, "{r:?}");
+    let html = read(&run.join("rep/report.html"));
+    let trust = &html[at(&html, "<h2 id=\"trust\">")..at(&html, "<h2 id=\"next\">")];
+    assert!(trust.contains("1 validation pose(s) flagged"), "{trust}");
+    assert!(
+        trust.contains("bad-validation.csv:6: measurement 5"),
+        "{trust}"
+    );
+    let next = &html[at(&html, "<h2 id=\"next\">")..at(&html, "<details")];
+    assert!(next.contains("[remeasure-outliers]") && next.contains("bad-validation.csv:6"));
+    // Without a given noise the floor is estimated, and the advice says so.
+    assert!(next.contains("[noise-unknown]"));
+    assert!(
+        html.contains("<span class=\"badge attention\"")
+            || html.contains("<span class=\"badge fail\"")
+    );
+    assert!(html.contains("calibrated, without 1 outlier(s)"));
+}
+
+#[test]
+fn compare_names_the_parameters_changed_by_more_than_three_sigma() {
+    let d = temp_dir();
+    demo(d.path(), "a", "2026");
+    demo(d.path(), "b", "7");
+    let r = tau(
+        d.path(),
+        &[
+            "report",
+            "--compare",
+            "a/result-full.json",
+            "b/result-full.json",
+            "--out",
+            "cmp",
+        ],
+    );
+    assert_eq!(r.code, 0, "{r:?}");
+    // The significant set computed here from the two files.
+    let (a, b) = (
+        json(&d.path().join("a/result-full.json")),
+        json(&d.path().join("b/result-full.json")),
+    );
+    let estimated = |v: &Value| -> Vec<(String, f64, f64)> {
+        v["parameters"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|p| !p["fixed"].as_bool().unwrap() && p["std"].is_f64())
+            .map(|p| {
+                (
+                    p["name"].as_str().unwrap().to_string(),
+                    p["estimate"].as_f64().unwrap(),
+                    p["std"].as_f64().unwrap(),
+                )
+            })
+            .collect()
+    };
+    let eb = estimated(&b);
+    let mut want: Vec<String> = estimated(&a)
+        .into_iter()
+        .filter_map(|(n, va, sa)| {
+            let (_, vb, sb) = eb.iter().find(|p| p.0 == n)?;
+            ((vb - va).abs() / (sa * sa + sb * sb).sqrt() > 3.0).then_some(n)
+        })
+        .collect();
+    assert!(!want.is_empty(), "two seeds are two machines");
+    let line = r
+        .stdout
+        .lines()
+        .find(|l| l.starts_with("changed by more than 3 standard deviations: "))
+        .unwrap();
+    let mut got: Vec<String> = line["changed by more than 3 standard deviations: ".len()..]
+        .split(", ")
+        .map(str::to_string)
+        .collect();
+    want.sort();
+    got.sort();
+    assert_eq!(got, want);
+    let html = read(&d.path().join("cmp/compare.html"));
+    assert_eq!(
+        html.matches("<tr class=\"significant\">").count(),
+        want.len()
+    );
+    // Each calibration on the other's validation set: two different machines are far apart.
+    assert_eq!(html.matches("validation set</td><td>").count(), 2, "{html}");
+    assert!(!html.contains("not computed"));
+
+    // A result without its accuracy section (an older file) is compared, and the page says
+    // what it lacks.
+    let mut old = a.clone();
+    old.as_object_mut().unwrap().remove("accuracy");
+    write(d.path(), "old.json", &old.to_string());
+    let r = tau(
+        d.path(),
+        &[
+            "report",
+            "--compare",
+            "old.json",
+            "b/result-full.json",
+            "--out",
+            "cmp2",
+        ],
+    );
+    assert_eq!(r.code, 0, "{r:?}");
+    let html = read(&d.path().join("cmp2/compare.html"));
+    assert!(html.contains("not computed: old.json carries no calibrated geometry"));
+    assert!(html.contains("not computed: old.json carries no validation measurements"));
+}
+
+#[test]
+fn compare_refuses_bad_input_with_exit_2() {
+    let d = temp_dir();
+    write(d.path(), "bad.json", "{\"tau_version\": 1");
+    for args in [
+        vec!["report", "--compare", "bad.json", "--out", "x"],
+        vec!["report", "--compare", "bad.json", "bad.json", "--out", "x"],
+        vec![
+            "report",
+            "r.json",
+            "--compare",
+            "bad.json",
+            "bad.json",
+            "--out",
+            "x",
+        ],
+        vec!["report", "--out", "x"],
+    ] {
+        let r = tau(d.path(), &args);
+        assert_eq!(r.code, 2, "{args:?}: {r:?}");
+        assert!(r.stderr.starts_with("error"), "{r:?}");
+    }
+    let r = tau(
+        d.path(),
+        &["report", "--compare", "bad.json", "bad.json", "--out", "x"],
+    );
+    assert!(
+        r.stderr.contains("bad.json:1: not a calibration result"),
+        "{}",
+        r.stderr
+    );
+    assert!(!d.path().join("x").exists());
+}
