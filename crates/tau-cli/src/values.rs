@@ -359,9 +359,9 @@ impl ValidateJob {
 pub enum ReportInput {
     /// One result: the file and its document (for the lists it carries that the result type
     /// does not read, such as the identification's outliers).
-    One(ResultFile, serde_json::Value),
+    One(Box<ResultFile>, serde_json::Value),
     /// Two results and how the texts name them.
-    Compare([(ResultFile, String); 2]),
+    Compare(Box<[(ResultFile, String); 2]>),
 }
 
 /// `tau report`: the result document(s) and the report's folder.
@@ -399,11 +399,11 @@ impl ReportJob {
                 };
                 let (ra, _) = result_file(pa)?;
                 let (rb, _) = result_file(pb)?;
-                ReportInput::Compare([(ra, input_name(pa)), (rb, input_name(pb))])
+                ReportInput::Compare(Box::new([(ra, input_name(pa)), (rb, input_name(pb))]))
             }
             (None, Some(p)) => {
                 let (r, d) = result_file(p)?;
-                ReportInput::One(r, d)
+                ReportInput::One(Box::new(r), d)
             }
             (None, None) => anyhow::bail!("give a result file, or --compare A B"),
         };

@@ -11,7 +11,8 @@ pub fn run(job: &ReportJob) -> anyhow::Result<ExitCode> {
             let page = write_report(&job.out, result, document, job.force)?;
             println!("{}", page.display());
         }
-        ReportInput::Compare([(a, na), (b, nb)]) => {
+        ReportInput::Compare(pair) => {
+            let [(a, na), (b, nb)] = pair.as_ref();
             let (page, significant) = write_compare(&job.out, a, b, [na, nb], job.force)?;
             if significant.is_empty() {
                 println!("no parameter changed by more than 3 standard deviations");
