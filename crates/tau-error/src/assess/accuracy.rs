@@ -2,7 +2,7 @@
 //! answer "how accurate is the machine now, and where": the noise floor, the predicted
 //! validation RMS, the predicted TCP error over the workspace, the poses measured, and the
 //! calibrated geometry with the validation measurements (so that two result files can be
-//! validated on each other's set, [`super::compare`]).
+//! validated on each other's set, [`super::compare()`]).
 //!
 //! # Noise floor
 //!
