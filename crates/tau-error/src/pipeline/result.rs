@@ -2,6 +2,7 @@
 //! write and `tau report` reads.
 
 use super::run::CalibrationRun;
+use crate::assess::Accuracy;
 use crate::frame::FrameFile;
 use crate::identify::Calibration;
 use crate::screen::RangeFlag;
@@ -30,6 +31,12 @@ pub struct ResultFile {
     /// parameters, when it was estimated; its parameters also appear as `frame.*` parameters.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub frame: Option<FrameFile>,
+    /// What a report needs beyond the identification: noise floor, predicted accuracy over
+    /// the validation set and the workspace, the poses, the calibrated geometry and the
+    /// validation measurements ([`crate::assess::accuracy`](mod@crate::assess::accuracy));
+    /// absent in files written before it existed.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub accuracy: Option<Accuracy>,
 }
 
 impl ResultFile {
@@ -44,7 +51,14 @@ impl ResultFile {
             validation_after: run.validation.as_ref().map(|v| v.1.clone()),
             measurements_out_of_range: run.out_of_range.clone(),
             frame: run.frame.clone(),
+            accuracy: None,
         }
+    }
+
+    /// The same document with its accuracy section ([`crate::assess::accuracy()`]).
+    pub fn with_accuracy(mut self, accuracy: Accuracy) -> ResultFile {
+        self.accuracy = Some(accuracy);
+        self
     }
 
     /// The document as pretty-printed JSON (no final newline).
