@@ -1,5 +1,6 @@
 #![doc = include_str!("../README.md")]
 
+pub mod accuracy;
 pub mod atomic;
 pub mod identify;
 pub mod measurement;
@@ -11,14 +12,15 @@ pub mod table;
 pub mod thesis;
 pub mod validate;
 
+pub use accuracy::{AccuracyError, true_tcp_error, workspace_grid};
 pub use atomic::{WriteError, write_atomic};
 pub use table::{
     Column, DataError, Row, STDIN_NAME, Table, input_name, is_stdin, read_input, read_input_text,
 };
 
 pub use identify::{
-    Calibration, FixedParameter, IdentifyError, IdentifyOptions, ParameterEstimate, SolverKind,
-    SolverStats, identify,
+    Calibration, FixedParameter, IdentifyError, IdentifyOptions, NoiseEstimate, NoiseSource,
+    Outlier, OutlierAction, ParameterEstimate, SolverKind, SolverStats, identify,
 };
 pub use measurement::{
     Measurement, PoseSpec, parse_measurements, parse_poses, read_measurements, read_poses,

@@ -39,23 +39,26 @@
 //! space, of TCP position in Cartesian space); per-axis RMS `sqrt(sum_i r_ia^2 / M)`.
 
 pub mod minimum;
+pub mod noise;
+pub mod prior;
 mod problem;
 pub mod rank;
+pub mod robust;
+mod run;
 mod solve;
 pub mod stats;
 
+pub use noise::{NoiseEstimate, NoiseSource};
 pub use rank::FixedParameter;
+pub use robust::{Outlier, OutlierAction};
+pub use run::identify;
 
-use crate::measurement::Measurement;
 use crate::model::{ErrorModel, ErrorModelKind, ModelError, ResidualKind};
 use crate::simulate::Noise;
-use nalgebra::DMatrix;
-use problem::{Problem, fitness};
 use serde::{Deserialize, Serialize};
-use solve::solve;
 use std::fmt;
 use std::str::FromStr;
-use tau_kin::{KinError, Machine, Mat3, Vec3};
+use tau_kin::{KinError, Machine, Vec3};
 use tau_opt::{Bounds, ComplexOptions, EvalError, LmOptions, OptError, StopReason};
 
 /// Why an identification cannot be done.
@@ -196,9 +199,14 @@ pub struct IdentifyOptions {
     pub bounds: Option<Bounds>,
     /// Half-width of the default bounds, in parameter units (default 0.02: 20 mm, 20 mrad).
     pub bound_half_width: f64,
-    /// The measurement noise, to weight the residuals by their covariance; `None`: unit
-    /// weights (times the file's weights).
+    /// The measurement noise, to weight the residuals by their covariance; `None` (the
+    /// default): estimated from the residuals ([`noise`]).
     pub noise: Option<Noise>,
+    /// What to do with gross measurements ([`robust`]; default remove; `complex` only flags).
+    pub outliers: OutlierAction,
+    /// Shrink the parameters towards nominal by their class prior ([`prior`]; default on;
+    /// `lm` and `hybrid` only).
+    pub prior: bool,
     /// Relative pivot threshold of the rank analysis (default 1e-8).
     pub rank_rtol: f64,
     /// The largest predicted standard deviation of a parameter added to the base set at the
@@ -221,6 +229,8 @@ impl Default for IdentifyOptions {
             bounds: None,
             bound_half_width: 0.02,
             noise: None,
+            outliers: OutlierAction::Remove,
+            prior: true,
             rank_rtol: 1e-8,
             max_std: 1e-3,
             lm: LmOptions::default(),
@@ -322,6 +332,26 @@ pub struct Calibration {
     pub degrees_of_freedom: usize,
     /// The noise model used for weighting, if any.
     pub noise: Option<Noise>,
+    /// The noise used for weighting and whether it was given or estimated.
+    #[serde(default)]
+    pub noise_estimate: Option<NoiseEstimate>,
+    /// Measurements in the fit (all but the removed outliers).
+    #[serde(default)]
+    pub measurements_used: usize,
+    /// The measurements the outlier test found gross, in the order found (empty when none
+    /// or when the test is off).
+    #[serde(default)]
+    pub outliers: Vec<Outlier>,
+    /// The outlier action used.
+    #[serde(default)]
+    pub outlier_action: OutlierAction,
+    /// RMS residual over every measurement of the fit that kept them all, metres (only when
+    /// outliers were found: the accuracy with them, beside `rms_after` without).
+    #[serde(default)]
+    pub rms_with_outliers: Option<f64>,
+    /// Whether the class prior shrank the parameters towards nominal ([`prior`]).
+    #[serde(default)]
+    pub prior: bool,
     /// Solver statistics.
     pub stats: SolverStats,
     /// Things the user should know (rank deficiency, poor conditioning, ...).
@@ -352,52 +382,6 @@ pub(crate) fn summary(rs: &[Vec3]) -> (f64, f64, [f64; 3]) {
     let max = rs.iter().map(|r| r.norm()).fold(0.0, f64::max);
     let axis = std::array::from_fn(|a| (rs.iter().map(|r| r[a] * r[a]).sum::<f64>() / m).sqrt());
     (rms, max, axis)
-}
-
-/// The residual weights `W_i` (see the module docs).
-fn weights(
-    model: &ErrorModel,
-    kin: &Machine,
-    x: &[f64],
-    ms: &[Measurement],
-    kind: ResidualKind,
-    noise: Option<&Noise>,
-) -> Result<(Vec<Mat3>, Vec<Vec3>), IdentifyError> {
-    let mut ws = Vec::with_capacity(ms.len());
-    let mut rs = Vec::with_capacity(ms.len());
-    for (i, m) in ms.iter().enumerate() {
-        let pj = model.residual_jacobian(kin, x, m, kind).map_err(|source| {
-            IdentifyError::Measurement {
-                label: m.label(i),
-                source,
-            }
-        })?;
-        let (r, dt, de) = (pj.residual, pj.d_tracker, pj.d_encoder);
-        rs.push(r);
-        let sw = m.weight.sqrt();
-        let Some(noise) = noise else {
-            ws.push(Mat3::identity() * sw);
-            continue;
-        };
-        let st = noise.tracker_sigma_at(&m.tcp);
-        let cov = dt * dt.transpose() * (st * st) + de * de.transpose() * noise.encoder_variance();
-        let degenerate = || IdentifyError::DegenerateNoise {
-            label: m.label(i),
-            detail: format!(
-                "diagonal {:.3e}, {:.3e}, {:.3e}",
-                cov[(0, 0)],
-                cov[(1, 1)],
-                cov[(2, 2)]
-            ),
-        };
-        let l = cov.cholesky().ok_or_else(degenerate)?.l();
-        let inv = l.try_inverse().ok_or_else(degenerate)?;
-        if !inv.iter().all(|v| v.is_finite()) {
-            return Err(degenerate());
-        }
-        ws.push(inv * sw);
-    }
-    Ok((ws, rs))
 }
 
 fn check_options(opts: &IdentifyOptions, model: &ErrorModel) -> Result<Bounds, IdentifyError> {
@@ -453,254 +437,3 @@ const MAX_RANK_ROUNDS: usize = 8;
 /// through second-order effects, where LM converges slowly; the polish only needs to bring
 /// the residuals to the level where the next round can see further parameters.
 const POLISH_EVALUATIONS: usize = 400;
-
-/// `sum_i |W_i r_i|^2`.
-fn weighted_rss(rs: &[Vec3], ws: &[Mat3]) -> f64 {
-    rs.iter().zip(ws).map(|(r, w)| (w * r).norm_squared()).sum()
-}
-
-/// Identifies the parameters of `model` from `measurements` (see the module docs).
-pub fn identify(
-    model: &ErrorModel,
-    measurements: &[Measurement],
-    opts: &IdentifyOptions,
-) -> Result<Calibration, IdentifyError> {
-    if measurements.is_empty() {
-        return Err(IdentifyError::NoMeasurements);
-    }
-    let bounds = check_options(opts, model)?;
-    let n = model.len();
-    let nominal = model.nominal().to_vec();
-    let kin0 = model.apply(&nominal)?;
-    let (ws, rs_before) = weights(
-        model,
-        &kin0,
-        &nominal,
-        measurements,
-        opts.residual,
-        opts.noise.as_ref(),
-    )?;
-    let mut problem = Problem {
-        model,
-        measurements,
-        kind: opts.residual,
-        free: (0..n).collect(),
-        base: nominal.clone(),
-        weights: ws,
-    };
-    let (_, jac0) = problem
-        .jacobian_all(&nominal)
-        .map_err(|source| IdentifyError::AtEstimate { source })?;
-    let mut base = rank::base_set(&jac0, model.param_names(), opts.rank_rtol, &[], None);
-    let mut k = base.free.len();
-    if k == 0 {
-        return Err(IdentifyError::Unidentifiable {
-            model: model.name(),
-        });
-    }
-    let mres = 3 * measurements.len();
-    // The measurements' own rank is at most 3M: the minimum is the model's (see `minimum`),
-    // needed only where 3M might not exceed it.
-    if mres <= n {
-        let parameters =
-            minimum::identifiable_parameters(model, measurements, opts.residual, opts.rank_rtol, k);
-        if mres <= parameters {
-            return Err(IdentifyError::TooFewMeasurements {
-                model: model.name(),
-                measurements: measurements.len(),
-                residuals: mres,
-                parameters,
-                needed: minimum::needed(parameters),
-            });
-        }
-    }
-    problem.free = base.free.clone();
-    let mut solved = solve(&problem, &bounds, opts)?;
-    let first_stop = solved.stats.stop;
-    let mut x = problem.full(&solved.xf);
-    let (mut rs_after, mut jac) = problem
-        .jacobian_all(&x)
-        .map_err(|source| IdentifyError::AtEstimate { source })?;
-    // The rank at nominal can be lower than at the estimate (see `rank`): grow the base set
-    // there and polish with LM until it no longer grows.
-    let mut rounds = 1;
-    while opts.solver != SolverKind::Complex && rounds < MAX_RANK_ROUNDS {
-        let rss: f64 = weighted_rss(&rs_after, &problem.weights);
-        let limit = rank::StdLimit {
-            sigma: (rss / (mres - k) as f64).sqrt(),
-            max_std: opts.max_std,
-        };
-        let grown = rank::base_set(
-            &jac,
-            model.param_names(),
-            opts.rank_rtol,
-            &base.free,
-            Some(limit),
-        );
-        // Only a strict superset counts: a preferred column that became dependent at the
-        // estimate would otherwise make the set oscillate.
-        let superset =
-            grown.free.len() > base.free.len() && base.free.iter().all(|i| grown.free.contains(i));
-        if !superset || grown.free.len() >= mres {
-            break;
-        }
-        rounds += 1;
-        base = grown;
-        k = base.free.len();
-        problem.free = base.free.clone();
-        problem.base = x.clone();
-        let polish = solve(
-            &problem,
-            &bounds,
-            &IdentifyOptions {
-                solver: SolverKind::Lm,
-                restarts: 1,
-                lm: LmOptions {
-                    max_evaluations: opts.lm.max_evaluations.min(POLISH_EVALUATIONS),
-                    ..opts.lm.clone()
-                },
-                ..opts.clone()
-            },
-        )?;
-        solved.stats.evaluations += polish.stats.evaluations;
-        solved.stats.iterations += polish.stats.iterations;
-        solved.stats.stop = polish.stats.stop;
-        solved.stats.trace.extend_from_slice(&polish.stats.trace);
-        solved.xf = polish.xf;
-        x = problem.full(&solved.xf);
-        (rs_after, jac) = problem
-            .jacobian_all(&x)
-            .map_err(|source| IdentifyError::AtEstimate { source })?;
-    }
-    solved.stats.rank_rounds = rounds;
-    let mut warnings = Vec::new();
-    let fixed: Vec<FixedParameter> = base
-        .fixed
-        .iter()
-        .map(|(i, reason)| FixedParameter {
-            name: model.param_names()[*i].clone(),
-            value: x[*i],
-            reason: reason.clone(),
-        })
-        .collect();
-    if model.kind() != ErrorModelKind::Full {
-        for f in &fixed {
-            warnings.push(format!(
-                "`{}` cannot be identified from these measurements and is held at its nominal \
-                 value {}: {}",
-                f.name, f.value, f.reason
-            ));
-        }
-    }
-    let jf = DMatrix::from_fn(jac.nrows(), k, |i, c| jac[(i, base.free[c])]);
-    let rss = weighted_rss(&rs_after, &problem.weights);
-    let st = stats::stats(&jf, rss);
-    let condition_number = match (st.singular_values.first(), st.singular_values.last()) {
-        (Some(&a), Some(&b)) if b > 0.0 => a / b,
-        _ => f64::INFINITY,
-    };
-    let singular_values = stats::singular_values(&stats::unit_columns(&jac)).unwrap_or_default();
-    let mut std: Vec<Option<f64>> = vec![None; n];
-    let mut correlation = vec![vec![None; n]; n];
-    if let Some(cov) = &st.covariance {
-        for (a, &i) in base.free.iter().enumerate() {
-            std[i] = Some(cov[(a, a)].max(0.0).sqrt());
-        }
-        for (a, &i) in base.free.iter().enumerate() {
-            for (b, &j) in base.free.iter().enumerate() {
-                let d = cov[(a, a)].sqrt() * cov[(b, b)].sqrt();
-                correlation[i][j] = Some(if d > 0.0 { cov[(a, b)] / d } else { 0.0 });
-            }
-        }
-    } else {
-        warnings.push(
-            "the covariance cannot be computed at the estimate (singular Jacobian)".to_string(),
-        );
-    }
-    for (i, s) in std.iter().enumerate() {
-        if let Some(s) = s
-            && *s > opts.max_std
-        {
-            warnings.push(format!(
-                "`{}` is poorly determined: standard deviation {s:.2e} {} exceeds {:.0e}",
-                model.param_names()[i],
-                model.unit(i),
-                opts.max_std
-            ));
-        }
-    }
-    let dof = mres - k;
-    if dof < k {
-        warnings.push(format!(
-            "only {dof} residuals more than identifiable parameters ({k}): the standard \
-             deviations are rough; use more measurements"
-        ));
-    }
-    if condition_number > 1e8 {
-        warnings.push(format!(
-            "the scaled Jacobian has condition number {condition_number:.2e}: some \
-             parameters are nearly dependent and poorly determined"
-        ));
-    }
-    if opts.noise.is_some() && st.sigma2.is_finite() && !(0.25..=4.0).contains(&st.sigma2) {
-        warnings.push(format!(
-            "the weighted residuals are {:.2} times the stated noise: the error model does \
-             not explain the data, or the noise is not as stated",
-            st.sigma2.sqrt()
-        ));
-    }
-    if matches!(
-        first_stop,
-        StopReason::MaxEvaluations | StopReason::EvaluationFailed
-    ) && opts.solver != SolverKind::Complex
-    {
-        warnings.push(format!(
-            "the solver stopped without converging ({first_stop:?})"
-        ));
-    }
-    let (rms_before, max_before, axis_before) = summary(&rs_before);
-    let (rms_after, max_after, axis_after) = summary(&rs_after);
-    let is_fixed = |i: usize| base.fixed.iter().any(|f| f.0 == i);
-    let parameters = (0..n)
-        .map(|i| ParameterEstimate {
-            name: model.param_names()[i].clone(),
-            unit: model.unit(i).to_string(),
-            nominal: nominal[i],
-            estimate: x[i],
-            std: std[i],
-            fixed: is_fixed(i),
-        })
-        .collect();
-    let stats_value = if opts.solver == SolverKind::Complex {
-        fitness(&rs_after, measurements)
-    } else {
-        rss
-    };
-    let mut solver_stats = solved.stats;
-    solver_stats.value = stats_value;
-    Ok(Calibration {
-        error_model: model.kind(),
-        residual: opts.residual,
-        solver: opts.solver,
-        measurements: measurements.len(),
-        parameters,
-        rms_before,
-        max_before,
-        rms_after,
-        max_after,
-        rms_per_axis_before: axis_before,
-        rms_per_axis_after: axis_after,
-        residuals_before: rs_before.iter().map(|r| [r.x, r.y, r.z]).collect(),
-        residuals_after: rs_after.iter().map(|r| [r.x, r.y, r.z]).collect(),
-        rank: k,
-        fixed,
-        condition_number,
-        singular_values,
-        correlation,
-        sigma2: st.sigma2,
-        degrees_of_freedom: dof,
-        noise: opts.noise,
-        stats: solver_stats,
-        warnings,
-    })
-}

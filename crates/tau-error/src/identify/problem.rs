@@ -1,6 +1,7 @@
 //! The identification as a least-squares problem over the free parameters, and the thesis's
 //! fitness over the same parameters for the Complex method.
 
+use super::prior::Prior;
 use crate::measurement::Measurement;
 use crate::model::{ErrorModel, ResidualKind, residual};
 use nalgebra::{DMatrix, Matrix3xX};
@@ -21,6 +22,8 @@ pub(crate) struct Problem<'a> {
     /// Per measurement, the 3x3 weight `W_i = sqrt(w_i) L_i^-1` (`L_i L_i^T` the residual's
     /// covariance, or `I` without a noise model).
     pub weights: Vec<Mat3>,
+    /// A prior on the parameters: one more residual per free parameter (see [`super::prior`]).
+    pub prior: Option<Prior>,
 }
 
 fn infeasible(reason: String) -> EvalError {
@@ -87,7 +90,7 @@ impl LeastSquares for Problem<'_> {
     }
 
     fn residual_count(&self) -> usize {
-        3 * self.measurements.len()
+        3 * self.measurements.len() + self.prior.as_ref().map_or(0, |_| self.free.len())
     }
 
     fn residuals(&self, xf: &[f64], r: &mut [f64]) -> Result<(), EvalError> {
@@ -95,6 +98,12 @@ impl LeastSquares for Problem<'_> {
         for (i, ri) in rs.iter().enumerate() {
             let w = self.weights[i] * ri;
             r[3 * i..3 * i + 3].copy_from_slice(w.as_slice());
+        }
+        if let Some(p) = &self.prior {
+            let m3 = 3 * rs.len();
+            for (c, &j) in self.free.iter().enumerate() {
+                r[m3 + c] = p.residual(j, xf[c]);
+            }
         }
         Ok(())
     }
@@ -108,6 +117,14 @@ impl LeastSquares for Problem<'_> {
         for row in 0..all.nrows() {
             for (c, &i) in self.free.iter().enumerate() {
                 jac[row * k + c] = all[(row, i)];
+            }
+        }
+        if let Some(p) = &self.prior {
+            let m3 = all.nrows();
+            for (c, &j) in self.free.iter().enumerate() {
+                for c2 in 0..k {
+                    jac[(m3 + c) * k + c2] = if c2 == c { p.inv_sigma[j] } else { 0.0 };
+                }
             }
         }
         Some(Ok(()))
