@@ -11,9 +11,9 @@ use crate::output::report::report_files;
 use anyhow::Context;
 use std::path::{Path, PathBuf};
 use tau_error::{
-    ErrorModel, ErrorModelKind, IdentifyOptions, Measurement, Noise, PoseSpec, ResultFile,
-    SolverKind, default_error_model, input_name, is_stdin, read_bounds, read_input_text,
-    read_measurements, read_poses,
+    ErrorModel, ErrorModelKind, IdentifyOptions, Measurement, Noise, OutlierAction, PoseSpec,
+    ResultFile, SolverKind, default_error_model, input_name, is_stdin, read_bounds,
+    read_input_text, read_measurements, read_poses,
 };
 use tau_kin::AngleReading;
 use tau_kin::Machine;
@@ -191,6 +191,12 @@ fn check_calibrate_flags(a: &CalibrateArgs) -> anyhow::Result<()> {
             );
         }
     }
+    if a.solver == SolverKind::Complex && a.outliers == Some(OutlierAction::Remove) {
+        anyhow::bail!(
+            "--outliers remove is not available with --solver complex: the thesis fitness \
+             keeps every measurement; use --outliers flag (complex's default) or --solver lm"
+        );
+    }
     if a.encoder_sigma_um.is_some() && a.tracker_sigma_um.is_none() {
         anyhow::bail!(
             "--encoder-sigma-um needs --tracker-sigma-um: the noise weighting is switched on by \
@@ -208,6 +214,7 @@ fn identify_options(a: &CalibrateArgs, model: &ErrorModel) -> anyhow::Result<Ide
         restarts: a.restarts,
         seed: a.seed.unwrap_or(DEFAULT_SEED),
         bound_half_width: bound_half_width_mm(a) * 1e-3,
+        outliers: outlier_action(a),
         ..IdentifyOptions::default()
     };
     if let Some(p) = &a.bounds {
@@ -217,6 +224,15 @@ fn identify_options(a: &CalibrateArgs, model: &ErrorModel) -> anyhow::Result<Ide
         opts.noise = Some(noise_from_um(s, a.encoder_sigma_um.unwrap_or(0.0), 0.0));
     }
     Ok(opts)
+}
+
+/// The outlier action: as given, else remove (flag for complex, which cannot remove).
+fn outlier_action(a: &CalibrateArgs) -> OutlierAction {
+    a.outliers.unwrap_or(if a.solver == SolverKind::Complex {
+        OutlierAction::Flag
+    } else {
+        OutlierAction::Remove
+    })
 }
 
 fn bound_half_width_mm(a: &CalibrateArgs) -> f64 {
@@ -246,6 +262,17 @@ fn calibrate_inputs(a: &CalibrateArgs, model: &ErrorModel) -> Vec<(String, Strin
                 a.bounds.as_deref(),
                 &format!("nominal +- {} mm", bound_half_width_mm(a)),
             ),
+        ),
+        ("outliers".into(), outlier_action(a).to_string()),
+        (
+            "noise".into(),
+            match a.tracker_sigma_um {
+                Some(t) => format!(
+                    "given: tracker {t} um, encoder {} um",
+                    a.encoder_sigma_um.unwrap_or(0.0)
+                ),
+                None => "estimated from the residuals".to_string(),
+            },
         ),
         ("tau version".into(), env!("CARGO_PKG_VERSION").to_string()),
     ]

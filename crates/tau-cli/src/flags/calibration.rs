@@ -1,10 +1,10 @@
 //! Flags of `tau simulate`, `tau calibrate`, `tau validate`, `tau report` and `tau demo`.
 
-use super::parse::{error_model, non_negative, positive, residual, solver};
+use super::parse::{error_model, non_negative, outliers, positive, residual, solver};
 use super::{AngleArg, SummaryFormat};
 use clap::Args;
 use std::path::PathBuf;
-use tau_error::{ErrorModelKind, ResidualKind, SolverKind};
+use tau_error::{ErrorModelKind, OutlierAction, ResidualKind, SolverKind};
 
 pub(super) const DEMO_EXAMPLES: &str = "\
 Examples:
@@ -148,8 +148,9 @@ pub struct CalibrateArgs {
     /// 20); as --bounds, not for lm with one run.
     #[arg(long, value_parser = positive)]
     pub bound_half_width_mm: Option<f64>,
-    /// Weight the residuals by this tracker noise (micrometres); default: unit weights. For
-    /// complex, whose thesis fitness is unweighted, it sets the base set and the standard
+    /// Weight the residuals by this tracker noise (micrometres); default: the tracker and
+    /// encoder noise are estimated from the residuals (variance components). For complex,
+    /// whose thesis fitness is unweighted, the noise sets the base set and the standard
     /// deviations.
     #[arg(long, value_parser = non_negative)]
     pub tracker_sigma_um: Option<f64>,
@@ -157,6 +158,11 @@ pub struct CalibrateArgs {
     /// (give --tracker-sigma-um 0 for encoder noise alone).
     #[arg(long, value_parser = non_negative)]
     pub encoder_sigma_um: Option<f64>,
+    /// Gross measurements (a test on each pose's whitened residual, one removed at a time and
+    /// re-fitted): off, flag (report, keep in the fit) or remove (report, leave out of the
+    /// fit). complex flags only: --outliers remove with complex is refused.
+    #[arg(long, value_parser = outliers)]
+    pub outliers: Option<OutlierAction>,
     /// A separate measurement set to validate the result on (`-`: standard input).
     #[arg(long, value_name = "FILE")]
     pub validation: Option<PathBuf>,

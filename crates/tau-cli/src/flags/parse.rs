@@ -1,6 +1,6 @@
 //! The value parsers of the flags: numbers, triples, counts and the libraries' names.
 
-use tau_error::{ErrorModelKind, ResidualKind, SolverKind};
+use tau_error::{ErrorModelKind, OutlierAction, ResidualKind, SolverKind};
 use tau_kin::Config;
 
 /// A finite number.
@@ -73,6 +73,11 @@ pub(super) fn error_model(s: &str) -> Result<ErrorModelKind, String> {
 
 /// A solver's name.
 pub(super) fn solver(s: &str) -> Result<SolverKind, String> {
+    s.parse()
+}
+
+/// An outlier action's name: off, flag or remove.
+pub(super) fn outliers(s: &str) -> Result<OutlierAction, String> {
     s.parse()
 }
 

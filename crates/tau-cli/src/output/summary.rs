@@ -23,6 +23,41 @@ pub fn summary_text(run: &CalibrationRun) -> String {
         c.max_after * 1e6
     );
     s += &format!("condition number {:.3e}\n", c.condition_number);
+    if let Some(n) = &c.noise_estimate {
+        let source = match n.source {
+            tau_error::NoiseSource::Given => "given",
+            tau_error::NoiseSource::Estimated => "estimated",
+        };
+        let encoder = if n.source == tau_error::NoiseSource::Estimated && !n.encoder_estimated {
+            " (not estimable: held at 0.1 x the tracker's)"
+        } else {
+            ""
+        };
+        s += &format!(
+            "noise ({source}): tracker {:.3} um, encoder {:.3} um{encoder}\n",
+            n.tracker_sigma_um, n.encoder_sigma_um
+        );
+    }
+    if !c.outliers.is_empty() {
+        s += &format!(
+            "{} gross measurements ({}); residual RMS with them in the fit {:.3} um\n",
+            c.outliers.len(),
+            c.outliers[0].action,
+            c.rms_with_outliers.unwrap_or(f64::NAN) * 1e6
+        );
+        for o in &c.outliers {
+            s += &format!(
+                "  measurement {}{}: residual {:.1} um, test value {:.1} (p = {:.1e})\n",
+                o.measurement,
+                o.id.as_deref()
+                    .map(|i| format!(" (id {i})"))
+                    .unwrap_or_default(),
+                o.residual_um,
+                o.test,
+                o.p_value
+            );
+        }
+    }
     // Changes and standard deviations in micrometres (microradians for angles).
     let scale = 1e6;
     s += "parameter                    nominal        estimate      change_um     std_um\n";

@@ -600,17 +600,6 @@ fn finish(
             action: if info.remove { "removed" } else { "flagged" }.to_string(),
         })
         .collect();
-    for o in &outliers {
-        warnings.push(format!(
-            "{} is a gross measurement ({}): residual {:.1} um, test value {:.1} (p = {:.1e}, \
-             limit {ALPHA:.0e})",
-            measurements[o.measurement - 1].label(o.measurement - 1),
-            o.action,
-            o.residual_um,
-            o.test,
-            o.p_value
-        ));
-    }
     let (rms_before, max_before, axis_before) = summary(&info.rs_before);
     let (rms_after, max_after, axis_after) = summary(&rs_act);
     let is_fixed = |i: usize| base.fixed.iter().any(|f| f.0 == i);

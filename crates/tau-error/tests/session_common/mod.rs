@@ -146,3 +146,102 @@ impl Session {
         (cal, acc)
     }
 }
+
+/// The `full` parameters of the session's true machine (its raw parameters by name; the
+/// direction angles are zero: the session's tracks are not turned).
+pub fn true_parameters(model: &ErrorModel, truth: &Machine) -> Vec<f64> {
+    let Machine::Links(m) = truth else {
+        panic!("a 6-link truth")
+    };
+    let raw = m.geometry().params();
+    let names = tau_kin::links::LinkGeometry::param_names();
+    model
+        .param_names()
+        .iter()
+        .map(|n| names.iter().position(|r| r == n).map_or(0.0, |k| raw[k]))
+        .collect()
+}
+
+/// The oracle: plain Gauss-Newton (free parameters from the truth, the others held at
+/// nominal) with the true noise's weights on the clean
+/// shots `clean`, over the leading parameters of the pivoted QR of the whitened,
+/// column-scaled Jacobian at the true machine whose pivots exceed a threshold, the
+/// threshold (1e-1 .. 1e-8) that gives the least true TCP error: the best least-squares fit
+/// of a subset of the true structure's identifiable parameters, chosen knowing the truth.
+/// Below about 1e-5 the parameters are seen through second-order effects only and plain
+/// least squares follows the noise (45 parameters pass 1e-8; fitted all, the result is
+/// millimetres off). The code is this file's, not the library's solver, rank analysis or
+/// weighting.
+pub fn oracle(session: &Session, clean: &[Measurement]) -> (Machine, usize) {
+    use nalgebra::{DMatrix, DVector};
+    let model = session.full_model();
+    let noise = Noise::isotropic(TRACKER_SIGMA, ENCODER_SIGMA);
+    let x_true = true_parameters(&model, &session.truth);
+    let n = model.len();
+    let whiten = |x: &[f64]| -> Option<(DVector<f64>, DMatrix<f64>)> {
+        let kin = model.apply(x).ok()?;
+        let mut r = DVector::zeros(3 * clean.len());
+        let mut j = DMatrix::zeros(3 * clean.len(), n);
+        for (i, m) in clean.iter().enumerate() {
+            let pj = model
+                .residual_jacobian(&kin, x, m, ResidualKind::Joint)
+                .ok()?;
+            let cov = pj.d_tracker * pj.d_tracker.transpose() * TRACKER_SIGMA.powi(2)
+                + pj.d_encoder * pj.d_encoder.transpose() * noise.encoder_variance();
+            let w = cov.cholesky()?.l().try_inverse()?;
+            r.rows_mut(3 * i, 3).copy_from(&(w * pj.residual));
+            j.view_mut((3 * i, 0), (3, n))
+                .copy_from(&(w * &pj.jacobian));
+        }
+        Some((r, j))
+    };
+    let (_, j0) = whiten(&x_true).unwrap();
+    let norms: Vec<f64> = (0..n).map(|c| j0.column(c).norm()).collect();
+    let big = norms.iter().copied().fold(0.0, f64::max);
+    let scaled = faer::Mat::<f64>::from_fn(j0.nrows(), n, |r, c| {
+        if norms[c] > 1e-10 * big {
+            j0[(r, c)] / norms[c]
+        } else {
+            0.0
+        }
+    });
+    let qr = scaled.col_piv_qr();
+    let (perm, _) = qr.P().arrays();
+    let rr = qr.thin_R();
+    let mut best: Option<(f64, Machine, usize)> = None;
+    for threshold in [1e-1, 1e-2, 1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8] {
+        let rank = (0..n.min(rr.nrows()))
+            .take_while(|&i| rr[(i, i)].abs() > threshold)
+            .count();
+        let free: Vec<usize> = perm[..rank].to_vec();
+        // The others at nominal, as a calibration holds them; the free ones start at the
+        // truth (the least-squares minimum does not depend on the start).
+        let mut x = model.nominal().to_vec();
+        for &p in &free {
+            x[p] = x_true[p];
+        }
+        let mut ok = true;
+        for _ in 0..6 {
+            let Some((r, j)) = whiten(&x) else {
+                ok = false;
+                break;
+            };
+            let jf = DMatrix::from_fn(j.nrows(), rank, |row, c| j[(row, free[c])]);
+            let dx = jf.svd(true, true).solve(&(-r), 0.0).unwrap();
+            for (c, &p) in free.iter().enumerate() {
+                x[p] += dx[c];
+            }
+        }
+        let Some(kin) = model.apply(&x).ok().filter(|_| ok) else {
+            continue;
+        };
+        let Ok(report) = true_tcp_error(&kin, &session.truth, &session.grid) else {
+            continue;
+        };
+        if best.as_ref().is_none_or(|b| report.rms_um < b.0) {
+            best = Some((report.rms_um, kin, rank));
+        }
+    }
+    let (_, kin, rank) = best.expect("some threshold fits");
+    (kin, rank)
+}
