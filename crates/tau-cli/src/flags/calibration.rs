@@ -160,7 +160,7 @@ pub struct CalibrateArgs {
     pub encoder_sigma_um: Option<f64>,
     /// Gross measurements (a test on each pose's whitened residual, one removed at a time and
     /// re-fitted): off, flag (report, keep in the fit) or remove (report, leave out of the
-    /// fit). complex flags only: --outliers remove with complex is refused.
+    /// fit). Default: remove; flag with complex, which refuses remove.
     #[arg(long, value_parser = outliers)]
     pub outliers: Option<OutlierAction>,
     /// A separate measurement set to validate the result on (`-`: standard input).

@@ -9,7 +9,9 @@
 //!    noise model ([`IdentifyOptions::noise`]), `L_i L_i^T = Sigma_i` the covariance of the
 //!    residual at nominal, `Sigma_i = sigma_t^2 D_t D_t^T + var_q D_e D_e^T` (`D_t`, `D_e` the
 //!    residual's sensitivities to the tracker and encoder errors, see
-//!    [`crate::model::residual`](mod@crate::model::residual)); without one `L_i = I` (ordinary least squares).
+//!    [`crate::model::residual`](mod@crate::model::residual)). Without a stated noise the
+//!    two sigmas are estimated from the residuals by variance components ([`noise`]),
+//!    after a first fit that does not depend on their scale.
 //! 3. The identifiable base set by QR with column pivoting on the column-scaled weighted
 //!    Jacobian at nominal ([`rank`]); the other parameters are fixed at nominal, each with its
 //!    reason.
@@ -31,8 +33,13 @@
 //!    cannot tell apart but the estimated one can, and whose predicted standard deviation at
 //!    the residual level reached is at most [`IdentifyOptions::max_std`], join the base set
 //!    and LM polishes from the estimate; repeated while the set grows (at most 8 rounds).
-//! 6. At the estimate: residuals, covariance, correlation, singular values and condition
-//!    number ([`stats`]).
+//!    With the class prior ([`prior`], the default for `lm` and `hybrid`) the fit is the
+//!    maximum a posteriori one and the set grows by the rank alone (no `max_std` test).
+//! 6. Gross measurements ([`robust`], unless [`OutlierAction::Off`]): the worst pose failing
+//!    the studentised test is removed and the fit repeated (noise re-estimated) until none
+//!    fails; removed poses the final fit predicts are re-admitted; `flag` puts them back.
+//! 7. At the estimate: residuals, covariance (the posterior's with the prior), correlation,
+//!    singular values and condition number ([`stats`]), over the measurements used.
 //!
 //! RMS and max residuals are of the unweighted per-pose residual vectors:
 //! `rms = sqrt(sum_i |r_i|^2 / M)`, `max = max_i |r_i|`, metres (of cart position in joint
