@@ -4,16 +4,19 @@
 //! that one check keeps every output off every input before anything is read.
 
 use crate::flags::{
-    AngleArg, CalibrateArgs, Command, DemoArgs, PathKind, ReportArgs, SimulateArgs, SummaryFormat,
-    ValidateArgs,
+    AngleArg, CalibrateArgs, Command, DemoArgs, FrameArg, PathKind, ReportArgs, SimulateArgs,
+    SummaryFormat, ValidateArgs,
 };
+use crate::output::JobFailed;
 use crate::output::report::report_files;
 use anyhow::Context;
 use std::path::{Path, PathBuf};
 use tau_error::{
-    ErrorModel, ErrorModelKind, IdentifyOptions, Measurement, Noise, OutlierAction, PoseSpec,
-    ResultFile, SolverKind, default_error_model, input_name, is_stdin, read_bounds,
-    read_input_text, read_measurements, read_poses,
+    ErrorModel, ErrorModelKind, Frame, FrameError, GeometryFile, IdentifyOptions, Measurement,
+    Noise, OutlierAction, ParameterCovariance, PoseRows, ResultFile, SolverKind,
+    check_measurement_units, check_pose_units, default_error_model, input_name, is_stdin,
+    parse_geometry, read_bounds, read_frame, read_input_text, read_measurements, read_pose_rows,
+    start_frame,
 };
 use tau_kin::AngleReading;
 use tau_kin::Machine;
@@ -21,20 +24,30 @@ use tau_kin::Machine;
 /// Reads a geometry file (either format) or the built-in 6-link nominal geometry. `--angles`
 /// is refused unless the geometry is a thesis geometry, the only one it applies to.
 pub fn machine(path: Option<&Path>, angles: Option<AngleArg>) -> anyhow::Result<Machine> {
+    Ok(geometry(path, angles)?.machine)
+}
+
+/// Reads a geometry file (either format) with the covariance a calibrated geometry carries,
+/// or the built-in 6-link nominal geometry (no covariance); `--angles` as [`machine`].
+pub fn geometry(path: Option<&Path>, angles: Option<AngleArg>) -> anyhow::Result<GeometryFile> {
     let reading: AngleReading = angles.unwrap_or(AngleArg::Radians).into();
-    let machine = match path {
-        None => Machine::links_nominal(),
+    let file = match path {
+        None => GeometryFile {
+            machine: Machine::links_nominal(),
+            covariance: None,
+        },
         Some(p) => {
             let text = read_input_text(p)?;
-            Machine::from_json_str(&text, reading)
+            parse_geometry(&text, reading)
                 .with_context(|| format!("{}: unusable geometry", input_name(p)))?
         }
     };
+    let machine = &file.machine;
     if angles.is_some() && !matches!(machine, Machine::Thesis(_)) {
         let what = path_or(path, "the built-in nominal geometry");
         anyhow::bail!("--angles applies to a thesis geometry only; {what} is a 6-link geometry");
     }
-    Ok(machine)
+    Ok(file)
 }
 
 /// The error model `kind`, or the machine's default, on `machine`.
@@ -43,22 +56,26 @@ pub fn error_model(kind: Option<ErrorModelKind>, machine: &Machine) -> anyhow::R
     Ok(ErrorModel::new(kind, machine)?)
 }
 
-/// Reads a measurement file that must have at least one row.
-pub fn measurements(path: &Path) -> anyhow::Result<Vec<Measurement>> {
+/// Reads a measurement file that must have at least one row, in metres for `machine` (a
+/// position that can only be millimetres is refused, [`check_measurement_units`]).
+pub fn measurements(path: &Path, machine: &Machine) -> anyhow::Result<Vec<Measurement>> {
     let ms = read_measurements(path)?;
     if ms.is_empty() {
         anyhow::bail!("{}: 0 data rows, at least 1 needed", input_name(path));
     }
+    check_measurement_units(machine, &ms)?;
     Ok(ms)
 }
 
-/// Reads a poses file that must have at least one row.
-pub fn poses(path: &Path) -> anyhow::Result<Vec<PoseSpec>> {
-    let poses = read_poses(path)?;
-    if poses.is_empty() {
+/// Reads a poses file that must have at least one row, in metres for `machine`
+/// ([`check_pose_units`]), with the line of each pose.
+pub fn poses(path: &Path, machine: &Machine) -> anyhow::Result<PoseRows> {
+    let rows = read_pose_rows(path)?;
+    if rows.poses.is_empty() {
         anyhow::bail!("{}: 0 data rows, at least 1 needed", input_name(path));
     }
-    Ok(poses)
+    check_pose_units(machine, &rows)?;
+    Ok(rows)
 }
 
 /// The noise of the flags, micrometres on the command line, metres inside.
@@ -79,14 +96,16 @@ pub struct SimulateJob {
     pub truth: Machine,
     /// What the machine is, for the message (its file or the built-in geometry).
     pub truth_label: String,
-    /// The poses to measure.
-    pub poses: Vec<PoseSpec>,
+    /// The poses to measure, with their lines.
+    pub poses: PoseRows,
     /// The noise, metres.
     pub noise: Noise,
     /// The noise as given, micrometres: tracker and encoder sigma, for the message.
     pub sigma_um: (f64, f64),
     /// Seed of the noise.
     pub seed: u64,
+    /// The tracker frame the measured TCPs are written in (machine = R tracker + t), if given.
+    pub tracker_frame: Option<Frame>,
     /// The measurements file, or standard output.
     pub output: Option<PathBuf>,
 }
@@ -95,7 +114,7 @@ impl SimulateJob {
     /// Reads the machine and the poses the flags name.
     pub fn new(a: &SimulateArgs) -> anyhow::Result<SimulateJob> {
         let truth = machine(a.geometry.as_deref(), a.angles)?;
-        let poses = poses(&a.poses)?;
+        let poses = poses(&a.poses, &truth)?;
         Ok(SimulateJob {
             truth,
             truth_label: path_or(a.geometry.as_deref(), "the built-in nominal geometry"),
@@ -107,6 +126,10 @@ impl SimulateJob {
             ),
             sigma_um: (a.tracker_sigma_um, a.encoder_sigma_um),
             seed: a.seed,
+            tracker_frame: match &a.tracker_frame {
+                Some(p) => Some(read_frame(p)?.frame()),
+                None => None,
+            },
             output: a.output.clone(),
         })
     }
@@ -129,6 +152,8 @@ pub struct CalibrateJob {
     pub output: Option<PathBuf>,
     /// Where the calibrated geometry goes, if anywhere.
     pub output_geometry: Option<PathBuf>,
+    /// Where the estimated frame goes, if anywhere.
+    pub output_frame: Option<PathBuf>,
     /// The report's folder, if a report is wanted.
     pub report: Option<PathBuf>,
     /// Overwrite an existing report.
@@ -144,14 +169,30 @@ impl CalibrateJob {
     pub fn new(a: &CalibrateArgs) -> anyhow::Result<CalibrateJob> {
         check_calibrate_flags(a)?;
         let nominal = machine(a.geometry.as_deref(), a.angles)?;
-        let model = error_model(a.error_model, &nominal)?;
-        let options = identify_options(a, &model)?;
-        let measurements = measurements(&a.measurements)?;
+        let mut model = error_model(a.error_model, &nominal)?;
+        let frame = frame_mode(a, &model)?;
+        let measurements = measurements(&a.measurements, model.nominal_kinematics())?;
         let validation = match &a.validation {
-            Some(p) => Some(self::measurements(p)?),
+            Some(p) => Some(self::measurements(p, model.nominal_kinematics())?),
             None => None,
         };
-        let inputs = calibrate_inputs(a, &model);
+        // Fewer than 3 measurements cannot be registered; the identification then says how
+        // many it needs.
+        if frame == FrameArg::Estimate && measurements.len() < 3 {
+            model = model.with_frame(Frame::identity());
+        } else if frame == FrameArg::Estimate {
+            model = start_frame(model, &measurements).map_err(|e| {
+                let name = input_name(&a.measurements);
+                match e {
+                    FrameError::Measurement { .. } => {
+                        anyhow::Error::new(JobFailed(format!("{name}: {e}")))
+                    }
+                    other => anyhow::anyhow!("{name}: {other}"),
+                }
+            })?;
+        }
+        let options = identify_options(a, &model)?;
+        let inputs = calibrate_inputs(a, &model, frame);
         Ok(CalibrateJob {
             model,
             options,
@@ -160,12 +201,36 @@ impl CalibrateJob {
             inputs,
             output: a.output.clone(),
             output_geometry: a.output_geometry.clone(),
+            output_frame: a.output_frame.clone(),
             report: a.report.clone(),
             force: a.force,
             format: a.format,
             quiet: a.quiet,
         })
     }
+}
+
+/// The frame of the measured TCPs: `--frame`, or `estimate` for a 6-link model and `machine`
+/// for thesis3; `estimate` with thesis3 and `--output-frame` without an estimated frame are
+/// refused.
+fn frame_mode(a: &CalibrateArgs, model: &ErrorModel) -> anyhow::Result<FrameArg> {
+    let thesis = model.kind() == ErrorModelKind::Thesis3;
+    let mode = a.frame.unwrap_or(if thesis {
+        FrameArg::Machine
+    } else {
+        FrameArg::Estimate
+    });
+    if thesis && mode == FrameArg::Estimate {
+        anyhow::bail!(
+            "--frame estimate applies to the 6-link error models; thesis3's measurements must be              in the machine frame (--frame machine, the default for thesis3)"
+        );
+    }
+    if mode == FrameArg::Machine && a.output_frame.is_some() {
+        anyhow::bail!(
+            "--output-frame needs the frame estimated; with --frame machine there is no frame              to write (drop --frame machine, or --output-frame)"
+        );
+    }
+    Ok(mode)
 }
 
 /// Default of `--seed`.
@@ -239,7 +304,11 @@ fn bound_half_width_mm(a: &CalibrateArgs) -> f64 {
     a.bound_half_width_mm.unwrap_or(DEFAULT_BOUND_HALF_WIDTH_MM)
 }
 
-fn calibrate_inputs(a: &CalibrateArgs, model: &ErrorModel) -> Vec<(String, String)> {
+fn calibrate_inputs(
+    a: &CalibrateArgs,
+    model: &ErrorModel,
+    frame: FrameArg,
+) -> Vec<(String, String)> {
     vec![
         ("command".into(), "tau calibrate".into()),
         ("measurements".into(), input_name(&a.measurements)),
@@ -252,6 +321,13 @@ fn calibrate_inputs(a: &CalibrateArgs, model: &ErrorModel) -> Vec<(String, Strin
             path_or(a.validation.as_deref(), "none"),
         ),
         ("error model".into(), model.name().to_string()),
+        (
+            "frame".into(),
+            match frame {
+                FrameArg::Estimate => "estimate".to_string(),
+                FrameArg::Machine => "machine".to_string(),
+            },
+        ),
         ("solver".into(), a.solver.to_string()),
         ("residual".into(), a.residual.as_str().to_string()),
         ("restarts".into(), a.restarts.to_string()),
@@ -282,8 +358,16 @@ fn calibrate_inputs(a: &CalibrateArgs, model: &ErrorModel) -> Vec<(String, Strin
 pub struct ValidateJob {
     /// The machine to validate.
     pub machine: Machine,
-    /// The measurements.
+    /// The covariance of its calibration, if the geometry file carries one: the TCP error
+    /// is then predicted beside the measured one.
+    pub covariance: Option<ParameterCovariance>,
+    /// The noise of the validation shots for the prediction: the flags', else the one the
+    /// calibration recorded ([`tau_error::predict::calibration_noise`]).
+    pub noise: Option<Noise>,
+    /// The measurements (in the machine frame, or in the tracker frame with `register`).
     pub measurements: Vec<Measurement>,
+    /// Fit the frame to the measurements before validating (`--register`).
+    pub register: bool,
     /// Text or JSON.
     pub format: SummaryFormat,
     /// The figures' file, or standard output.
@@ -293,11 +377,49 @@ pub struct ValidateJob {
 impl ValidateJob {
     /// Reads the machine and the measurements the flags name.
     pub fn new(a: &ValidateArgs) -> anyhow::Result<ValidateJob> {
-        let machine = machine(a.geometry.as_deref(), a.angles)?;
-        let measurements = measurements(&a.measurements)?;
+        if a.encoder_sigma_um.is_some() && a.tracker_sigma_um.is_none() {
+            anyhow::bail!(
+                "--encoder-sigma-um needs --tracker-sigma-um: the validation shots' noise is \
+                 given by both (give --tracker-sigma-um 0 for encoder noise alone)"
+            );
+        }
+        let file = geometry(a.geometry.as_deref(), a.angles)?;
+        if file.covariance.is_none()
+            && let Some(flag) = [
+                (a.tracker_sigma_um.is_some(), "--tracker-sigma-um"),
+                (a.encoder_sigma_um.is_some(), "--encoder-sigma-um"),
+            ]
+            .iter()
+            .find_map(|(given, flag)| given.then_some(*flag))
+        {
+            anyhow::bail!(
+                "{flag} sets the noise of the predicted validation RMS, but {} carries no \
+                 covariance to predict from (a geometry written by tau calibrate \
+                 --output-geometry does)",
+                path_or(a.geometry.as_deref(), "the built-in nominal geometry")
+            );
+        }
+        let noise = match a.tracker_sigma_um {
+            Some(s) => Some(noise_from_um(s, a.encoder_sigma_um.unwrap_or(0.0), 0.0)),
+            None => file
+                .covariance
+                .as_ref()
+                .and_then(tau_error::predict::calibration_noise),
+        };
+        let frame = match &a.frame {
+            Some(p) => Some(read_frame(p)?.frame()),
+            None => None,
+        };
+        let mut measurements = measurements(&a.measurements, &file.machine)?;
+        if let Some(f) = frame {
+            measurements = f.map_measurements(&measurements);
+        }
         Ok(ValidateJob {
-            machine,
+            machine: file.machine,
+            covariance: file.covariance,
+            noise,
             measurements,
+            register: a.register,
             format: a.format,
             output: a.output.clone(),
         })
@@ -535,6 +657,7 @@ pub(crate) fn files(command: &Command) -> Files {
         Command::Simulate(a) => f
             .input("--geometry", a.geometry.as_deref())
             .input("--poses", Some(&a.poses))
+            .input("--tracker-frame", a.tracker_frame.as_deref())
             .output("--output", a.output.as_deref()),
         Command::Calibrate(a) => f
             .input("--measurements", Some(&a.measurements))
@@ -543,10 +666,12 @@ pub(crate) fn files(command: &Command) -> Files {
             .input("--validation", a.validation.as_deref())
             .output("--output", a.output.as_deref())
             .output("--output-geometry", a.output_geometry.as_deref())
+            .output("--output-frame", a.output_frame.as_deref())
             .report("--report", a.report.as_deref()),
         Command::Validate(a) => f
             .input("--geometry", a.geometry.as_deref())
             .input("--measurements", Some(&a.measurements))
+            .input("--frame", a.frame.as_deref())
             .output("--output", a.output.as_deref()),
         Command::Report(a) => f
             .input("RESULT", Some(&a.result))

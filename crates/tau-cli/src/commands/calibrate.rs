@@ -3,7 +3,7 @@
 use crate::flags::SummaryFormat;
 use crate::output::report::write_report;
 use crate::output::summary::summary_text;
-use crate::output::{emit, pipeline_failure, spinner};
+use crate::output::{emit, outlier_warnings, pipeline_failure, spinner};
 use crate::values::CalibrateJob;
 use std::process::ExitCode;
 use tau_error::{ResultFile, calibrate, write_atomic};
@@ -19,13 +19,22 @@ pub fn run(job: CalibrateJob) -> anyhow::Result<ExitCode> {
     );
     bar.finish_and_clear();
     let run = run.map_err(pipeline_failure)?;
+    for flag in &run.out_of_range {
+        eprintln!("warning: {}", flag.message);
+    }
+    if let Some((_, after)) = &run.validation {
+        eprint!("{}", outlier_warnings(after));
+    }
     let result = ResultFile::from_run(&run, job.inputs);
     let json = result.to_json_string()? + "\n";
     if let Some(p) = &job.output {
         write_atomic(p, json.as_bytes())?;
     }
     if let Some(p) = &job.output_geometry {
-        write_atomic(p, (run.calibrated.to_json_string() + "\n").as_bytes())?;
+        write_atomic(p, run.geometry_json().as_bytes())?;
+    }
+    if let (Some(p), Some(frame)) = (&job.output_frame, &run.frame) {
+        write_atomic(p, frame.to_json_string().as_bytes())?;
     }
     if let Some(dir) = &job.report {
         let path = write_report(dir, &result, job.force)?;

@@ -6,7 +6,9 @@ use anyhow::Context;
 use rayon::prelude::*;
 use serde_json::{Value, json};
 use std::process::ExitCode;
-use tau_error::{Column, Table, input_name, read_input_text};
+use tau_error::{
+    Column, PoseRows, PoseSpec, Table, check_pose_units, geometry_text, input_name, read_input_text,
+};
 use tau_kin::links::{LinkGeometry, LinkModel};
 use tau_kin::{
     Config, KinError, Machine, MachineJoints, MachinePose, ThesisGeometry, ThesisModel, Vec3,
@@ -38,8 +40,10 @@ impl From<MachinePose> for Printed {
     }
 }
 
+/// A geometry file's text without the covariance a calibrated geometry carries (the
+/// kinematics do not use it).
 fn read_text(path: &std::path::Path) -> anyhow::Result<String> {
-    Ok(read_input_text(path)?)
+    Ok(geometry_text(&read_input_text(path)?).into_owned())
 }
 
 /// The machine of `--model`, `--geometry` and `--angles`: the family the flag names (not the
@@ -219,6 +223,7 @@ pub fn ik(a: &IkArgs) -> anyhow::Result<ExitCode> {
     let rows = match &a.input {
         None => {
             let t = Vec3::new(a.tcp[0], a.tcp[1], a.tcp[2]);
+            machine.check_plausible_tcp(&t)?;
             let config = a.config.unwrap_or_default();
             let result = ik(&t, config);
             if let Err(e) = &result {
@@ -266,7 +271,17 @@ pub fn ik(a: &IkArgs) -> anyhow::Result<ExitCode> {
                     })
                 })
                 .collect();
-            rows.into_iter().collect::<anyhow::Result<_>>()?
+            let rows: Vec<Solved> = rows.into_iter().collect::<anyhow::Result<_>>()?;
+            let located = PoseRows {
+                file: table.file().to_string(),
+                poses: rows
+                    .iter()
+                    .map(|r| PoseSpec::new(r.input, r.config))
+                    .collect(),
+                lines: table.rows().iter().map(|r| r.line()).collect(),
+            };
+            check_pose_units(&machine, &located)?;
+            rows
         }
     };
     let layout = Layout {
@@ -288,11 +303,11 @@ pub fn fk(a: &FkArgs) -> anyhow::Result<ExitCode> {
     let global_near = a.near.map(Vec3::from);
     let mut inputs: Vec<(Vec3, Config, Option<Vec3>)> = Vec::new();
     match &a.input {
-        None => inputs.push((
-            Vec3::new(a.q[0], a.q[1], a.q[2]),
-            a.config.unwrap_or_default(),
-            global_near,
-        )),
+        None => {
+            let q = Vec3::new(a.q[0], a.q[1], a.q[2]);
+            machine.check_plausible_readings(&q)?;
+            inputs.push((q, a.config.unwrap_or_default(), global_near));
+        }
         Some(path) => {
             const COLUMNS: [Column; 9] = [
                 Column::required("q1"),
@@ -345,6 +360,9 @@ pub fn fk(a: &FkArgs) -> anyhow::Result<ExitCode> {
                     } else {
                         None
                     };
+                    machine
+                        .check_plausible_readings(&q)
+                        .with_context(|| format!("{}:{}", table.file(), row.line()))?;
                     Ok((q, config, near.or(global_near)))
                 })
                 .collect();
@@ -371,6 +389,10 @@ pub fn fk(a: &FkArgs) -> anyhow::Result<ExitCode> {
             result,
             distance,
         };
+        // Readings that put a cart outside its track's range are no pose of the machine.
+        if let Err(e) = machine.check_range(&positions, &positions) {
+            return vec![row(Err(e), None)];
+        }
         if !a.all {
             return vec![row(fk(), None)];
         }

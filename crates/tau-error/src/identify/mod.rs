@@ -45,6 +45,7 @@
 //! `rms = sqrt(sum_i |r_i|^2 / M)`, `max = max_i |r_i|`, metres (of cart position in joint
 //! space, of TCP position in Cartesian space); per-axis RMS `sqrt(sum_i r_ia^2 / M)`.
 
+pub mod convention;
 pub mod minimum;
 pub mod noise;
 pub mod prior;
@@ -57,7 +58,7 @@ pub mod stats;
 
 pub use noise::{NoiseEstimate, NoiseSource};
 pub use rank::FixedParameter;
-pub use robust::{Outlier, OutlierAction};
+pub use robust::{GrossMeasurement, OutlierAction};
 pub use run::identify;
 
 use crate::model::{ErrorModel, ErrorModelKind, ModelError, ResidualKind};
@@ -337,7 +338,8 @@ pub struct Calibration {
     pub sigma2: f64,
     /// `3M - rank`.
     pub degrees_of_freedom: usize,
-    /// The noise model used for weighting, if any.
+    /// The noise model used for weighting: the stated one, or the one estimated from the
+    /// residuals ([`Calibration::noise_estimate`] says which).
     pub noise: Option<Noise>,
     /// The noise used for weighting and whether it was given or estimated.
     #[serde(default)]
@@ -348,7 +350,7 @@ pub struct Calibration {
     /// The measurements the outlier test found gross, in the order found (empty when none
     /// or when the test is off).
     #[serde(default)]
-    pub outliers: Vec<Outlier>,
+    pub outliers: Vec<GrossMeasurement>,
     /// The outlier action used.
     #[serde(default)]
     pub outlier_action: OutlierAction,
@@ -389,6 +391,21 @@ pub(crate) fn summary(rs: &[Vec3]) -> (f64, f64, [f64; 3]) {
     let max = rs.iter().map(|r| r.norm()).fold(0.0, f64::max);
     let axis = std::array::from_fn(|a| (rs.iter().map(|r| r[a] * r[a]).sum::<f64>() / m).sqrt());
     (rms, max, axis)
+}
+
+/// The residual weights `W_i` and the residuals of `ms` under `kin = model.apply(x)` (see
+/// the module docs and [`noise::weights`]); `noise` `None`: the file's weights alone.
+pub(crate) fn weights(
+    model: &ErrorModel,
+    kin: &Machine,
+    x: &[f64],
+    ms: &[crate::measurement::Measurement],
+    kind: ResidualKind,
+    noise: Option<&Noise>,
+) -> Result<(Vec<tau_kin::Mat3>, Vec<Vec3>), IdentifyError> {
+    let s = noise::sensitivities(model, kin, x, ms, kind)?;
+    let ws = noise::weights(&s, ms, noise)?;
+    Ok((ws, s.residuals))
 }
 
 fn check_options(opts: &IdentifyOptions, model: &ErrorModel) -> Result<Bounds, IdentifyError> {

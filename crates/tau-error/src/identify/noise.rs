@@ -160,20 +160,12 @@ pub(crate) fn weights(
     Ok(ws)
 }
 
-/// The hat matrix blocks `H_ii` (3 x 3) of the data rows of the whitened Jacobian `a`
-/// (3M data rows, then any prior rows), or `None` when `A^T A` is singular.
-pub(crate) fn hat_blocks(a: &DMatrix<f64>, data_rows: usize) -> Option<Vec<Mat3>> {
-    let k = a.ncols();
-    let n = a.transpose() * a;
-    let inv = n.cholesky()?.inverse();
-    let blocks = (0..data_rows / 3)
-        .map(|i| {
-            let ai = a.view((3 * i, 0), (3, k));
-            let h = ai * &inv * ai.transpose();
-            Mat3::from_fn(|r, c| h[(r, c)])
-        })
-        .collect();
-    Some(blocks)
+/// The hat matrix block `H_ii = A_i N^-1 A_i^T` (3 x 3) of a pose with whitened Jacobian
+/// block `a_i` (3 x k), `ninv = N^-1 = (A^T A)^-1` of the whole whitened Jacobian (prior rows
+/// included).
+pub(crate) fn hat_block(a_i: &DMatrix<f64>, ninv: &DMatrix<f64>) -> Mat3 {
+    let h = a_i * ninv * a_i.transpose();
+    Mat3::from_fn(|r, c| h[(r, c)])
 }
 
 /// One update of the variance components: the factors `lambda_k`, redundancies `r_k`, and

@@ -87,7 +87,7 @@ impl FromStr for OutlierAction {
 
 /// A measurement the test found gross.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Outlier {
+pub struct GrossMeasurement {
     /// The measurement, 1-based.
     pub measurement: usize,
     /// Its `id`, if the file gave one.

@@ -5,12 +5,12 @@
 use super::noise::{self, ENCODER_TO_TRACKER, NoiseEstimate, NoiseSource, Sensitivities};
 use super::prior::Prior;
 use super::problem::{Problem, fitness};
-use super::robust::{self, ALPHA, MAX_OUTLIER_SHARE, Outlier, OutlierAction};
+use super::robust::{self, ALPHA, GrossMeasurement, MAX_OUTLIER_SHARE, OutlierAction};
 use super::solve::{Solved, solve};
 use super::{
     Calibration, FixedParameter, IdentifyError, IdentifyOptions, MAX_RANK_ROUNDS,
-    POLISH_EVALUATIONS, ParameterEstimate, SolverKind, check_options, minimum, rank, stats,
-    summary,
+    POLISH_EVALUATIONS, ParameterEstimate, SolverKind, check_options, convention, minimum, rank,
+    stats, summary,
 };
 use crate::measurement::Measurement;
 use crate::model::{ErrorModel, ErrorModelKind};
@@ -38,6 +38,20 @@ struct Analysis {
     ninv: DMatrix<f64>,
 }
 
+/// `N = A^T A` of the free parameters `free` from the triangular factor `r` of the weighted
+/// Jacobian of every parameter (`R^T R = J^T W^T W J`, inactive measurements weighted 0),
+/// plus the prior's `S^-2` on the diagonal.
+fn normal_matrix(r: &DMatrix<f64>, free: &[usize], prior: Option<&Prior>) -> DMatrix<f64> {
+    let rf = DMatrix::from_fn(r.nrows(), free.len(), |i, c| r[(i, free[c])]);
+    let mut n = rf.transpose() * rf;
+    if let Some(p) = prior {
+        for (c, &j) in free.iter().enumerate() {
+            n[(c, c)] += p.inv_sigma[j] * p.inv_sigma[j];
+        }
+    }
+    n
+}
+
 /// One round of variance components: the factors, whether both components were
 /// estimable, and their redundancies.
 type VceRound = ([f64; 2], bool, [f64; 2]);
@@ -52,6 +66,8 @@ struct State<'a> {
     noise: Noise,
     x: Vec<f64>,
     rs: Vec<Vec3>,
+    /// The triangular factor of the weighted Jacobian of every parameter at `x`
+    /// ([`Problem::reduced_jacobian`]; inactive measurements have weight 0).
     jac: DMatrix<f64>,
     solved: Solved,
 }
@@ -78,7 +94,7 @@ impl State<'_> {
     fn evaluate(&mut self) -> Result<(), IdentifyError> {
         (self.rs, self.jac) = self
             .problem
-            .jacobian_all(&self.x)
+            .reduced_jacobian(&self.x)
             .map_err(|source| IdentifyError::AtEstimate { source })?;
         Ok(())
     }
@@ -115,41 +131,38 @@ impl State<'_> {
         self.evaluate()
     }
 
-    /// The whitened residuals, hat blocks and normal matrix inverse of the current fit.
-    fn analysis(&self) -> Option<Analysis> {
+    /// The whitened residuals, hat blocks and normal matrix inverse of the current fit; `None`
+    /// when the normal matrix is singular. The hat blocks come from each active pose's
+    /// Jacobian block, computed again one pose at a time (no 3M x n Jacobian is kept).
+    fn analysis(&self) -> Result<Option<Analysis>, IdentifyError> {
         let free = &self.problem.free;
-        let k = free.len();
         let act = self.active_indices();
-        let prior_rows = if self.problem.prior.is_some() { k } else { 0 };
-        let mut a = DMatrix::zeros(3 * act.len() + prior_rows, k);
-        for (row, &i) in act.iter().enumerate() {
-            a.view_mut((3 * row, 0), (3, k))
-                .copy_from(&DMatrix::from_fn(3, k, |r, c| {
-                    self.jac[(3 * i + r, free[c])]
-                }));
-        }
-        if let Some(p) = &self.problem.prior {
-            for (c, &j) in free.iter().enumerate() {
-                a[(3 * act.len() + c, c)] = p.inv_sigma[j];
-            }
-        }
-        let hats = noise::hat_blocks(&a, 3 * act.len())?;
-        let ninv = (a.transpose() * &a).cholesky()?.inverse();
+        let n = normal_matrix(&self.jac, free, self.problem.prior.as_ref());
+        let Some(ch) = n.cholesky() else {
+            return Ok(None);
+        };
+        let ninv = ch.inverse();
+        let hats = self
+            .problem
+            .map_blocks(&self.x, &act, free, &self.problem.weights, |_, a| {
+                noise::hat_block(a, &ninv)
+            })
+            .map_err(|source| IdentifyError::AtEstimate { source })?;
         let whitened = act
             .iter()
             .map(|&i| self.problem.weights[i] * self.rs[i])
             .collect();
-        Some(Analysis {
+        Ok(Some(Analysis {
             whitened,
             hats,
             ninv,
-        })
+        }))
     }
 
     /// One round of variance components and the re-fit; the factors and whether the encoder
     /// component was estimable.
     fn estimate_noise(&mut self) -> Result<Option<VceRound>, IdentifyError> {
-        let Some(an) = self.analysis() else {
+        let Some(an) = self.analysis()? else {
             return Ok(None);
         };
         let act = self.active_indices();
@@ -223,9 +236,19 @@ pub fn identify(
         prior: None,
     };
     let (_, jac0) = problem
-        .jacobian_all(&nominal)
+        .reduced_jacobian(&nominal)
         .map_err(|source| IdentifyError::AtEstimate { source })?;
-    let mut base = rank::base_set(&jac0, model.param_names(), opts.rank_rtol, &[], None);
+    // With a measurement frame: the convention's parameters are held at nominal and the
+    // frame's parameters come first (see `convention`).
+    let conv = convention::frame_convention(model, &jac0, opts.rank_rtol);
+    let frame_first: Vec<usize> = model.frame_indices().collect();
+    let mut base = rank::base_set(
+        &convention::masked(&jac0, &conv),
+        model.param_names(),
+        opts.rank_rtol,
+        &frame_first,
+        None,
+    );
     if base.free.is_empty() {
         return Err(IdentifyError::Unidentifiable {
             model: model.name(),
@@ -301,7 +324,7 @@ pub fn identify(
             max_std: opts.max_std,
         });
         let grown = rank::base_set(
-            &s.jac,
+            &convention::masked(&s.jac, &conv),
             model.param_names(),
             opts.rank_rtol,
             &base.free,
@@ -349,7 +372,7 @@ pub fn identify(
         let most =
             ((MAX_OUTLIER_SHARE * mcount as f64) as usize).min(mcount.saturating_sub(k / 3 + 2));
         while found.len() < most {
-            let Some(an) = s.analysis() else { break };
+            let Some(an) = s.analysis()? else { break };
             let act = s.active_indices();
             let tests = robust::studentized(&an.whitened, &an.hats);
             let worst = (0..act.len())
@@ -373,31 +396,23 @@ pub fn identify(
         // Re-admit what the final fit predicts within the test.
         if !found.is_empty() && !complex {
             let full_w = noise::weights(&s.sens, measurements, Some(&s.noise))?;
-            let probe = Problem {
-                model,
-                measurements,
-                kind: opts.residual,
-                free: s.problem.free.clone(),
-                base: s.x.clone(),
-                weights: full_w.clone(),
-                prior: None,
-            };
-            let (_, jall) = probe
-                .jacobian_all(&s.x)
-                .map_err(|source| IdentifyError::AtEstimate { source })?;
-            if let Some(an) = s.analysis() {
+            if let Some(an) = s.analysis()? {
                 let rss: f64 = an.whitened.iter().map(|v| v.norm_squared()).sum();
                 let r: f64 = an.hats.iter().map(|h| 3.0 - h.trace()).sum();
-                let free = &s.problem.free;
-                let back: Vec<usize> = found
-                    .iter()
-                    .map(|f| f.0)
-                    .filter(|&i| {
-                        let v = full_w[i] * s.rs[i];
-                        let a =
-                            DMatrix::from_fn(3, free.len(), |row, c| jall[(3 * i + row, free[c])]);
-                        robust::predicted(&v, &a, &an.ninv, rss / r, r).1 >= ALPHA
+                let removed: Vec<usize> = found.iter().map(|f| f.0).collect();
+                // Each removed pose's block at full weight, one pose at a time.
+                let passes = s
+                    .problem
+                    .map_blocks(&s.x, &removed, &s.problem.free, &full_w, |a, block| {
+                        let v = full_w[removed[a]] * s.rs[removed[a]];
+                        robust::predicted(&v, block, &an.ninv, rss / r, r).1 >= ALPHA
                     })
+                    .map_err(|source| IdentifyError::AtEstimate { source })?;
+                let back: Vec<usize> = removed
+                    .iter()
+                    .zip(&passes)
+                    .filter(|(_, p)| **p)
+                    .map(|(&i, _)| i)
                     .collect();
                 if !back.is_empty() {
                     for &i in &back {
@@ -412,6 +427,11 @@ pub fn identify(
         }
         if !found.is_empty() {
             rms_with_outliers = Some(rms_all);
+            // The noise was first estimated with the gross shots in, and each removal is
+            // followed by one round only: converge it on the measurements kept.
+            if !complex {
+                converge_noise(&mut s, &mut vce_rounds, &mut vce_info)?;
+            }
         }
     }
     // Flagged, not removed: back into the fit, with the noise of the others.
@@ -434,6 +454,7 @@ pub fn identify(
         s,
         FinishInfo {
             base,
+            conv,
             rs_before,
             first_stop,
             found,
@@ -447,6 +468,8 @@ pub fn identify(
 /// What the statistics need besides the state.
 struct FinishInfo {
     base: rank::BaseSet,
+    /// The parameters the frame convention holds at nominal ([`convention`]).
+    conv: Vec<usize>,
     rs_before: Vec<Vec3>,
     first_stop: StopReason,
     found: Vec<(usize, f64, f64)>,
@@ -489,11 +512,18 @@ fn finish(
         .map(|(i, reason)| FixedParameter {
             name: model.param_names()[*i].clone(),
             value: x[*i],
-            reason: reason.clone(),
+            reason: if info.conv.contains(i) {
+                convention::CONVENTION_REASON.to_string()
+            } else {
+                reason.clone()
+            },
         })
         .collect();
     if model.kind() != ErrorModelKind::Full {
-        for f in &fixed {
+        for f in fixed
+            .iter()
+            .filter(|f| f.reason != convention::CONVENTION_REASON)
+        {
             warnings.push(format!(
                 "`{}` cannot be identified from these measurements and is held at its nominal \
                  value {}: {}",
@@ -501,13 +531,13 @@ fn finish(
             ));
         }
     }
-    let jf = DMatrix::from_fn(mres, k, |r, c| {
-        s.jac[(3 * act[r / 3] + r % 3, base.free[c])]
-    });
+    // The triangular factor's rows stand for the active measurements' 3 * act.len()
+    // residuals (the others have weight 0): the statistics take that count explicitly.
+    let jf = DMatrix::from_fn(s.jac.nrows(), k, |r, c| s.jac[(r, base.free[c])]);
     let rs_act: Vec<Vec3> = act.iter().map(|&i| s.rs[i]).collect();
     let ws_act: Vec<Mat3> = act.iter().map(|&i| s.problem.weights[i]).collect();
     let rss = weighted_rss(&rs_act, &ws_act);
-    let st = stats::stats(&jf, rss);
+    let st = stats::stats(&jf, mres, rss);
     let dof = mres.saturating_sub(k);
     let sigma2 = st.sigma2;
     // With the prior the covariance is the posterior's, (J^T J + S^-2)^-1 times the
@@ -515,21 +545,21 @@ fn finish(
     let covariance = match &s.problem.prior {
         None => st.covariance.clone(),
         Some(p) => {
-            let mut a = DMatrix::zeros(mres + k, k);
-            a.view_mut((0, 0), (mres, k)).copy_from(&jf);
+            let rows = jf.nrows();
+            let mut a = DMatrix::zeros(rows + k, k);
+            a.view_mut((0, 0), (rows, k)).copy_from(&jf);
             for (c, &j) in base.free.iter().enumerate() {
-                a[(mres + c, c)] = p.inv_sigma[j];
+                a[(rows + c, c)] = p.inv_sigma[j];
             }
-            stats::stats(&a, sigma2 * mres as f64).covariance
+            // `mres + k` residuals with the prior's: the variance factor stays the data's.
+            stats::stats(&a, mres + k, sigma2 * mres as f64).covariance
         }
     };
     let condition_number = match (st.singular_values.first(), st.singular_values.last()) {
         (Some(&a), Some(&b)) if b > 0.0 => a / b,
         _ => f64::INFINITY,
     };
-    let all_rows = DMatrix::from_fn(mres, n, |r, c| s.jac[(3 * act[r / 3] + r % 3, c)]);
-    let singular_values =
-        stats::singular_values(&stats::unit_columns(&all_rows)).unwrap_or_default();
+    let singular_values = stats::singular_values(&stats::unit_columns(&s.jac)).unwrap_or_default();
     let mut std: Vec<Option<f64>> = vec![None; n];
     let mut correlation = vec![vec![None; n]; n];
     if let Some(cov) = &covariance {
@@ -588,10 +618,10 @@ fn finish(
             info.first_stop
         ));
     }
-    let outliers: Vec<Outlier> = info
+    let outliers: Vec<GrossMeasurement> = info
         .found
         .iter()
-        .map(|&(i, f, p)| Outlier {
+        .map(|&(i, f, p)| GrossMeasurement {
             measurement: i + 1,
             id: measurements[i].id.clone(),
             residual_um: s.rs[i].norm() * 1e6,

@@ -2,7 +2,9 @@
 //! write and `tau report` reads.
 
 use super::run::CalibrationRun;
+use crate::frame::FrameFile;
 use crate::identify::Calibration;
+use crate::screen::RangeFlag;
 use crate::validate::ValidationReport;
 use serde::{Deserialize, Serialize};
 
@@ -21,6 +23,13 @@ pub struct ResultFile {
     pub validation_before: Option<ValidationReport>,
     /// Validation with the calibrated geometry, if a validation set was given.
     pub validation_after: Option<ValidationReport>,
+    /// Calibration measurements outside the nominal track ranges; left out when none.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub measurements_out_of_range: Vec<RangeFlag>,
+    /// The estimated measurement frame (tracker to machine) with the covariance of its six
+    /// parameters, when it was estimated; its parameters also appear as `frame.*` parameters.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub frame: Option<FrameFile>,
 }
 
 impl ResultFile {
@@ -33,6 +42,8 @@ impl ResultFile {
             inputs,
             validation_before: run.validation.as_ref().map(|v| v.0.clone()),
             validation_after: run.validation.as_ref().map(|v| v.1.clone()),
+            measurements_out_of_range: run.out_of_range.clone(),
+            frame: run.frame.clone(),
         }
     }
 

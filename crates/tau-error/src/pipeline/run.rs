@@ -1,9 +1,18 @@
 //! One calibration run: identify the error model's parameters from measurements, build the
 //! calibrated machine, and validate nominal and calibrated machines on a separate set.
+//!
+//! With a measurement frame in the model ([`ErrorModel::with_frame`], start from
+//! [`start_frame`]) the measurements are in the tracker's frame; the validation set is taken
+//! to be in the same tracker frame and is mapped into the machine frame with the estimated
+//! frame before both machines are validated. The calibrated machine is in the machine frame.
 
+use crate::frame::{FrameError, FrameFile, register_measurements};
+use crate::geometry_file::geometry_json;
 use crate::identify::{Calibration, IdentifyError, IdentifyOptions, identify};
 use crate::measurement::Measurement;
 use crate::model::{ErrorModel, ModelError};
+use crate::predict::ParameterCovariance;
+use crate::screen::{RangeFlag, readings_out_of_range};
 use crate::validate::{ValidateError, ValidationReport, validate};
 use tau_kin::Machine;
 
@@ -33,31 +42,93 @@ pub struct CalibrationRun {
     pub calibrated: Machine,
     /// Validation of the nominal and of the calibrated machine, in that order.
     pub validation: Option<(ValidationReport, ValidationReport)>,
+    /// The calibration measurements whose readings put a cart outside its track's range on
+    /// the nominal machine ([`readings_out_of_range`]); they are used, and flagged.
+    pub out_of_range: Vec<RangeFlag>,
+    /// The estimated measurement frame with the covariance of its six parameters, when the
+    /// model has one.
+    pub frame: Option<FrameFile>,
+}
+
+impl CalibrationRun {
+    /// The calibrated geometry's file: the geometry and the covariance of the estimated
+    /// parameters, when the identification has one ([`crate::geometry_file`]). The frame's
+    /// parameters are left out (marginalised): they belong to the tracker set-up, not to the
+    /// machine (the frame file carries them, `--output-frame`).
+    pub fn geometry_json(&self) -> String {
+        let frame: Vec<&String> = self
+            .model
+            .frame_indices()
+            .map(|i| &self.model.param_names()[i])
+            .collect();
+        let covariance = ParameterCovariance::from_calibration(&self.calibration)
+            .and_then(|c| c.marginal(|name| !frame.iter().any(|f| *f == name)));
+        geometry_json(&self.calibrated, covariance.as_ref())
+    }
+}
+
+/// `model` with the measurement frame, started at the closed-form registration of the
+/// measured TCPs onto the nominal forward kinematics of their readings
+/// ([`register_measurements`]).
+pub fn start_frame(
+    model: ErrorModel,
+    measurements: &[Measurement],
+) -> Result<ErrorModel, FrameError> {
+    let start = register_measurements(model.nominal_kinematics(), measurements)?;
+    Ok(model.with_frame(start))
+}
+
+/// The estimated frame of `calibration` and the covariance of its six parameters (from the
+/// standard deviations and correlations; `None` when any is missing).
+fn estimated_frame(model: &ErrorModel, calibration: &Calibration) -> Option<FrameFile> {
+    let idx: Vec<usize> = model.frame_indices().collect();
+    if idx.is_empty() {
+        return None;
+    }
+    let x = calibration.estimate();
+    let std = calibration.std();
+    let cov = (|| {
+        let mut c = [[0.0; 6]; 6];
+        for (a, &i) in idx.iter().enumerate() {
+            for (b, &j) in idx.iter().enumerate() {
+                c[a][b] = std[i]? * std[j]? * calibration.correlation[i][j]?;
+            }
+        }
+        Some(c)
+    })();
+    Some(FrameFile::new(&model.frame(&x), cov))
 }
 
 /// Identifies `model` from `measurements` with `options`, then, if `validation` is given,
-/// validates the model's nominal machine and the calibrated one on it.
+/// validates the model's nominal machine and the calibrated one on it. Measurements outside
+/// the nominal track ranges are flagged ([`CalibrationRun::out_of_range`]), not refused.
 pub fn calibrate(
     model: ErrorModel,
     measurements: &[Measurement],
     validation: Option<&[Measurement]>,
     options: &IdentifyOptions,
 ) -> Result<CalibrationRun, PipelineError> {
+    let out_of_range = readings_out_of_range(model.nominal_kinematics(), measurements);
     let calibration = identify(&model, measurements, options).map_err(PipelineError::Identify)?;
     let calibrated = calibration
         .kinematics(&model)
         .map_err(PipelineError::Calibrated)?;
-    let validation = match validation {
+    let frame = model.frame(&calibration.estimate());
+    let mapped = validation.map(|v| frame.map_measurements(v));
+    let validation = match mapped.as_deref() {
         None => None,
         Some(v) => Some((
             validate(model.nominal_kinematics(), v).map_err(PipelineError::Validate)?,
             validate(&calibrated, v).map_err(PipelineError::Validate)?,
         )),
     };
+    let frame = estimated_frame(&model, &calibration);
     Ok(CalibrationRun {
         model,
         calibration,
         calibrated,
         validation,
+        out_of_range,
+        frame,
     })
 }
