@@ -294,8 +294,9 @@ fn a_gross_validation_error_is_in_the_trust_section_and_the_advice() {
     );
     let next = &html[at(&html, "<h2 id=\"next\">")..at(&html, "<details")];
     assert!(next.contains("[remeasure-outliers]") && next.contains("bad-validation.csv:6"));
-    // Without a given noise the floor is estimated, and the advice says so.
-    assert!(next.contains("[noise-unknown]"));
+    // Without a given noise the identification estimates it (variance components), so the
+    // noise is known and the noise-unknown rule (unit-tested in assess/advice.rs) is silent.
+    assert!(!next.contains("[noise-unknown]"), "{next}");
     assert!(
         html.contains("<span class=\"badge attention\"")
             || html.contains("<span class=\"badge fail\"")

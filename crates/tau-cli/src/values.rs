@@ -13,7 +13,7 @@ use anyhow::Context;
 use std::path::{Path, PathBuf};
 use tau_error::{
     Declared, ErrorModel, ErrorModelKind, Frame, FrameError, GeometryFile, IdentifyOptions,
-    Measurement, Noise, ParameterCovariance, PoseRows, ResultFile, SolverKind,
+    Measurement, Noise, OutlierAction, ParameterCovariance, PoseRows, ResultFile, SolverKind,
     check_measurement_units, check_pose_units, default_error_model, input_name, is_stdin,
     parse_geometry, read_bounds, read_frame, read_input_text, read_measurements_in,
     read_pose_rows_in, start_frame,
@@ -270,6 +270,12 @@ fn check_calibrate_flags(a: &CalibrateArgs) -> anyhow::Result<()> {
             );
         }
     }
+    if a.solver == SolverKind::Complex && a.outliers == Some(OutlierAction::Remove) {
+        anyhow::bail!(
+            "--outliers remove is not available with --solver complex: the thesis fitness \
+             keeps every measurement; use --outliers flag (complex's default) or --solver lm"
+        );
+    }
     if a.encoder_sigma_um.is_some() && a.tracker_sigma_um.is_none() {
         anyhow::bail!(
             "--encoder-sigma-um needs --tracker-sigma-um: the noise weighting is switched on by \
@@ -287,6 +293,7 @@ fn identify_options(a: &CalibrateArgs, model: &ErrorModel) -> anyhow::Result<Ide
         restarts: a.restarts,
         seed: a.seed.unwrap_or(DEFAULT_SEED),
         bound_half_width: bound_half_width_mm(a) * 1e-3,
+        outliers: outlier_action(a),
         ..IdentifyOptions::default()
     };
     if let Some(p) = &a.bounds {
@@ -296,6 +303,15 @@ fn identify_options(a: &CalibrateArgs, model: &ErrorModel) -> anyhow::Result<Ide
         opts.noise = Some(noise_from_um(s, a.encoder_sigma_um.unwrap_or(0.0), 0.0));
     }
     Ok(opts)
+}
+
+/// The outlier action: as given, else remove (flag for complex, which cannot remove).
+fn outlier_action(a: &CalibrateArgs) -> OutlierAction {
+    a.outliers.unwrap_or(if a.solver == SolverKind::Complex {
+        OutlierAction::Flag
+    } else {
+        OutlierAction::Remove
+    })
 }
 
 fn bound_half_width_mm(a: &CalibrateArgs) -> f64 {
@@ -336,6 +352,17 @@ fn calibrate_inputs(
                 a.bounds.as_deref(),
                 &format!("nominal +- {} mm", bound_half_width_mm(a)),
             ),
+        ),
+        ("outliers".into(), outlier_action(a).to_string()),
+        (
+            "noise".into(),
+            match a.tracker_sigma_um {
+                Some(t) => format!(
+                    "given: tracker {t} um, encoder {} um",
+                    a.encoder_sigma_um.unwrap_or(0.0)
+                ),
+                None => "estimated from the residuals".to_string(),
+            },
         ),
         ("tau version".into(), env!("CARGO_PKG_VERSION").to_string()),
     ]

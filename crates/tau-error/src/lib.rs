@@ -1,5 +1,6 @@
 #![doc = include_str!("../README.md")]
 
+pub mod accuracy;
 pub mod assess;
 pub mod atomic;
 pub mod checksum;
@@ -19,6 +20,7 @@ pub mod thesis;
 pub mod units;
 pub mod validate;
 
+pub use accuracy::{AccuracyError, true_tcp_error, workspace_grid};
 pub use atomic::{WriteError, write_atomic};
 pub use table::{
     Column, DataError, Row, STDIN_NAME, Table, UnknownColumns, input_name, is_stdin, read_input,
@@ -33,8 +35,8 @@ pub use geometry_file::{
     GeometryFile, GeometryFileError, geometry_json, geometry_text, parse_geometry,
 };
 pub use identify::{
-    Calibration, FixedParameter, IdentifyError, IdentifyOptions, ParameterEstimate, SolverKind,
-    SolverStats, identify,
+    Calibration, FixedParameter, GrossMeasurement, IdentifyError, IdentifyOptions, NoiseEstimate,
+    NoiseSource, OutlierAction, ParameterEstimate, SolverKind, SolverStats, identify,
 };
 pub use measurement::{
     Measurement, Origin, PoseRows, PoseSpec, parse_measurements, parse_measurements_in,

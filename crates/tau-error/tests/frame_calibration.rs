@@ -272,3 +272,50 @@ fn frame_jacobian_columns_match_central_differences() {
         }
     }
 }
+
+/// The robust identification with the frame estimated: a shot 2 mm off in a tracker frame
+/// 20 m away is found and removed, the noise estimated is the simulated 10 um, the frame
+/// convention still fixes the same machine-side parameters, the frame's six parameters are
+/// estimated (no prior holds them: the start is only a registration at nominal), and the
+/// calibration validates as the clean session's does.
+#[test]
+fn a_gross_shot_in_a_tracker_frame_is_removed_with_the_frame_estimated() {
+    // `full`: its track parameters can mimic a rigid motion, so the convention fixes some.
+    let kind = ErrorModelKind::Full;
+    let (ms, vs) = session(7, &errors_for(kind), 60);
+    let f = random_frame(200);
+    let inv = f.inverse();
+    let (mut ms_t, vs_t) = (inv.map_measurements(&ms), inv.map_measurements(&vs));
+    let clean = run(kind, &ms_t, &vs_t, true);
+    ms_t[10].tcp.x += 2e-3;
+    let r = run(kind, &ms_t, &vs_t, true);
+    let c = &r.calibration;
+    let found: Vec<usize> = c.outliers.iter().map(|o| o.measurement).collect();
+    assert_eq!(found, vec![11]);
+    assert_eq!(c.measurements_used, 59);
+    let t = c.noise_estimate.as_ref().unwrap().tracker_sigma_um;
+    assert!((t / 10.0 - 1.0).abs() < 0.3, "{t}");
+    let conv = |c: &tau_error::Calibration| -> Vec<String> {
+        c.fixed
+            .iter()
+            .filter(|f| f.reason.starts_with("defines the machine frame"))
+            .map(|f| f.name.clone())
+            .collect()
+    };
+    assert!(!conv(c).is_empty());
+    assert_eq!(conv(c), conv(&clean.calibration));
+    for name in FRAME_PARAM_NAMES {
+        let p = c.parameters.iter().find(|p| p.name == name).unwrap();
+        assert!(!p.fixed && p.std.is_some(), "{name}");
+    }
+    // The estimated frame maps the validation shots where the clean fit's does, to within
+    // the estimate's uncertainty (one shot of 60 left out).
+    let frame = |r: &CalibrationRun| r.model.frame(&r.calibration.estimate());
+    let (a, b) = (frame(&r), frame(&clean));
+    for v in &vs_t {
+        let d = (a.to_machine(&v.tcp) - b.to_machine(&v.tcp)).norm();
+        assert!(d < 20e-6, "{d}");
+    }
+    let (va, vb) = (rms_after(&r), rms_after(&clean));
+    assert!(relative(va, vb) < 0.05, "{va} {vb}");
+}

@@ -450,3 +450,41 @@ fn a_plan_to_a_target_reaches_it_when_validated_on_simulated_machines() {
         "{measured} um"
     );
 }
+
+/// Without a stated noise the calibration estimates it (variance components), and the
+/// prediction's noise part takes that estimate through `calibration_noise`: about the
+/// simulated 10 um tracker noise (80 shots, some 200 redundant residuals: the estimate's
+/// relative scatter is about `1 / sqrt(2 r)`, 5 %), and exactly the closed form of the
+/// estimated noise.
+#[test]
+fn the_predicted_noise_part_uses_the_calibrations_estimated_noise() {
+    let nominal = Machine::links_nominal();
+    let model = ErrorModel::new(ErrorModelKind::Link6, &nominal).unwrap();
+    let (truth, noise) = truth_and_noise(11);
+    let ms = simulate(&truth, &poses(&nominal, 80, 11), &noise, 11).unwrap();
+    let cal = identify(&model, &ms, &IdentifyOptions::default()).unwrap();
+    let est = cal.noise_estimate.clone().unwrap();
+    assert_eq!(est.source, tau_error::NoiseSource::Estimated);
+    let cov = ParameterCovariance::from_calibration(&cal).unwrap();
+    let used = tau_error::predict::calibration_noise(&cov).unwrap();
+    let sigma_t = used.tracker_sigma_at(&Vec3::zeros());
+    assert!((sigma_t * 1e6 - est.tracker_sigma_um).abs() < 1e-9);
+    assert!(
+        (sigma_t / 10e-6 - 1.0).abs() < 0.2,
+        "estimated tracker sigma {} um",
+        sigma_t * 1e6
+    );
+    let calibrated = cal.kinematics(&model).unwrap();
+    let cmodel = ErrorModel::new(ErrorModelKind::Link6, &calibrated).unwrap();
+    let x = cmodel.nominal().to_vec();
+    let val = simulate(&truth, &poses(&nominal, 12, 12), &noise, 12).unwrap();
+    let none = diagonal_block(Vec::new(), &[]);
+    let p = predict_validation(&cmodel, &x, &none, &val, Some(&used)).unwrap();
+    let mut want = 0.0;
+    for m in &val {
+        let s = tau_error::predict::tcp_sensitivity(&cmodel, &calibrated, &x, m).unwrap();
+        want += 3.0 * sigma_t * sigma_t + used.encoder_variance() * s.dt_dq.norm_squared();
+    }
+    let want_um = (want / val.len() as f64).sqrt() * 1e6;
+    assert!((p.predicted_noise_rms_um.unwrap() - want_um).abs() < 1e-9 * want_um);
+}

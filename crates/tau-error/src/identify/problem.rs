@@ -1,6 +1,7 @@
 //! The identification as a least-squares problem over the free parameters, and the thesis's
 //! fitness over the same parameters for the Complex method.
 
+use super::prior::Prior;
 use crate::measurement::Measurement;
 use crate::model::{ErrorModel, ResidualKind};
 use nalgebra::DMatrix;
@@ -21,6 +22,8 @@ pub(crate) struct Problem<'a> {
     /// Per measurement, the 3x3 weight `W_i = sqrt(w_i) L_i^-1` (`L_i L_i^T` the residual's
     /// covariance, or `I` without a noise model).
     pub weights: Vec<Mat3>,
+    /// A prior on the parameters: one more residual per free parameter (see [`super::prior`]).
+    pub prior: Option<Prior>,
 }
 
 fn infeasible(reason: String) -> EvalError {
@@ -91,6 +94,36 @@ impl Problem<'_> {
         drop(jac);
         Ok((rs, DMatrix::from_fn(r.nrows(), n, |i, j| r[(i, j)])))
     }
+
+    /// `f(a, W_i J_i)` for each measurement `i = which[a]`: its Jacobian over the parameters
+    /// `cols` (3 x `cols.len()`) at full parameters `x`, weighted by `weights[i]`, computed
+    /// and mapped in parallel one measurement at a time, so the per-pose quantities of the
+    /// outlier test and the noise estimate (hat blocks) need no 3M x n Jacobian.
+    pub fn map_blocks<T: Send>(
+        &self,
+        x: &[f64],
+        which: &[usize],
+        cols: &[usize],
+        weights: &[Mat3],
+        f: impl Fn(usize, &DMatrix<f64>) -> T + Sync,
+    ) -> Result<Vec<T>, EvalError> {
+        let kin = self.kinematics(x)?;
+        let out: Vec<Result<T, EvalError>> = which
+            .par_iter()
+            .enumerate()
+            .map(|(a, &i)| {
+                let m = &self.measurements[i];
+                let pj = self
+                    .model
+                    .residual_jacobian(&kin, x, m, self.kind)
+                    .map_err(|e| infeasible(format!("{}: {e}", m.label(i))))?;
+                let wj = weights[i] * pj.jacobian;
+                let block = DMatrix::from_fn(3, cols.len(), |r, c| wj[(r, cols[c])]);
+                Ok(f(a, &block))
+            })
+            .collect();
+        out.into_iter().collect()
+    }
 }
 
 impl LeastSquares for Problem<'_> {
@@ -99,7 +132,7 @@ impl LeastSquares for Problem<'_> {
     }
 
     fn residual_count(&self) -> usize {
-        3 * self.measurements.len()
+        3 * self.measurements.len() + self.prior.as_ref().map_or(0, |_| self.free.len())
     }
 
     fn residuals(&self, xf: &[f64], r: &mut [f64]) -> Result<(), EvalError> {
@@ -107,6 +140,12 @@ impl LeastSquares for Problem<'_> {
         for (i, ri) in rs.iter().enumerate() {
             let w = self.weights[i] * ri;
             r[3 * i..3 * i + 3].copy_from_slice(w.as_slice());
+        }
+        if let Some(p) = &self.prior {
+            let m3 = 3 * rs.len();
+            for (c, &j) in self.free.iter().enumerate() {
+                r[m3 + c] = p.residual(j, xf[c]);
+            }
         }
         Ok(())
     }
@@ -120,7 +159,9 @@ impl LeastSquares for Problem<'_> {
         // Each measurement's three rows written in place, in parallel (no 3M x n copy); the
         // first failing measurement is the error.
         let k = self.free.len();
-        let failed: Option<EvalError> = jac
+        let m3 = 3 * self.measurements.len();
+        let (data, prior_rows) = jac.split_at_mut(m3 * k);
+        let failed: Option<EvalError> = data
             .par_chunks_mut(3 * k)
             .zip(self.measurements.par_iter())
             .enumerate()
@@ -140,6 +181,14 @@ impl LeastSquares for Problem<'_> {
             .collect::<Vec<Result<(), EvalError>>>()
             .into_iter()
             .find_map(Result::err);
+        if let Some(p) = &self.prior {
+            // The prior's rows: d((x_j - c_j) / s_j) / dx_j = 1 / s_j.
+            for (c, &j) in self.free.iter().enumerate() {
+                for c2 in 0..k {
+                    prior_rows[c * k + c2] = if c2 == c { p.inv_sigma[j] } else { 0.0 };
+                }
+            }
+        }
         Some(failed.map_or(Ok(()), Err))
     }
 }

@@ -35,7 +35,8 @@ pub struct ParameterCovariance {
     pub sigma2: f64,
     /// Residuals minus estimated parameters, `3M - k`.
     pub degrees_of_freedom: usize,
-    /// The noise the calibration was weighted with, if any.
+    /// The noise the calibration was weighted with: given, or estimated from its residuals
+    /// ([`crate::identify::noise`]).
     pub noise: Option<Noise>,
 }
 

@@ -26,8 +26,9 @@ pub struct ValidationPrediction {
 }
 
 /// The noise of the validation shots when none is given: the noise the calibration was
-/// weighted with, as its covariance records it. (The one place to take the calibration's
-/// estimated noise from instead, once the identification estimates it.)
+/// weighted with, as its covariance records it: the one stated to it, or else the one it
+/// estimated from its residuals by variance components
+/// ([`crate::identify::noise`], [`crate::Calibration::noise_estimate`] says which).
 pub fn calibration_noise(covariance: &ParameterCovariance) -> Option<Noise> {
     covariance.noise
 }
