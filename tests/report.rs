@@ -86,6 +86,10 @@ fn the_demo_reports_first_screen_holds_verdict_badge_figures_and_plot() {
         .as_f64()
         .unwrap();
     let ratio = rms / predicted;
+    // Shots in the calibration's own tracker set-up are predicted from the joint machine +
+    // frame covariance: the prediction is of the measured size (it was 0.01x with the
+    // machine parameters' marginal block, which carries the motions the frame takes up).
+    assert!((0.7..1.4).contains(&ratio), "ratio {ratio}");
     let badge = if ratio > 2.0 {
         "fail"
     } else if ratio <= 1.3 && after.get("outliers").is_none() {

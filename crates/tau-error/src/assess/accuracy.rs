@@ -253,8 +253,10 @@ pub fn accuracy(
             notes.push("no prediction: the calibration has no covariance".to_string());
             None
         }
+        // The shots are in the calibration's own tracker set-up: the frame's parameters
+        // enter with the machine's (ParameterCovariance::block_with_frame).
         Some(cov) => cov
-            .block(&run.model, &x)
+            .block_with_frame(&run.model, &x)
             .map_err(|e| e.to_string())
             .and_then(|block| {
                 predict_validation(&run.model, &x, &block, shots, noise.as_ref())

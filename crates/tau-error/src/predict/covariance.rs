@@ -219,7 +219,29 @@ impl ParameterCovariance {
     /// found by name; the covariance's other parameters are left out. A parameter the model
     /// has with another unit than the file's is an error.
     pub fn block(&self, model: &ErrorModel, x: &[f64]) -> Result<CovarianceBlock, CovarianceError> {
-        let machine = machine_parameters(model, x);
+        self.block_of(model, machine_parameters(model, x))
+    }
+
+    /// [`block`](Self::block) with the model's measurement-frame parameters kept too: the
+    /// joint block for predicting shots measured in the calibration's own tracker set-up,
+    /// whose errors the frame's uncertainty and its correlation with the machine's parameters
+    /// enter together (the machine parameters' marginal block alone carries the near-rigid
+    /// motions the frame takes up, and over-predicts such shots by orders of magnitude).
+    pub fn block_with_frame(
+        &self,
+        model: &ErrorModel,
+        x: &[f64],
+    ) -> Result<CovarianceBlock, CovarianceError> {
+        let mut keep = machine_parameters(model, x);
+        keep.extend(model.frame_indices());
+        self.block_of(model, keep)
+    }
+
+    fn block_of(
+        &self,
+        model: &ErrorModel,
+        machine: Vec<usize>,
+    ) -> Result<CovarianceBlock, CovarianceError> {
         let mut keep = Vec::new();
         let mut left_out = Vec::new();
         for (a, name) in self.parameters.iter().enumerate() {
