@@ -181,7 +181,11 @@ pub fn workspace_map(
         return Ok(None);
     };
     let x = run.calibration.estimate();
-    let block = cov.block(&run.model, &x).map_err(|e| e.to_string())?;
+    // As the calibration's tracker set-up would see it: with the frame's parameters
+    // (ParameterCovariance::block_with_frame; pose_sensitivity maps the point into it).
+    let block = cov
+        .block_with_frame(&run.model, &x)
+        .map_err(|e| e.to_string())?;
     let kin = &run.calibrated;
     let (dx, dy) = (region.max[0] - region.min[0], region.max[1] - region.min[1]);
     let rows = if dx > 0.0 {

@@ -77,8 +77,17 @@ pub fn pose_sensitivity(
     pose: &PoseSpec,
 ) -> Result<TcpSensitivity, KinError> {
     let q = kin.ik(&pose.tcp, pose.config)?;
-    let m = Measurement::new(pose.tcp, kin.encoder_readings(&q), pose.config);
-    tcp_sensitivity(model, kin, x, &m)
+    if model.frame_indices().is_empty() {
+        let m = Measurement::new(pose.tcp, kin.encoder_readings(&q), pose.config);
+        return tcp_sensitivity(model, kin, x, &m);
+    }
+    // With a measurement frame: the shot the calibration's tracker set-up would take there,
+    // so the frame's columns are those of that shot's error.
+    let seen = model.frame(x).to_tracker(&pose.tcp);
+    let m = Measurement::new(seen, kin.encoder_readings(&q), pose.config);
+    let mut s = tcp_sensitivity(model, kin, x, &m)?;
+    s.tcp = pose.tcp;
+    Ok(s)
 }
 
 impl TcpSensitivity {
