@@ -502,3 +502,33 @@ fn a_replaced_output_keeps_its_mode() {
         assert_eq!(tau_tests::files(dir), ["out.csv"]);
     }
 }
+
+#[test]
+fn an_output_named_dash_is_refused_and_no_file_called_dash_appears() {
+    let d = inputs();
+    let dir = d.path();
+    let before = contents(dir);
+    for args in [
+        "ik --input p.csv --output -",
+        "fk --input q.csv --output -",
+        "simulate --poses p.csv --output -",
+        "calibrate --measurements m.csv --quiet --output -",
+        "calibrate --measurements m.csv --quiet --output-geometry -",
+        "calibrate --measurements m.csv --quiet --output-frame -",
+        "validate --measurements m.csv --output -",
+        "path random --count 5 --output -",
+    ] {
+        let r = run(dir, args);
+        assert_eq!(r.code, 2, "{args}: {r:?}");
+        assert!(
+            r.stderr.starts_with("error: ") && r.stderr.contains("names `-`"),
+            "{args}: {}",
+            r.stderr
+        );
+        assert!(
+            !dir.join("-").exists(),
+            "{args}: a file called - was written"
+        );
+        assert_eq!(contents(dir), before, "{args}: a file changed");
+    }
+}

@@ -692,6 +692,14 @@ impl Files {
             );
         }
         for o in &self.outputs {
+            if is_stdin(&o.given) {
+                anyhow::bail!(
+                    "{} names `-`, which tau reads as standard input and never writes to: \
+                     leave the flag out to print to standard output, or name a file; nothing \
+                     was written",
+                    o.label()
+                );
+            }
             for i in &self.inputs {
                 let read = if is_stdin(&i.path) {
                     // Standard input redirected from a file is that file.
