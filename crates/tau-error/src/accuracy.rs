@@ -40,7 +40,7 @@ pub enum AccuracyError {
 
 /// `n` seeded random poses of `machine` in `region` (configuration 1,1,1, condition number at
 /// most [`GRID_MAX_CONDITION`]): the workspace grid of [`true_tcp_error`].
-pub fn workspace_grid(
+pub fn random_workspace_poses(
     machine: &Machine,
     region: &Region,
     n: usize,
@@ -80,7 +80,7 @@ mod tests {
     #[test]
     fn an_encoder_offset_error_shows_as_its_tcp_motion() {
         let truth = Machine::links_nominal();
-        let grid = workspace_grid(&truth, &Region::links_default(), 50, 3).unwrap();
+        let grid = random_workspace_poses(&truth, &Region::links_default(), 50, 3).unwrap();
         // IK then FK of the same machine: zero to the solvers' precision.
         assert!(true_tcp_error(&truth, &truth, &grid).unwrap().rms_um < 1e-6);
         let mut g = perturbed_machine(0, &Perturbation::default());

@@ -20,7 +20,7 @@ pub mod thesis;
 pub mod units;
 pub mod validate;
 
-pub use accuracy::{AccuracyError, true_tcp_error, workspace_grid};
+pub use accuracy::{AccuracyError, random_workspace_poses, true_tcp_error};
 pub use atomic::{WriteError, write_atomic};
 pub use table::{
     Column, DataError, Row, STDIN_NAME, Table, UnknownColumns, input_name, is_stdin, read_input,

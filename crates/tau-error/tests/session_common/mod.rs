@@ -9,8 +9,8 @@
 use tau_error::plan::{self, Region};
 use tau_error::{
     Calibration, ErrorModel, ErrorModelKind, IdentifyOptions, Measurement, Noise, Perturbation,
-    PoseSpec, ResidualKind, identify, perturbed_machine, simulate, true_tcp_error, validate,
-    workspace_grid,
+    PoseSpec, ResidualKind, identify, perturbed_machine, random_workspace_poses, simulate,
+    true_tcp_error, validate,
 };
 use tau_kin::links::LinkModel;
 use tau_kin::{Config, Machine, Vec3};
@@ -74,7 +74,7 @@ impl Session {
             m.id = Some(format!("P{}", i + 1));
         }
         let validation = simulate(&truth, &vposes, &noise, splitmix64(seed ^ 4)).unwrap();
-        let grid = workspace_grid(&truth, &region, 400, splitmix64(seed ^ 5)).unwrap();
+        let grid = random_workspace_poses(&truth, &region, 400, splitmix64(seed ^ 5)).unwrap();
         Session {
             seed,
             truth,
