@@ -159,3 +159,70 @@ fn remove_with_complex_and_a_bad_action_are_refused() {
         r.stderr
     );
 }
+
+/// A model that does not explain the machine (`link6` on the demo's true machine, whose joints
+/// and tracks are off too) makes many poses fail the test: the summary lists the first 20,
+/// counts the rest, says the error model is the likely cause, and result.json lists them all.
+#[test]
+fn many_failing_poses_are_counted_and_blamed_on_the_model() {
+    let d = temp_dir();
+    let p = d.path();
+    let r = tau(p, &["demo", "--out", "demo", "--seed", "7"]);
+    assert_eq!(r.code, 0, "{r:?}");
+    let r = tau(
+        p,
+        &[
+            "path", "random", "--count", "3000", "--seed", "1", "--output", "poses.csv",
+        ],
+    );
+    assert_eq!(r.code, 0, "{r:?}");
+    let r = tau(
+        p,
+        &[
+            "simulate",
+            "--geometry",
+            "demo/true-geometry.json",
+            "--poses",
+            "poses.csv",
+            "--seed",
+            "3",
+            "--output",
+            "m.csv",
+        ],
+    );
+    assert_eq!(r.code, 0, "{r:?}");
+    let r = tau(
+        p,
+        &[
+            "calibrate",
+            "--measurements",
+            "m.csv",
+            "--error-model",
+            "link6",
+            "--outliers",
+            "flag",
+            "--output",
+            "r.json",
+        ],
+    );
+    assert_eq!(r.code, 0, "{r:?}");
+    let v = result(p);
+    let n = v["outliers"].as_array().unwrap().len();
+    assert!(n > 30, "{n} flagged: {}", r.stdout);
+    let listed = r
+        .stdout
+        .lines()
+        .filter(|l| l.starts_with("  measurement "))
+        .count();
+    assert_eq!(listed, 20, "{}", r.stdout);
+    assert!(
+        r.stdout.contains(&format!("  ... and {} more", n - 20)),
+        "{}",
+        r.stdout
+    );
+    assert!(
+        r.stdout.contains("the error model may not explain the data"),
+        "{}",
+        r.stdout
+    );
+}

@@ -2,6 +2,13 @@
 
 use tau_error::CalibrationRun;
 
+/// Gross measurements listed one per line; the rest are counted (all are in the result file).
+const LISTED_OUTLIERS: usize = 20;
+
+/// The share of measurements failing the outlier test above which the summary says that the
+/// error model, not the shots, is the likely cause.
+const MODEL_ERROR_SHARE: f64 = 0.01;
+
 /// The human summary of a calibration.
 pub fn summary_text(run: &CalibrationRun) -> String {
     let c = &run.calibration;
@@ -45,7 +52,7 @@ pub fn summary_text(run: &CalibrationRun) -> String {
             c.outliers[0].action,
             c.rms_with_outliers.unwrap_or(f64::NAN) * 1e6
         );
-        for o in &c.outliers {
+        for o in c.outliers.iter().take(LISTED_OUTLIERS) {
             s += &format!(
                 "  measurement {}{}: residual {:.1} um, test value {:.1} (p = {:.1e})\n",
                 o.measurement,
@@ -55,6 +62,21 @@ pub fn summary_text(run: &CalibrationRun) -> String {
                 o.residual_um,
                 o.test,
                 o.p_value
+            );
+        }
+        if c.outliers.len() > LISTED_OUTLIERS {
+            s += &format!(
+                "  ... and {} more (the result file lists every one under `outliers`)\n",
+                c.outliers.len() - LISTED_OUTLIERS
+            );
+        }
+        // Gross shots are a few; a large share failing is the error model not explaining
+        // the data (a residual of the geometry it does not have), not bad shots.
+        if c.outliers.len() as f64 > MODEL_ERROR_SHARE * c.measurements as f64 {
+            s += &format!(
+                "  {:.1} % of the measurements fail the test: more than bad shots would; the \
+                 error model may not explain the data (try a fuller one, e.g. `full`)\n",
+                100.0 * c.outliers.len() as f64 / c.measurements as f64
             );
         }
     }

@@ -35,9 +35,15 @@
 //!    and LM polishes from the estimate; repeated while the set grows (at most 8 rounds).
 //!    With the class prior ([`prior`], the default for `lm` and `hybrid`) the fit is the
 //!    maximum a posteriori one and the set grows by the rank alone (no `max_std` test).
-//! 6. Gross measurements ([`robust`], unless [`OutlierAction::Off`]): the worst pose failing
-//!    the studentised test is removed and the fit repeated (noise re-estimated) until none
-//!    fails; removed poses the final fit predicts are re-admitted; `flag` puts them back.
+//! 6. Gross measurements ([`robust`], unless [`OutlierAction::Off`]): the worst poses failing
+//!    the studentised test are removed and the fit repeated (noise re-estimated after) until
+//!    none fails; removed poses the final fit predicts are re-admitted; `flag` puts them back.
+//!    The noise rounds of step 5 and the rounds of step 6 fit the model linearised at the
+//!    estimate (the `linear` module): one pass of the kinematics, then linear fits only.
+//!    Gauss-Newton rounds re-linearise (LM where the residuals leave the linear model by a
+//!    tenth of the noise) until a round moves no parameter by more than 1e-3 of its standard
+//!    deviation. Above 10,000 measurements LM's first fit from nominal runs on an evenly
+//!    spaced subset of 10,000 of them; the rounds take it to the optimum of all.
 //! 7. At the estimate: residuals, covariance (the posterior's with the prior), correlation,
 //!    singular values and condition number ([`stats`]), over the measurements used.
 //!
@@ -46,6 +52,7 @@
 //! space, of TCP position in Cartesian space); per-axis RMS `sqrt(sum_i r_ia^2 / M)`.
 
 pub mod convention;
+mod linear;
 pub mod minimum;
 pub mod noise;
 pub mod prior;
@@ -456,8 +463,3 @@ fn check_options(opts: &IdentifyOptions, model: &ErrorModel) -> Result<Bounds, I
 
 /// Rounds of rank analysis at most (see [`rank`]).
 const MAX_RANK_ROUNDS: usize = 8;
-
-/// Evaluation budget of the LM polish of a grown base set: the parameters it adds act
-/// through second-order effects, where LM converges slowly; the polish only needs to bring
-/// the residuals to the level where the next round can see further parameters.
-const POLISH_EVALUATIONS: usize = 400;

@@ -35,7 +35,7 @@
 use crate::measurement::Measurement;
 use crate::model::{ErrorModel, ResidualKind};
 use crate::simulate::Noise;
-use nalgebra::DMatrix;
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use tau_kin::{Machine, Mat3, Vec3};
 
@@ -102,21 +102,30 @@ pub(crate) fn sensitivities(
     ms: &[Measurement],
     kind: ResidualKind,
 ) -> Result<Sensitivities, IdentifyError> {
+    // In parallel, collected in order: the first measurement that fails is the error.
+    let rows: Vec<Result<(Vec3, Mat3, Mat3), IdentifyError>> = ms
+        .par_iter()
+        .enumerate()
+        .map(|(i, m)| {
+            let pj = model.residual_jacobian(kin, x, m, kind).map_err(|source| {
+                IdentifyError::Measurement {
+                    label: m.label(i),
+                    source,
+                }
+            })?;
+            Ok((pj.residual, pj.d_tracker, pj.d_encoder))
+        })
+        .collect();
     let mut s = Sensitivities {
         residuals: Vec::with_capacity(ms.len()),
         d_tracker: Vec::with_capacity(ms.len()),
         d_encoder: Vec::with_capacity(ms.len()),
     };
-    for (i, m) in ms.iter().enumerate() {
-        let pj = model.residual_jacobian(kin, x, m, kind).map_err(|source| {
-            IdentifyError::Measurement {
-                label: m.label(i),
-                source,
-            }
-        })?;
-        s.residuals.push(pj.residual);
-        s.d_tracker.push(pj.d_tracker);
-        s.d_encoder.push(pj.d_encoder);
+    for row in rows {
+        let (r, dt, de) = row?;
+        s.residuals.push(r);
+        s.d_tracker.push(dt);
+        s.d_encoder.push(de);
     }
     Ok(s)
 }
@@ -133,39 +142,34 @@ pub(crate) fn weights(
     ms: &[Measurement],
     noise: Option<&Noise>,
 ) -> Result<Vec<Mat3>, IdentifyError> {
-    let mut ws = Vec::with_capacity(ms.len());
-    for (i, m) in ms.iter().enumerate() {
-        let sw = m.weight.sqrt();
-        let Some(noise) = noise else {
-            ws.push(Mat3::identity() * sw);
-            continue;
-        };
-        let cov = covariance(noise, m, &s.d_tracker[i], &s.d_encoder[i]);
-        let degenerate = || IdentifyError::DegenerateNoise {
-            label: m.label(i),
-            detail: format!(
-                "diagonal {:.3e}, {:.3e}, {:.3e}",
-                cov[(0, 0)],
-                cov[(1, 1)],
-                cov[(2, 2)]
-            ),
-        };
-        let l = cov.cholesky().ok_or_else(degenerate)?.l();
-        let inv = l.try_inverse().ok_or_else(degenerate)?;
-        if !inv.iter().all(|v| v.is_finite()) {
-            return Err(degenerate());
-        }
-        ws.push(inv * sw);
-    }
-    Ok(ws)
-}
-
-/// The hat matrix block `H_ii = A_i N^-1 A_i^T` (3 x 3) of a pose with whitened Jacobian
-/// block `a_i` (3 x k), `ninv = N^-1 = (A^T A)^-1` of the whole whitened Jacobian (prior rows
-/// included).
-pub(crate) fn hat_block(a_i: &DMatrix<f64>, ninv: &DMatrix<f64>) -> Mat3 {
-    let h = a_i * ninv * a_i.transpose();
-    Mat3::from_fn(|r, c| h[(r, c)])
+    // In parallel, collected in order: the first degenerate measurement is the error.
+    let ws: Vec<Result<Mat3, IdentifyError>> = ms
+        .par_iter()
+        .enumerate()
+        .map(|(i, m)| {
+            let sw = m.weight.sqrt();
+            let Some(noise) = noise else {
+                return Ok(Mat3::identity() * sw);
+            };
+            let cov = covariance(noise, m, &s.d_tracker[i], &s.d_encoder[i]);
+            let degenerate = || IdentifyError::DegenerateNoise {
+                label: m.label(i),
+                detail: format!(
+                    "diagonal {:.3e}, {:.3e}, {:.3e}",
+                    cov[(0, 0)],
+                    cov[(1, 1)],
+                    cov[(2, 2)]
+                ),
+            };
+            let l = cov.cholesky().ok_or_else(degenerate)?.l();
+            let inv = l.try_inverse().ok_or_else(degenerate)?;
+            if !inv.iter().all(|v| v.is_finite()) {
+                return Err(degenerate());
+            }
+            Ok(inv * sw)
+        })
+        .collect();
+    ws.into_iter().collect()
 }
 
 /// One update of the variance components: the factors `lambda_k`, redundancies `r_k`, and

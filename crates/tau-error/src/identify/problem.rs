@@ -94,36 +94,6 @@ impl Problem<'_> {
         drop(jac);
         Ok((rs, DMatrix::from_fn(r.nrows(), n, |i, j| r[(i, j)])))
     }
-
-    /// `f(a, W_i J_i)` for each measurement `i = which[a]`: its Jacobian over the parameters
-    /// `cols` (3 x `cols.len()`) at full parameters `x`, weighted by `weights[i]`, computed
-    /// and mapped in parallel one measurement at a time, so the per-pose quantities of the
-    /// outlier test and the noise estimate (hat blocks) need no 3M x n Jacobian.
-    pub fn map_blocks<T: Send>(
-        &self,
-        x: &[f64],
-        which: &[usize],
-        cols: &[usize],
-        weights: &[Mat3],
-        f: impl Fn(usize, &DMatrix<f64>) -> T + Sync,
-    ) -> Result<Vec<T>, EvalError> {
-        let kin = self.kinematics(x)?;
-        let out: Vec<Result<T, EvalError>> = which
-            .par_iter()
-            .enumerate()
-            .map(|(a, &i)| {
-                let m = &self.measurements[i];
-                let pj = self
-                    .model
-                    .residual_jacobian(&kin, x, m, self.kind)
-                    .map_err(|e| infeasible(format!("{}: {e}", m.label(i))))?;
-                let wj = weights[i] * pj.jacobian;
-                let block = DMatrix::from_fn(3, cols.len(), |r, c| wj[(r, cols[c])]);
-                Ok(f(a, &block))
-            })
-            .collect();
-        out.into_iter().collect()
-    }
 }
 
 impl LeastSquares for Problem<'_> {

@@ -21,14 +21,19 @@
 //!
 //! # Masking
 //!
-//! Several gross errors pull the fit towards them and hide one another, so one pose at a time
-//! is removed (the largest `F_i` that fails the test) and the fit repeated from the last
-//! estimate, until no pose fails (at most [`MAX_OUTLIER_SHARE`] of the measurements). Each
-//! removed pose is then tested against the final fit as a prediction, `v^T (I + A_i N^-1
-//! A_i^T)^-1 v / (3 s^2) ~ F(3, r)`, and re-admitted if it passes, so a good pose removed while
-//! the fit was still pulled by the others comes back.
+//! Several gross errors pull the fit towards them and hide one another, so the poses are
+//! removed in rounds: the worst half of those that fail the test (at least one: with three
+//! gross shots among 60 poses, one at a time as before), the fit repeated on the linear model
+//! (the `linear` module of `identify`), until no pose fails (at most [`MAX_OUTLIER_SHARE`] of the
+//! measurements). Where every failing pose has a leverage `tr H_ii` below 0.01 (thousands of
+//! poses over tens of parameters), one pose cannot hide another and all go in one round; the
+//! rounds then grow with the logarithm of the number found, not with the number. Each removed
+//! pose is then tested against the final fit as a prediction, `v^T (I + A_i N^-1 A_i^T)^-1 v /
+//! (3 s^2) ~ F(3, r)`, and re-admitted if it passes, so a good pose removed while the fit was
+//! still pulled by the others comes back.
 
 use nalgebra::DMatrix;
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::fmt;
 use std::str::FromStr;
@@ -104,27 +109,65 @@ pub struct GrossMeasurement {
 }
 
 /// The studentised test of each pose: `(F_i, p_i)` from whitened residuals and hat blocks,
-/// in the same order (see the module docs). A pose the fit depends on alone (`I - H_ii`
-/// singular) cannot be tested and gets `(0, 1)`.
-pub(crate) fn studentized(whitened: &[Vec3], hats: &[Mat3]) -> Vec<(f64, f64)> {
+/// in the same order (see the module docs), computed in parallel. A pose the fit depends on
+/// alone (`I - H_ii` singular) cannot be tested and gets `(0, 1)`. The p-value is computed
+/// only where `F_i` exceeds the test's critical value at `alpha` (elsewhere it is reported as
+/// 1: the pose passes, and the incomplete beta function is the cost of the test at 100,000
+/// poses).
+pub(crate) fn studentized(whitened: &[Vec3], hats: &[Mat3], alpha: f64) -> Vec<(f64, f64)> {
     let rss: f64 = whitened.iter().map(|v| v.norm_squared()).sum();
     let r: f64 = hats.iter().map(|h| 3.0 - h.trace()).sum();
     let d2 = r - 3.0;
+    let critical = (d2 > 0.0).then(|| f_critical(alpha, 3.0, d2));
     whitened
-        .iter()
+        .par_iter()
         .zip(hats)
         .map(|(v, h)| {
-            let rest = Mat3::identity() - h;
-            let testable = rest.symmetric_eigenvalues().min() > 1e-6 && d2 > 0.0;
-            let Some(inv) = rest.try_inverse().filter(|_| testable) else {
+            let Some(critical) = critical else {
                 return (0.0, 1.0);
             };
-            let t = (v.transpose() * inv * v)[(0, 0)];
+            // Testable when the smallest eigenvalue of I - H exceeds 1e-6: the shifted
+            // matrix is positive definite.
+            let rest = Mat3::identity() - h;
+            if (rest - Mat3::identity() * 1e-6).cholesky().is_none() {
+                return (0.0, 1.0);
+            }
+            let Some(ch) = rest.cholesky() else {
+                return (0.0, 1.0);
+            };
+            let t = v.dot(&ch.solve(v));
             let s2 = ((rss - t) / d2).max(f64::MIN_POSITIVE);
             let f = t / (3.0 * s2);
-            (f, f_survival(f, 3.0, d2))
+            let p = if f > critical {
+                f_survival(f, 3.0, d2)
+            } else {
+                1.0
+            };
+            (f, p)
         })
         .collect()
+}
+
+/// The critical value `F*` with `P(F(d1, d2) > F*) = alpha`, by bisection on the survival
+/// function (to a relative 1e-12; a pose at the boundary itself gets its exact p-value).
+pub(crate) fn f_critical(alpha: f64, d1: f64, d2: f64) -> f64 {
+    let (mut lo, mut hi) = (0.0, 1.0);
+    while f_survival(hi, d1, d2) > alpha && hi < 1e300 {
+        hi *= 2.0;
+    }
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if f_survival(mid, d1, d2) > alpha {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+        if hi - lo <= 1e-12 * hi {
+            break;
+        }
+    }
+    // Below `lo` every pose passes: its p-value exceeds alpha.
+    lo
 }
 
 /// The prediction test of a pose left out of a fit: whitened residual `v`, its whitened
@@ -241,6 +284,21 @@ mod tests {
     /// Closed forms: `P(F(2, d2) > f) = (1 + 2 f / d2)^(-d2/2)`; `I_x(a, 1) = x^a`;
     /// `I_x(1/2, 1/2) = (2/pi) asin(sqrt x)`; the chi-square(3) limit
     /// `P(chi2_3 > t) = erfc(sqrt(t/2)) + sqrt(2t/pi) e^(-t/2)` at t = 21.107513 (1e-4).
+    #[test]
+    fn the_critical_value_inverts_the_closed_form_tail() {
+        // F(2, d2): P(F > f) = (1 + 2 f / d2)^(-d2 / 2), so f* = d2 / 2 (alpha^(-2/d2) - 1).
+        for d2 in [5.0, 57.0, 3000.0, 3e5] {
+            for alpha in [1e-2, 1e-4, 1e-7] {
+                let exact = d2 / 2.0 * (f64::powf(alpha, -2.0 / d2) - 1.0);
+                let got = f_critical(alpha, 2.0, d2);
+                assert!(
+                    (got / exact - 1.0).abs() < 1e-9,
+                    "{d2} {alpha}: {got} vs {exact}"
+                );
+            }
+        }
+    }
+
     #[test]
     fn the_f_tail_matches_closed_forms() {
         for &(f, d2) in &[(0.5f64, 10.0f64), (3.0, 7.5), (20.0, 130.0), (1e3, 50.0)] {

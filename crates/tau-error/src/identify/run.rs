@@ -1,7 +1,9 @@
 //! The identification's steps in order (see the module docs of [`super`]): rank at nominal,
-//! the first fit, the noise estimate, the prior and the base set at the estimate, the outlier
-//! test with re-fits, the statistics.
+//! the first fit, then on the model linearised at the estimate ([`super::linear`]) the noise
+//! estimate, the prior and the base set, the outlier rounds; Gauss-Newton rounds (re-linearised,
+//! LM where the linear model does not hold) until the estimate stands; the statistics.
 
+use super::linear::{LinearFit, Linearization, Spec};
 use super::noise::{self, ENCODER_TO_TRACKER, NoiseEstimate, NoiseSource, Sensitivities};
 use super::prior::Prior;
 use super::problem::{Problem, fitness};
@@ -9,8 +11,7 @@ use super::robust::{self, ALPHA, GrossMeasurement, MAX_OUTLIER_SHARE, OutlierAct
 use super::solve::{Solved, solve};
 use super::{
     Calibration, FixedParameter, IdentifyError, IdentifyOptions, MAX_RANK_ROUNDS,
-    POLISH_EVALUATIONS, ParameterEstimate, SolverKind, check_options, convention, minimum, rank,
-    stats, summary,
+    ParameterEstimate, SolverKind, check_options, convention, minimum, rank, stats, summary,
 };
 use crate::measurement::Measurement;
 use crate::model::{ErrorModel, ErrorModelKind};
@@ -28,33 +29,22 @@ fn weighted_rss(rs: &[Vec3], ws: &[Mat3]) -> f64 {
     rs.iter().zip(ws).map(|(r, w)| (w * r).norm_squared()).sum()
 }
 
-/// The whitened view of a fit on its active measurements.
-struct Analysis {
-    /// `W_i r_i`, active measurements in order.
-    whitened: Vec<Vec3>,
-    /// Hat blocks `H_ii`, same order.
-    hats: Vec<Mat3>,
-    /// `(A^T A)^-1` over the free parameters (prior rows included).
-    ninv: DMatrix<f64>,
-}
-
-/// `N = A^T A` of the free parameters `free` from the triangular factor `r` of the weighted
-/// Jacobian of every parameter (`R^T R = J^T W^T W J`, inactive measurements weighted 0),
-/// plus the prior's `S^-2` on the diagonal.
-fn normal_matrix(r: &DMatrix<f64>, free: &[usize], prior: Option<&Prior>) -> DMatrix<f64> {
-    let rf = DMatrix::from_fn(r.nrows(), free.len(), |i, c| r[(i, free[c])]);
-    let mut n = rf.transpose() * rf;
-    if let Some(p) = prior {
-        for (c, &j) in free.iter().enumerate() {
-            n[(c, c)] += p.inv_sigma[j] * p.inv_sigma[j];
-        }
-    }
-    n
-}
-
 /// One round of variance components: the factors, whether both components were
 /// estimable, and their redundancies.
 type VceRound = ([f64; 2], bool, [f64; 2]);
+
+/// Linearisations at most: the first estimate's, and one more where the polished estimate
+/// leaves the linear model (see [`linear`](super::linear)).
+const MAX_LINEARIZATIONS: usize = 6;
+
+/// How far the residuals at a linear estimate may differ from the linear model's, in whitened
+/// units (standard deviations of the noise), for the estimate to stand as the next
+/// Gauss-Newton iterate; beyond it LM polishes from it.
+const LINEAR_TOLERANCE: f64 = 0.1;
+
+/// The largest step of a converged Gauss-Newton round, in standard deviations of each
+/// parameter.
+const STEP_TOLERANCE: f64 = 1e-3;
 
 /// The identification in progress.
 struct State<'a> {
@@ -69,6 +59,11 @@ struct State<'a> {
     /// The triangular factor of the weighted Jacobian of every parameter at `x`
     /// ([`Problem::reduced_jacobian`]; inactive measurements have weight 0).
     jac: DMatrix<f64>,
+    /// The residuals and Jacobians the rounds of noise and outliers fit.
+    lin: Linearization,
+    /// Whether the rounds move the estimate (false for the Complex method, whose estimate
+    /// does not depend on the weights).
+    step: bool,
     solved: Solved,
 }
 
@@ -99,10 +94,32 @@ impl State<'_> {
         Ok(())
     }
 
-    /// LM from the current estimate on the current free set, weights and prior, within the
-    /// polish budget.
-    fn refit(&mut self) -> Result<(), IdentifyError> {
-        self.refit_within(POLISH_EVALUATIONS)
+    /// The linearisation at `self.x` (one pass of the kinematics).
+    fn linearize(&mut self) -> Result<(), IdentifyError> {
+        self.lin = Linearization::at(&self.problem, &self.x)
+            .map_err(|source| IdentifyError::AtEstimate { source })?;
+        self.rs = self.lin.rs.clone();
+        Ok(())
+    }
+
+    /// The linear model's fit at the current weights, measurements, free set and prior;
+    /// `None` when its normal matrix is singular.
+    fn fit(&self) -> Option<LinearFit> {
+        self.lin.fit(&Spec {
+            weights: &self.problem.weights,
+            active: &self.active_indices(),
+            free: &self.problem.free,
+            prior: self.problem.prior.as_ref(),
+            step: self.step,
+        })
+    }
+
+    /// The linear fit adopted as the estimate; the fit, `None` when singular.
+    fn settle(&mut self) -> Option<LinearFit> {
+        let fit = self.fit()?;
+        self.x.clone_from(&fit.x);
+        self.rs.clone_from(&fit.rs);
+        Some(fit)
     }
 
     /// LM from the current estimate within `budget` evaluations (and the options' budget).
@@ -131,38 +148,14 @@ impl State<'_> {
         self.evaluate()
     }
 
-    /// The whitened residuals, hat blocks and normal matrix inverse of the current fit; `None`
-    /// when the normal matrix is singular. The hat blocks come from each active pose's
-    /// Jacobian block, computed again one pose at a time (no 3M x n Jacobian is kept).
-    fn analysis(&self) -> Result<Option<Analysis>, IdentifyError> {
-        let free = &self.problem.free;
-        let act = self.active_indices();
-        let n = normal_matrix(&self.jac, free, self.problem.prior.as_ref());
-        let Some(ch) = n.cholesky() else {
-            return Ok(None);
-        };
-        let ninv = ch.inverse();
-        let hats = self
-            .problem
-            .map_blocks(&self.x, &act, free, &self.problem.weights, |_, a| {
-                noise::hat_block(a, &ninv)
-            })
-            .map_err(|source| IdentifyError::AtEstimate { source })?;
-        let whitened = act
-            .iter()
-            .map(|&i| self.problem.weights[i] * self.rs[i])
-            .collect();
-        Ok(Some(Analysis {
-            whitened,
-            hats,
-            ninv,
-        }))
-    }
-
-    /// One round of variance components and the re-fit; the factors and whether the encoder
-    /// component was estimable.
-    fn estimate_noise(&mut self) -> Result<Option<VceRound>, IdentifyError> {
-        let Some(an) = self.analysis()? else {
+    /// One round of variance components at the linear fit of the current weights, and the
+    /// new weights unless `keep` says to keep the current ones for these factors; `None`
+    /// when the fit is singular.
+    fn vce_round(
+        &mut self,
+        keep: impl Fn(&[f64; 2]) -> bool,
+    ) -> Result<Option<VceRound>, IdentifyError> {
+        let Some(fit) = self.fit() else {
             return Ok(None);
         };
         let act = self.active_indices();
@@ -172,14 +165,163 @@ impl State<'_> {
             self.problem.measurements,
             &self.problem.weights,
             &act,
-            &an.whitened,
-            &an.hats,
+            &fit.whitened,
+            &fit.hats,
         );
-        self.noise = next;
-        self.reweight()?;
-        self.refit()?;
+        if !keep(&lambda) {
+            self.noise = next;
+            self.reweight()?;
+        }
         Ok(Some((lambda, estimable, red)))
     }
+}
+
+/// Whether variance factors are within 1 % of 1 (the noise is as assumed).
+fn settled(lambda: &[f64; 2]) -> bool {
+    lambda.iter().all(|l| (l - 1.0).abs() < 0.01)
+}
+
+/// Rounds of variance components at most in one identification: the factors converge
+/// geometrically, and each round re-weights the fit, which the polish then follows.
+const VCE_BUDGET: usize = 4 * noise::VCE_ROUNDS;
+
+/// The rounds of variance components, counted.
+#[derive(Default)]
+struct VceLog {
+    rounds: usize,
+    info: Option<(bool, [f64; 2])>,
+}
+
+impl VceLog {
+    /// Up to `rounds` rounds of variance components within [`VCE_BUDGET`] (all of them when
+    /// `all`, else until the factors are within 1 % of 1, when the noise is kept as it is),
+    /// and the estimate at the last weights; whether the weights changed.
+    fn run(&mut self, s: &mut State<'_>, rounds: usize, all: bool) -> Result<bool, IdentifyError> {
+        let mut changed = false;
+        for _ in 0..rounds.min(VCE_BUDGET.saturating_sub(self.rounds)) {
+            let Some((lambda, e, r)) = s.vce_round(|l| !all && settled(l))? else {
+                break;
+            };
+            self.rounds += 1;
+            self.info = Some((e, r));
+            if !all && settled(&lambda) {
+                break;
+            }
+            changed = true;
+        }
+        s.settle();
+        Ok(changed)
+    }
+}
+
+/// The leverage `tr H_ii` below which a pose moves the fit too little to mask another
+/// (`k / M` on average: 12 parameters over 100,000 poses give 1e-4).
+const LOW_LEVERAGE: f64 = 0.01;
+
+/// The gross measurements found so far: measurement index, test value, p-value.
+type Found = Vec<(usize, f64, f64)>;
+
+/// The outlier rounds on the linear model (see [`robust`]): the worst half of the poses that
+/// fail the test removed per round (at least one; all of them where every one has a low
+/// leverage), until none fails or `most` are out; then
+/// the removed poses the final fit predicts are re-admitted. Returns whether any pose changed
+/// side. (The test does not depend on the noise level, which the caller re-estimates after.)
+fn outlier_rounds(
+    s: &mut State<'_>,
+    found: &mut Found,
+    most: usize,
+) -> Result<bool, IdentifyError> {
+    let mut changed = false;
+    while found.len() < most {
+        let Some(fit) = s.fit() else { break };
+        let act = s.active_indices();
+        let tests = robust::studentized(&fit.whitened, &fit.hats, ALPHA);
+        let mut failing: Vec<usize> = (0..act.len()).filter(|&a| tests[a].1 < ALPHA).collect();
+        if failing.is_empty() {
+            break;
+        }
+        failing.sort_by(|&a, &b| tests[b].0.total_cmp(&tests[a].0).then(a.cmp(&b)));
+        // Where one pose barely moves the fit (its leverage tr H_ii below LOW_LEVERAGE), a
+        // gross one cannot hide another: every failing pose goes at once. Elsewhere the worst
+        // half, so that the poses a gross error drags along are tested again without it.
+        let low = failing.iter().all(|&a| fit.hats[a].trace() < LOW_LEVERAGE);
+        let take = if low {
+            failing.len()
+        } else {
+            (failing.len() / 2).max(1)
+        };
+        let take = take.min(most - found.len());
+        for &a in &failing[..take] {
+            found.push((act[a], tests[a].0, tests[a].1));
+            s.active[act[a]] = false;
+        }
+        changed = true;
+        s.reweight()?;
+    }
+    // Re-admit what the final fit predicts within the test.
+    if !found.is_empty() && s.step {
+        let measurements = s.problem.measurements;
+        let full_w = noise::weights(&s.sens, measurements, Some(&s.noise))?;
+        if let Some(fit) = s.fit() {
+            let rss: f64 = fit.whitened.iter().map(|v| v.norm_squared()).sum();
+            let r: f64 = fit.hats.iter().map(|h| 3.0 - h.trace()).sum();
+            let back: Vec<usize> = found
+                .iter()
+                .map(|f| f.0)
+                .filter(|&i| {
+                    let v = full_w[i] * fit.rs[i];
+                    let block = s.lin.block(i, &full_w[i], &s.problem.free);
+                    robust::predicted(&v, &block, &fit.ninv, rss / r, r).1 >= ALPHA
+                })
+                .collect();
+            if !back.is_empty() {
+                for &i in &back {
+                    s.active[i] = true;
+                }
+                found.retain(|f| !back.contains(&f.0));
+                changed = true;
+                s.reweight()?;
+            }
+        }
+    }
+    Ok(changed)
+}
+
+/// Measurements above which LM's first fit from nominal runs on an evenly spaced subset of
+/// this many: the rounds that follow (Gauss-Newton on every measurement, then LM where the
+/// linear model does not hold) take the estimate to the optimum of all of them, and the
+/// subset's fit costs a fraction of the passes over 100,000 poses that LM needs from nominal.
+pub(crate) const FIRST_FIT_MEASUREMENTS: usize = 10_000;
+
+/// The solver's fit from nominal: on every measurement, or for LM above
+/// [`FIRST_FIT_MEASUREMENTS`] on every `ceil(M / FIRST_FIT_MEASUREMENTS)`-th one.
+fn first_fit(
+    problem: &Problem<'_>,
+    bounds: &Bounds,
+    opts: &IdentifyOptions,
+) -> Result<Solved, IdentifyError> {
+    let m = problem.measurements.len();
+    if opts.solver != SolverKind::Lm || m <= FIRST_FIT_MEASUREMENTS {
+        return solve(problem, bounds, opts);
+    }
+    let stride = m.div_ceil(FIRST_FIT_MEASUREMENTS);
+    let subset: Vec<Measurement> = problem
+        .measurements
+        .iter()
+        .step_by(stride)
+        .cloned()
+        .collect();
+    let weights: Vec<Mat3> = problem.weights.iter().step_by(stride).copied().collect();
+    let sub = Problem {
+        model: problem.model,
+        measurements: &subset,
+        kind: problem.kind,
+        free: problem.free.clone(),
+        base: problem.base.clone(),
+        weights,
+        prior: problem.prior.clone(),
+    };
+    solve(&sub, bounds, opts)
 }
 
 /// The noise of `s.noise` as reported.
@@ -277,10 +419,12 @@ pub fn identify(
     }
     let mut problem = problem;
     problem.free = base.free.clone();
-    let solved = solve(&problem, &bounds, opts)?;
+    let solved = first_fit(&problem, &bounds, opts)?;
     let first_stop = solved.stats.stop;
     let x = problem.full(&solved.xf);
     let complex = opts.solver == SolverKind::Complex;
+    let lin =
+        Linearization::at(&problem, &x).map_err(|source| IdentifyError::AtEstimate { source })?;
     let mut s = State {
         problem,
         opts,
@@ -288,23 +432,19 @@ pub fn identify(
         sens,
         active: vec![true; mcount],
         noise: noise0,
+        rs: lin.rs.clone(),
         x,
-        rs: Vec::new(),
         jac: DMatrix::zeros(0, 0),
+        lin,
+        step: !complex,
         solved,
     };
-    s.evaluate()?;
-    let mut vce_rounds = 0;
-    let mut vce_info: Option<(bool, [f64; 2])> = None;
+    let mut vce = VceLog::default();
+    let estimating_lm = estimating && !complex;
     // A first noise level for the prior's balance (Complex: its fitness is unweighted, the
     // noise only sets the base set and the standard deviations).
-    if estimating && !complex {
-        for _ in 0..2 {
-            if let Some((_, e, r)) = s.estimate_noise()? {
-                vce_rounds += 1;
-                vce_info = Some((e, r));
-            }
-        }
+    if estimating_lm {
+        vce.run(&mut s, 2, true)?;
     }
     // The prior, then the base set at the estimate (see `rank`): grown where the estimated
     // machine tells apart what the nominal one cannot. With the prior only the rank decides
@@ -313,7 +453,9 @@ pub fn identify(
     let with_prior = opts.prior && !complex;
     if with_prior {
         s.problem.prior = Some(Prior::by_class(model.param_names(), &nominal));
-        s.refit()?;
+        s.settle();
+        // The base set is chosen at this estimate's Jacobian.
+        s.linearize()?;
     }
     let mut rounds = 1;
     while !complex && rounds < MAX_RANK_ROUNDS {
@@ -323,8 +465,9 @@ pub fn identify(
             sigma: (rss / (mres - k) as f64).sqrt(),
             max_std: opts.max_std,
         });
+        let jac = s.lin.reduced(&s.problem.weights, &s.active_indices());
         let grown = rank::base_set(
-            &convention::masked(&s.jac, &conv),
+            &convention::masked(&jac, &conv),
             model.param_names(),
             opts.rank_rtol,
             &base.free,
@@ -340,113 +483,116 @@ pub fn identify(
         rounds += 1;
         base = grown;
         s.problem.free = base.free.clone();
-        s.refit()?;
+        s.settle();
     }
     s.solved.stats.rank_rounds = rounds;
-    let converge_noise = |s: &mut State<'_>,
-                          vce_rounds: &mut usize,
-                          vce_info: &mut Option<(bool, [f64; 2])>|
-     -> Result<(), IdentifyError> {
-        if !estimating {
-            return Ok(());
-        }
-        for _ in 0..noise::VCE_ROUNDS {
-            let Some((lambda, e, r)) = s.estimate_noise()? else {
-                break;
-            };
-            *vce_rounds += 1;
-            *vce_info = Some((e, r));
-            if lambda.iter().all(|l| (l - 1.0).abs() < 0.01) {
-                break;
-            }
-        }
-        Ok(())
-    };
-    converge_noise(&mut s, &mut vce_rounds, &mut vce_info)?;
-    // Gross measurements, one at a time (see `robust`).
-    let mut found: Vec<(usize, f64, f64)> = Vec::new();
+    // The noise, then gross measurements (see `robust`), on the linear model; the estimate
+    // polished by LM, and the rounds repeated at the polished estimate while it leaves the
+    // linear model.
+    let mut found: Found = Vec::new();
     let mut rms_with_outliers = None;
-    if opts.outliers != OutlierAction::Off {
-        let rms_all = summary(&s.rs).0;
-        let k = base.free.len();
-        let most =
-            ((MAX_OUTLIER_SHARE * mcount as f64) as usize).min(mcount.saturating_sub(k / 3 + 2));
-        while found.len() < most {
-            let Some(an) = s.analysis()? else { break };
-            let act = s.active_indices();
-            let tests = robust::studentized(&an.whitened, &an.hats);
-            let worst = (0..act.len())
-                .filter(|&a| tests[a].1 < ALPHA)
-                .max_by(|&a, &b| tests[a].0.total_cmp(&tests[b].0));
-            let Some(a) = worst else { break };
-            let i = act[a];
-            found.push((i, tests[a].0, tests[a].1));
-            s.active[i] = false;
-            s.reweight()?;
-            if complex {
-                s.evaluate()?;
-            } else {
-                s.refit()?;
-                if estimating && let Some((_, e, r)) = s.estimate_noise()? {
-                    vce_rounds += 1;
-                    vce_info = Some((e, r));
-                }
-            }
-        }
-        // Re-admit what the final fit predicts within the test.
-        if !found.is_empty() && !complex {
-            let full_w = noise::weights(&s.sens, measurements, Some(&s.noise))?;
-            if let Some(an) = s.analysis()? {
-                let rss: f64 = an.whitened.iter().map(|v| v.norm_squared()).sum();
-                let r: f64 = an.hats.iter().map(|h| 3.0 - h.trace()).sum();
-                let removed: Vec<usize> = found.iter().map(|f| f.0).collect();
-                // Each removed pose's block at full weight, one pose at a time.
-                let passes = s
-                    .problem
-                    .map_blocks(&s.x, &removed, &s.problem.free, &full_w, |a, block| {
-                        let v = full_w[removed[a]] * s.rs[removed[a]];
-                        robust::predicted(&v, block, &an.ninv, rss / r, r).1 >= ALPHA
-                    })
-                    .map_err(|source| IdentifyError::AtEstimate { source })?;
-                let back: Vec<usize> = removed
-                    .iter()
-                    .zip(&passes)
-                    .filter(|(_, p)| **p)
-                    .map(|(&i, _)| i)
-                    .collect();
-                if !back.is_empty() {
-                    for &i in &back {
-                        s.active[i] = true;
-                    }
-                    found.retain(|f| !back.contains(&f.0));
-                    s.reweight()?;
-                    s.refit()?;
-                    converge_noise(&mut s, &mut vce_rounds, &mut vce_info)?;
-                }
-            }
-        }
-        if !found.is_empty() {
-            rms_with_outliers = Some(rms_all);
-            // The noise was first estimated with the gross shots in, and each removal is
-            // followed by one round only: converge it on the measurements kept.
-            if !complex {
-                converge_noise(&mut s, &mut vce_rounds, &mut vce_info)?;
-            }
-        }
-    }
-    // Flagged, not removed: back into the fit, with the noise of the others.
+    let k = base.free.len();
+    let most = ((MAX_OUTLIER_SHARE * mcount as f64) as usize).min(mcount.saturating_sub(k / 3 + 2));
     let remove = opts.outliers == OutlierAction::Remove && !complex;
-    if !remove && !found.is_empty() {
-        s.active = vec![true; mcount];
-        s.reweight()?;
+    let mut rms_all = None;
+    // The linear model's residuals at the estimate, when it is a linear fit's; whether the
+    // rounds converged.
+    let mut predicted: Option<Vec<Vec3>> = None;
+    let mut converged = complex;
+    for round in 0..MAX_LINEARIZATIONS {
+        if round > 0 {
+            s.linearize()?;
+            // A linear estimate whose residuals left the linear model: LM from it.
+            if let Some(p) = predicted.take() {
+                let departure =
+                    s.rs.iter()
+                        .zip(&p)
+                        .zip(&s.problem.weights)
+                        .map(|((r, p), w)| (w * (r - p)).norm())
+                        .fold(0.0, f64::max);
+                if departure > LINEAR_TOLERANCE {
+                    s.refit_within(usize::MAX)?;
+                    s.linearize()?;
+                }
+            }
+            // Gauss-Newton at the estimate, with the weights and measurements it was found
+            // with: converged when the linear fit hardly moves from it, in units of each
+            // parameter's standard deviation (the residuals alone cannot tell, as the weakest
+            // directions hardly change them).
+            let step = s.fit().map_or(f64::INFINITY, |f| {
+                s.problem
+                    .free
+                    .iter()
+                    .enumerate()
+                    .map(|(c, &j)| (f.x[j] - s.lin.x[j]).abs() / f.ninv[(c, c)].sqrt())
+                    .fold(0.0, f64::max)
+            });
+            if !remove && !found.is_empty() {
+                // The flagged poses leave the fit again for this round's noise and tests.
+                for f in &found {
+                    s.active[f.0] = false;
+                }
+                s.reweight()?;
+            }
+            let mut changed = false;
+            if estimating_lm {
+                changed |= vce.run(&mut s, noise::VCE_ROUNDS, false)?;
+            }
+            // The outlier test once more at the first re-linearised estimate; after that the
+            // set stands (a pose at the test's boundary would otherwise flip from round to
+            // round).
+            if opts.outliers != OutlierAction::Off && round == 1 {
+                changed |= outlier_rounds(&mut s, &mut found, most)?;
+            }
+            if !remove && !found.is_empty() {
+                s.active = vec![true; mcount];
+                s.reweight()?;
+            }
+            if !changed && step <= STEP_TOLERANCE {
+                // The estimate stands, with its residuals and Jacobian.
+                s.x.clone_from(&s.lin.x);
+                s.evaluate()?;
+                converged = true;
+                break;
+            }
+            if changed && estimating_lm {
+                vce.run(&mut s, noise::VCE_ROUNDS, false)?;
+            }
+        } else {
+            if estimating_lm {
+                vce.run(&mut s, noise::VCE_ROUNDS, false)?;
+            }
+            if opts.outliers != OutlierAction::Off {
+                rms_all = Some(summary(&s.rs).0);
+                let changed = outlier_rounds(&mut s, &mut found, most)?;
+                // The noise was first estimated with the gross shots in, and each removal is
+                // followed by one round only: converge it on the measurements kept.
+                if changed && estimating_lm {
+                    vce.run(&mut s, noise::VCE_ROUNDS, false)?;
+                }
+            }
+            // Flagged, not removed: back into the fit, with the noise of the others.
+            if !remove && !found.is_empty() {
+                s.active = vec![true; mcount];
+                s.reweight()?;
+            }
+        }
+        s.settle();
         if complex {
             s.evaluate()?;
+            break;
         }
+        // The linear estimate is the next Gauss-Newton iterate, linearised again next round.
+        predicted = Some(s.rs.clone());
     }
-    // The last fit with the options' whole budget: the grown parameters converge slowly.
-    if !complex {
+    if !converged {
         s.refit_within(usize::MAX)?;
     }
+    if !found.is_empty() {
+        rms_with_outliers = rms_all;
+    }
+    let vce_rounds = vce.rounds;
+    let vce_info = vce.info;
     finish(
         model,
         measurements,

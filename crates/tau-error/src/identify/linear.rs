@@ -1,0 +1,268 @@
+//! The identification linearised at one estimate: every measurement's residual and Jacobian
+//! computed once, then any number of weighted fits of the linear model without the
+//! kinematics.
+//!
+//! The noise estimate ([`super::noise`]) and the outlier test ([`super::robust`]) change the
+//! weights and the measurements used many times; each change moves the estimate by a
+//! fraction of the noise (micrometres on parameters of metres), where the residuals are linear
+//! in the parameters to far below the noise (the second-order term of a kinematic residual is
+//! of the order of `|dx|^2 / L`: 1e-8 m for a 100 um change on 1 m links). So those rounds
+//! fit the linear model
+//!
+//! ```text
+//! r_i(x0 + d) = r_i(x0) + J_i d
+//! d = argmin  sum_i |W_i (r_i + J_i d)|^2 + sum_j ((x0_j + d_j - c_j) / s_j)^2     (Gauss-Newton)
+//! ```
+//!
+//! at the linearisation point `x0` over the free parameters (prior rows with the prior),
+//! which costs one pass over the measurements' stored Jacobians instead of a non-linear
+//! least-squares run with a Jacobian per iteration; the last estimate is then polished by the
+//! non-linear solver ([`super::run`]), and the linearisation is repeated there if the
+//! polished residuals differ from the linear model's by more than a tenth of the noise.
+//!
+//! Normal matrix and gradient come from the triangular factor of `[W J | W r]`
+//! ([`tau_opt::r_factor`]): fixed row blocks, the same bits on any number of threads.
+
+use super::prior::Prior;
+use super::problem::Problem;
+use nalgebra::{DMatrix, DVector};
+use rayon::prelude::*;
+use tau_kin::{Mat3, Vec3};
+use tau_opt::EvalError;
+
+/// Every measurement's residual and Jacobian over all parameters at one estimate.
+pub(crate) struct Linearization {
+    /// The estimate linearised at (all parameters).
+    pub x: Vec<f64>,
+    /// The residuals at `x`, every measurement.
+    pub rs: Vec<Vec3>,
+    /// Number of parameters.
+    n: usize,
+    /// Measurement `i`'s unweighted Jacobian, row `a` (0..3), column `c`, at
+    /// `(3 i + a) n + c`.
+    jac: Vec<f64>,
+}
+
+/// What one linear fit uses.
+pub(crate) struct Spec<'a> {
+    /// Weights `W_i` of every measurement.
+    pub weights: &'a [Mat3],
+    /// The measurements of the fit, in order.
+    pub active: &'a [usize],
+    /// The free parameters.
+    pub free: &'a [usize],
+    /// The prior, if any.
+    pub prior: Option<&'a Prior>,
+    /// Take the Gauss-Newton step (false: the residuals at the linearisation point as they
+    /// are, for an estimate that does not depend on the weights, the Complex method's).
+    pub step: bool,
+}
+
+/// One weighted fit of the linear model.
+pub(crate) struct LinearFit {
+    /// The estimate (all parameters).
+    pub x: Vec<f64>,
+    /// The residuals at `x` by the linear model, every measurement.
+    pub rs: Vec<Vec3>,
+    /// `W_i r_i`, active measurements in order.
+    pub whitened: Vec<Vec3>,
+    /// Hat blocks `H_ii = B_i N^-1 B_i^T`, `B_i = W_i J_i` over the free parameters, same order.
+    pub hats: Vec<Mat3>,
+    /// `N^-1 = (B^T B + S^-2)^-1` over the free parameters.
+    pub ninv: DMatrix<f64>,
+}
+
+impl Linearization {
+    /// Residuals and Jacobians of every measurement at `x`, in parallel (one pass of the
+    /// kinematics); the first measurement that fails is the error.
+    pub fn at(problem: &Problem<'_>, x: &[f64]) -> Result<Self, EvalError> {
+        let kin = problem.kinematics(x)?;
+        let n = problem.model.len();
+        let mut jac = vec![0.0; 3 * problem.measurements.len() * n];
+        let rs: Vec<Result<Vec3, EvalError>> = jac
+            .par_chunks_mut(3 * n)
+            .zip(problem.measurements.par_iter())
+            .enumerate()
+            .map(|(i, (rows, m))| {
+                let pj = problem
+                    .model
+                    .residual_jacobian(&kin, x, m, problem.kind)
+                    .map_err(|e| EvalError::Infeasible {
+                        reason: format!("{}: {e}", m.label(i)),
+                    })?;
+                for a in 0..3 {
+                    for c in 0..n {
+                        rows[a * n + c] = pj.jacobian[(a, c)];
+                    }
+                }
+                Ok(pj.residual)
+            })
+            .collect();
+        let rs = rs.into_iter().collect::<Result<Vec<_>, _>>()?;
+        Ok(Linearization {
+            x: x.to_vec(),
+            rs,
+            n,
+            jac,
+        })
+    }
+
+    /// `W J_i` over the columns `cols`: 3 x `cols.len()`.
+    fn weighted_block(&self, i: usize, w: &Mat3, cols: &[usize]) -> DMatrix<f64> {
+        let base = 3 * i * self.n;
+        DMatrix::from_fn(3, cols.len(), |r, c| {
+            (0..3)
+                .map(|l| w[(r, l)] * self.jac[base + l * self.n + cols[c]])
+                .sum()
+        })
+    }
+
+    /// The hat block `B N^-1 B^T` of measurement `i`, `B = W J_i` over `cols`, with `ninv`
+    /// row-major (`k x k`).
+    fn hat(&self, i: usize, w: &Mat3, cols: &[usize], ninv: &[f64], scratch: &mut [f64]) -> Mat3 {
+        let k = cols.len();
+        let base = 3 * i * self.n;
+        // Rows of B in scratch[0..3k], then c = b_r N^-1 in scratch[3k..4k].
+        let (b, c) = scratch.split_at_mut(3 * k);
+        for r in 0..3 {
+            for (slot, &col) in b[r * k..(r + 1) * k].iter_mut().zip(cols) {
+                *slot = w[(r, 0)] * self.jac[base + col]
+                    + w[(r, 1)] * self.jac[base + self.n + col]
+                    + w[(r, 2)] * self.jac[base + 2 * self.n + col];
+            }
+        }
+        let mut h = Mat3::zeros();
+        for r in 0..3 {
+            c.iter_mut().for_each(|v| *v = 0.0);
+            for (j, &bj) in b[r * k..(r + 1) * k].iter().enumerate() {
+                let row = &ninv[j * k..(j + 1) * k];
+                for (cv, nv) in c.iter_mut().zip(row) {
+                    *cv += bj * nv;
+                }
+            }
+            for s in r..3 {
+                let v: f64 = c
+                    .iter()
+                    .zip(&b[s * k..(s + 1) * k])
+                    .map(|(x, y)| x * y)
+                    .sum();
+                h[(r, s)] = v;
+                h[(s, r)] = v;
+            }
+        }
+        h
+    }
+
+    /// `J_i d` over the columns `cols`.
+    fn apply(&self, i: usize, cols: &[usize], d: &[f64]) -> Vec3 {
+        let base = 3 * i * self.n;
+        Vec3::from_fn(|a, _| {
+            cols.iter()
+                .zip(d)
+                .map(|(&c, v)| self.jac[base + a * self.n + c] * v)
+                .sum()
+        })
+    }
+
+    /// The triangular factor of the weighted Jacobian of every parameter at `x` over the
+    /// measurements `active` (see [`Problem::reduced_jacobian`]), without the kinematics.
+    pub fn reduced(&self, weights: &[Mat3], active: &[usize]) -> DMatrix<f64> {
+        let all: Vec<usize> = (0..self.n).collect();
+        let r = self.factor(weights, active, &all, None);
+        DMatrix::from_fn(r.nrows(), self.n, |i, j| r[(i, j)])
+    }
+
+    /// The triangular factor of `[W J | W r]` over the columns `cols` (and `W r` as the last
+    /// column when `with_rhs` holds residuals to use).
+    fn factor(
+        &self,
+        weights: &[Mat3],
+        active: &[usize],
+        cols: &[usize],
+        rhs: Option<&[Vec3]>,
+    ) -> DMatrix<f64> {
+        let k = cols.len();
+        let ncols = k + usize::from(rhs.is_some());
+        let n = self.n;
+        // The weighted rows written once, in parallel, three per measurement; the factor
+        // reads them back (a closure computing each entry would be called 3M (k + 1) times).
+        let mut rows = vec![0.0; 3 * active.len() * ncols];
+        rows.par_chunks_mut(3 * ncols)
+            .zip(active.par_iter())
+            .for_each(|(out, &i)| {
+                let w = &weights[i];
+                for a in 0..3 {
+                    let row = &mut out[a * ncols..(a + 1) * ncols];
+                    for (c, &col) in cols.iter().enumerate() {
+                        let base = 3 * i * n + col;
+                        row[c] = w[(a, 0)] * self.jac[base]
+                            + w[(a, 1)] * self.jac[base + n]
+                            + w[(a, 2)] * self.jac[base + 2 * n];
+                    }
+                    if let Some(rhs) = rhs {
+                        let r = &rhs[i];
+                        row[k] = w[(a, 0)] * r.x + w[(a, 1)] * r.y + w[(a, 2)] * r.z;
+                    }
+                }
+            });
+        let r = tau_opt::r_factor(3 * active.len(), ncols, |row, c| rows[row * ncols + c]);
+        DMatrix::from_fn(r.nrows(), ncols, |i, j| r[(i, j)])
+    }
+
+    /// The weighted fit of the linear model (see the module docs); `None` when the normal
+    /// matrix is singular.
+    pub fn fit(&self, spec: &Spec<'_>) -> Option<LinearFit> {
+        let free = spec.free;
+        let k = free.len();
+        let rf = self.factor(spec.weights, spec.active, free, Some(&self.rs));
+        let ra = rf.columns(0, k);
+        let mut nmat = ra.transpose() * ra;
+        let mut g: DVector<f64> = ra.transpose() * rf.column(k);
+        if let Some(p) = spec.prior {
+            for (c, &j) in free.iter().enumerate() {
+                let s = p.inv_sigma[j];
+                nmat[(c, c)] += s * s;
+                g[c] += s * p.residual(j, self.x[j]);
+            }
+        }
+        let ch = nmat.cholesky()?;
+        let ninv = ch.inverse();
+        let d: Vec<f64> = if spec.step {
+            (-ch.solve(&g)).iter().copied().collect()
+        } else {
+            vec![0.0; k]
+        };
+        let mut x = self.x.clone();
+        for (c, &j) in free.iter().enumerate() {
+            x[j] += d[c];
+        }
+        let rs: Vec<Vec3> = (0..self.rs.len())
+            .into_par_iter()
+            .map(|i| self.rs[i] + self.apply(i, free, &d))
+            .collect();
+        let flat: Vec<f64> = ninv.transpose().as_slice().to_vec();
+        let (whitened, hats): (Vec<Vec3>, Vec<Mat3>) = spec
+            .active
+            .par_iter()
+            .map_init(
+                || vec![0.0; 4 * free.len()],
+                |scratch, &i| {
+                    let w = &spec.weights[i];
+                    (w * rs[i], self.hat(i, w, free, &flat, scratch))
+                },
+            )
+            .unzip();
+        Some(LinearFit {
+            x,
+            rs,
+            whitened,
+            hats,
+            ninv,
+        })
+    }
+
+    /// Measurement `i`'s block `W J_i` over `cols` (for the prediction test of a removed pose).
+    pub fn block(&self, i: usize, w: &Mat3, cols: &[usize]) -> DMatrix<f64> {
+        self.weighted_block(i, w, cols)
+    }
+}
