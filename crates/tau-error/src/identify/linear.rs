@@ -266,3 +266,104 @@ impl Linearization {
         self.weighted_block(i, w, cols)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::identify::solve::solve;
+    use crate::identify::{IdentifyOptions, check_options};
+    use crate::model::{ErrorModel, ErrorModelKind, ResidualKind};
+    use crate::plan::{DEFAULT_MAX_CONDITION, Region, random};
+    use crate::simulate::{Noise, simulate};
+    use tau_kin::{Config, Machine};
+
+    /// `link6` measurements of a machine whose lengths are off by up to 2 mm, 10 um noise.
+    fn problem_parts(seed: u64, n: usize) -> (ErrorModel, Vec<crate::Measurement>) {
+        let nominal = Machine::links_nominal();
+        let model = ErrorModel::new(ErrorModelKind::Link6, &nominal).unwrap();
+        let mut x = model.nominal().to_vec();
+        for (j, v) in x.iter_mut().enumerate() {
+            *v += 2e-3 * (((seed as usize + 7 * j) % 9) as f64 / 4.0 - 1.0);
+        }
+        let truth = model.apply(&x).unwrap();
+        let poses = random(
+            &nominal,
+            &Region::links_default(),
+            n,
+            Config::THESIS_DEFAULT,
+            DEFAULT_MAX_CONDITION,
+            seed,
+        )
+        .unwrap();
+        let ms = simulate(&truth, &poses, &Noise::isotropic(10e-6, 1e-6), seed ^ 5).unwrap();
+        (model, ms)
+    }
+
+    /// Gauss-Newton on the linearisation, re-linearised, reaches LM's estimate of the same
+    /// least-squares problem; the hat blocks are those of the dense hat matrix
+    /// `B (B^T B)^-1 B^T`, and their traces sum to the number of free parameters.
+    #[test]
+    fn gauss_newton_reaches_lm_and_the_hat_blocks_are_the_dense_ones() {
+        for seed in [1_u64, 2, 3] {
+            let (model, ms) = problem_parts(seed, 40);
+            let n = model.len();
+            let problem = Problem {
+                model: &model,
+                measurements: &ms,
+                kind: ResidualKind::Joint,
+                free: (0..n).collect(),
+                base: model.nominal().to_vec(),
+                weights: vec![Mat3::identity() * 1e5; ms.len()],
+                prior: None,
+            };
+            let opts = IdentifyOptions::default();
+            let bounds = check_options(&opts, &model).unwrap();
+            let lm = problem.full(&solve(&problem, &bounds, &opts).unwrap().xf);
+            let active: Vec<usize> = (0..ms.len()).collect();
+            let mut x = model.nominal().to_vec();
+            let mut fit = None;
+            for _ in 0..8 {
+                let lin = Linearization::at(&problem, &x).unwrap();
+                let f = lin
+                    .fit(&Spec {
+                        weights: &problem.weights,
+                        active: &active,
+                        free: &problem.free,
+                        prior: None,
+                        step: true,
+                    })
+                    .unwrap();
+                x.clone_from(&f.x);
+                fit = Some((lin, f));
+            }
+            for j in 0..n {
+                assert!(
+                    (x[j] - lm[j]).abs() < 1e-9,
+                    "seed {seed} param {j}: {} vs {}",
+                    x[j],
+                    lm[j]
+                );
+            }
+            let (lin, f) = fit.unwrap();
+            let trace: f64 = f.hats.iter().map(|h| h.trace()).sum();
+            assert!((trace - n as f64).abs() < 1e-9, "{trace}");
+            // The dense whitened Jacobian and its hat matrix.
+            let b = DMatrix::from_fn(3 * ms.len(), n, |r, c| {
+                1e5 * lin.jac[(3 * (r / 3) + r % 3) * n + c]
+            });
+            let h = &b * (b.transpose() * &b).try_inverse().unwrap() * b.transpose();
+            for (i, hb) in f.hats.iter().enumerate() {
+                for r in 0..3 {
+                    for c in 0..3 {
+                        let d = h[(3 * i + r, 3 * i + c)];
+                        assert!(
+                            (hb[(r, c)] - d).abs() < 1e-9,
+                            "pose {i}: {} vs {d}",
+                            hb[(r, c)]
+                        );
+                    }
+                }
+            }
+        }
+    }
+}
