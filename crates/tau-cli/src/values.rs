@@ -11,12 +11,12 @@ use crate::output::JobFailed;
 use crate::output::report::{compare_files, report_files};
 use anyhow::Context;
 use std::path::{Path, PathBuf};
+use tau_error::fault::{self, Fault};
 use tau_error::{
-    Declared, ErrorModel, ErrorModelKind, Frame, FrameError, GeometryFile, IdentifyOptions,
-    Measurement, Noise, OutlierAction, ParameterCovariance, PoseRows, ResultFile, SolverKind,
-    check_measurement_units, check_pose_units, default_error_model, input_name, is_stdin,
-    parse_geometry, read_bounds, read_frame, read_input_text, read_measurements_in,
-    read_pose_rows_in, start_frame,
+    CalibrateSettings, Declared, ErrorModel, ErrorModelKind, Frame, FrameMode, GeometryFile,
+    IdentifyOptions, Measurement, Noise, ParameterCovariance, PoseRows, ResultFile, Source,
+    Sources, check_measurement_units, check_pose_units, default_error_model, input_name, is_stdin,
+    parse_geometry, read_frame, read_input_text, read_measurements_in, read_pose_rows_in,
 };
 use tau_kin::AngleReading;
 use tau_kin::Machine;
@@ -93,9 +93,7 @@ pub fn poses(path: &Path, machine: &Machine, declared: &Declared) -> anyhow::Res
 
 /// The noise of the flags, micrometres on the command line, metres inside.
 pub fn noise_from_um(tracker_sigma_um: f64, encoder_sigma_um: f64, resolution_um: f64) -> Noise {
-    let mut n = Noise::isotropic(tracker_sigma_um * 1e-6, encoder_sigma_um * 1e-6);
-    n.encoder.resolution = resolution_um * 1e-6;
-    n
+    Noise::from_um(tracker_sigma_um, encoder_sigma_um, resolution_um)
 }
 
 /// A path for the inputs of a result (`<stdin>` for `-`), or `default`.
@@ -180,33 +178,31 @@ pub struct CalibrateJob {
 impl CalibrateJob {
     /// Reads the nominal machine, the bounds and the measurements the flags name.
     pub fn new(a: &CalibrateArgs) -> anyhow::Result<CalibrateJob> {
-        check_calibrate_flags(a)?;
+        let settings = calibrate_settings(a);
+        settings.check()?;
         let nominal = machine(a.geometry.as_deref(), a.angles)?;
-        let mut model = error_model(a.error_model, &nominal)?;
-        let frame = frame_mode(a, &model)?;
+        let model = settings.error_model(&nominal)?;
+        let frame = settings.frame_mode(&model)?;
         let units = declared(a.units);
         let measurements = measurements(&a.measurements, model.nominal_kinematics(), &units)?;
         let validation = match &a.validation {
             Some(p) => Some(self::measurements(p, model.nominal_kinematics(), &units)?),
             None => None,
         };
-        // Fewer than 3 measurements cannot be registered; the identification then says how
-        // many it needs.
-        if frame == FrameArg::Estimate && measurements.len() < 3 {
-            model = model.with_frame(Frame::identity());
-        } else if frame == FrameArg::Estimate {
-            model = start_frame(model, &measurements).map_err(|e| {
-                let name = input_name(&a.measurements);
-                match e {
-                    FrameError::Measurement { .. } => {
-                        anyhow::Error::new(JobFailed(format!("{name}: {e}")))
-                    }
-                    other => anyhow::anyhow!("{name}: {other}"),
-                }
-            })?;
-        }
-        let options = identify_options(a, &model)?;
-        let inputs = calibrate_inputs(a, &model, frame);
+        let model = CalibrateSettings::framed_model(frame, model, &measurements).map_err(|e| {
+            let message = format!("{}: {e}", input_name(&a.measurements));
+            match fault::frame_fault(&e) {
+                Fault::Job => anyhow::Error::new(JobFailed(message)),
+                Fault::Input => anyhow::anyhow!(message),
+            }
+        })?;
+        let options = settings.identify_options(&model)?;
+        let sources = Sources {
+            measurements: Source::File(&a.measurements),
+            geometry: a.geometry.as_deref().map(Source::File),
+            validation: a.validation.as_deref().map(Source::File),
+        };
+        let inputs = settings.inputs(&sources, &model, frame);
         Ok(CalibrateJob {
             model,
             options,
@@ -224,175 +220,31 @@ impl CalibrateJob {
     }
 }
 
-/// The frame of the measured TCPs: `--frame`, or `estimate` for a 6-link model and `machine`
-/// for thesis3; `estimate` with thesis3 and `--output-frame` without an estimated frame are
-/// refused.
-fn frame_mode(a: &CalibrateArgs, model: &ErrorModel) -> anyhow::Result<FrameArg> {
-    let thesis = model.kind() == ErrorModelKind::Thesis3;
-    let mode = a.frame.unwrap_or(if thesis {
-        FrameArg::Machine
-    } else {
-        FrameArg::Estimate
-    });
-    if thesis && mode == FrameArg::Estimate {
-        anyhow::bail!(
-            "--frame estimate applies to the 6-link error models; thesis3's measurements must be              in the machine frame (--frame machine, the default for thesis3)"
-        );
-    }
-    if mode == FrameArg::Machine && a.output_frame.is_some() {
-        anyhow::bail!(
-            "--output-frame needs the frame estimated; with --frame machine there is no frame              to write (drop --frame machine, or --output-frame)"
-        );
-    }
-    Ok(mode)
-}
-
-/// Default of `--seed`.
-const DEFAULT_SEED: u64 = 0;
-/// Default of `--bound-half-width-mm`.
-const DEFAULT_BOUND_HALF_WIDTH_MM: f64 = 20.0;
-
-/// Refuses the flags of `tau calibrate` that would have no effect: a seed or bounds for `lm`
-/// with one run (unbounded, from nominal, no random start), encoder noise without tracker
-/// noise (the weighting is set by `--tracker-sigma-um`).
-fn check_calibrate_flags(a: &CalibrateArgs) -> anyhow::Result<()> {
-    if a.solver == SolverKind::Lm && a.restarts <= 1 {
-        let unused = [
-            (a.seed.is_some(), "--seed"),
-            (a.bounds.is_some(), "--bounds"),
-            (a.bound_half_width_mm.is_some(), "--bound-half-width-mm"),
-        ];
-        if let Some((_, flag)) = unused.iter().find(|(given, _)| *given) {
-            anyhow::bail!(
-                "{flag} has no effect with --solver lm and one run: lm runs unbounded from \
-                 nominal; use --solver complex or hybrid, or --restarts N (N > 1) for lm runs \
-                 from seeded starts inside the bounds"
-            );
-        }
-    }
-    if a.solver == SolverKind::Complex && a.outliers == Some(OutlierAction::Remove) {
-        anyhow::bail!(
-            "--outliers remove is not available with --solver complex: the thesis fitness \
-             keeps every measurement; use --outliers flag (complex's default) or --solver lm"
-        );
-    }
-    if a.encoder_sigma_um.is_some() && a.tracker_sigma_um.is_none() {
-        anyhow::bail!(
-            "--encoder-sigma-um needs --tracker-sigma-um: the noise weighting is switched on by \
-             the tracker noise (give --tracker-sigma-um 0 for encoder noise alone)"
-        );
-    }
-    Ok(())
-}
-
-/// The options of an identification from the flags (reads the bounds file).
-fn identify_options(a: &CalibrateArgs, model: &ErrorModel) -> anyhow::Result<IdentifyOptions> {
-    let mut opts = IdentifyOptions {
-        residual: a.residual,
+/// The settings of `tau calibrate` as its flags state them.
+fn calibrate_settings(a: &CalibrateArgs) -> CalibrateSettings {
+    CalibrateSettings {
+        error_model: a.error_model,
+        frame: a.frame.map(|f| match f {
+            FrameArg::Estimate => FrameMode::Estimate,
+            FrameArg::Machine => FrameMode::Machine,
+        }),
+        output_frame: a.output_frame.is_some(),
         solver: a.solver,
+        residual: a.residual,
         restarts: a.restarts,
-        seed: a.seed.unwrap_or(DEFAULT_SEED),
-        bound_half_width: bound_half_width_mm(a) * 1e-3,
-        outliers: outlier_action(a),
-        ..IdentifyOptions::default()
-    };
-    if let Some(p) = &a.bounds {
-        opts.bounds = Some(read_bounds(p, model, opts.bound_half_width)?);
+        seed: a.seed,
+        bounds: a.bounds.clone(),
+        bound_half_width_mm: a.bound_half_width_mm,
+        tracker_sigma_um: a.tracker_sigma_um,
+        encoder_sigma_um: a.encoder_sigma_um,
+        outliers: a.outliers,
     }
-    if let Some(s) = a.tracker_sigma_um {
-        opts.noise = Some(noise_from_um(s, a.encoder_sigma_um.unwrap_or(0.0), 0.0));
-    }
-    Ok(opts)
-}
-
-/// The outlier action: as given, else remove (flag for complex, which cannot remove).
-fn outlier_action(a: &CalibrateArgs) -> OutlierAction {
-    a.outliers.unwrap_or(if a.solver == SolverKind::Complex {
-        OutlierAction::Flag
-    } else {
-        OutlierAction::Remove
-    })
-}
-
-fn bound_half_width_mm(a: &CalibrateArgs) -> f64 {
-    a.bound_half_width_mm.unwrap_or(DEFAULT_BOUND_HALF_WIDTH_MM)
-}
-
-fn calibrate_inputs(
-    a: &CalibrateArgs,
-    model: &ErrorModel,
-    frame: FrameArg,
-) -> Vec<(String, String)> {
-    vec![
-        ("command".into(), "tau calibrate".into()),
-        ("measurements".into(), input_name(&a.measurements)),
-        (
-            "geometry".into(),
-            path_or(a.geometry.as_deref(), "built-in nominal 6-link geometry"),
-        ),
-        (
-            "validation".into(),
-            path_or(a.validation.as_deref(), "none"),
-        ),
-        ("error model".into(), model.name().to_string()),
-        (
-            "frame".into(),
-            match frame {
-                FrameArg::Estimate => "estimate".to_string(),
-                FrameArg::Machine => "machine".to_string(),
-            },
-        ),
-        ("solver".into(), a.solver.to_string()),
-        ("residual".into(), a.residual.as_str().to_string()),
-        ("restarts".into(), a.restarts.to_string()),
-        ("seed".into(), a.seed.unwrap_or(DEFAULT_SEED).to_string()),
-        (
-            "bounds".into(),
-            path_or(
-                a.bounds.as_deref(),
-                &format!("nominal +- {} mm", bound_half_width_mm(a)),
-            ),
-        ),
-        ("outliers".into(), outlier_action(a).to_string()),
-        (
-            "noise".into(),
-            match a.tracker_sigma_um {
-                Some(t) => format!(
-                    "given: tracker {t} um, encoder {} um",
-                    a.encoder_sigma_um.unwrap_or(0.0)
-                ),
-                None => "estimated from the residuals".to_string(),
-            },
-        ),
-        ("tau version".into(), env!("CARGO_PKG_VERSION").to_string()),
-    ]
-    .into_iter()
-    .chain(checksums(&[
-        ("measurements", Some(a.measurements.as_path())),
-        ("geometry", a.geometry.as_deref()),
-        ("validation", a.validation.as_deref()),
-        ("bounds", a.bounds.as_deref()),
-    ]))
-    .collect()
 }
 
 /// `LABEL sha256` and the SHA-256 of each file given (not standard input), for the inputs of
-/// a result: a report shows them, so that the files on disk can be checked against the run.
+/// a result ([`tau_error::pipeline::settings::checksums`]).
 pub fn checksums(files: &[(&str, Option<&Path>)]) -> Vec<(String, String)> {
-    files
-        .iter()
-        .filter_map(|(label, p)| {
-            let p = (*p)?;
-            if is_stdin(p) {
-                return None;
-            }
-            let bytes = std::fs::read(p).ok()?;
-            Some((
-                format!("{label} sha256"),
-                tau_error::checksum::sha256_hex(&bytes),
-            ))
-        })
-        .collect()
+    tau_error::pipeline::settings::checksums(files)
 }
 
 /// `tau validate`: the machine, the measurements and where the figures go.

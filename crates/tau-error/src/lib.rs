@@ -4,6 +4,7 @@ pub mod accuracy;
 pub mod assess;
 pub mod atomic;
 pub mod checksum;
+pub mod fault;
 pub mod frame;
 pub mod geometry_file;
 pub mod identify;
@@ -45,8 +46,9 @@ pub use measurement::{
 };
 pub use model::{ErrorModel, ErrorModelKind, ModelError, ResidualKind, residual};
 pub use pipeline::{
-    BoundsError, CalibrationRun, Perturbation, PipelineError, ResultFile, calibrate,
-    default_error_model, perturbed_machine, read_bounds, start_frame,
+    BoundsError, CalibrateSettings, CalibrationRun, FrameMode, Perturbation, PipelineError,
+    ResultFile, SettingsError, Source, Sources, calibrate, default_error_model, perturbed_machine,
+    read_bounds, start_frame,
 };
 pub use plan::{
     Observability, PlanError, Region, Selection, TargetPlan, observability, plan, plan_to_target,

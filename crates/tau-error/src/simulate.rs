@@ -108,6 +108,14 @@ impl Noise {
         }
     }
 
+    /// Isotropic tracker noise, encoder noise and the encoder resolution as a user states
+    /// them, micrometres, in metres.
+    pub fn from_um(tracker_sigma_um: f64, encoder_sigma_um: f64, resolution_um: f64) -> Noise {
+        let mut n = Noise::isotropic(tracker_sigma_um * 1e-6, encoder_sigma_um * 1e-6);
+        n.encoder.resolution = resolution_um * 1e-6;
+        n
+    }
+
     /// Checks that every setting is finite and not negative.
     pub fn validate(&self) -> Result<(), SimulateError> {
         let mut fields: Vec<(&'static str, f64)> = vec![

@@ -11,6 +11,12 @@ impl Machine {
         self.as_links().and_then(|m| m.geometry().tool)
     }
 
+    /// The forward-kinematics guess of the tool point when the caller has none, metres: the
+    /// model's start ([`Machine::default_fk_start`]) moved by the tool offset.
+    pub fn default_tool_guess(&self) -> Vec3 {
+        self.default_fk_start() + self.tool_offset().unwrap_or_else(Vec3::zeros)
+    }
+
     /// [`Machine::ik_joints`] of the tool point `tool` (metres): the readings that put the
     /// geometry's tool point there; the TCP itself where there is no tool offset.
     pub fn ik_tool_joints(&self, tool: &Vec3, config: Config) -> Result<MachineJoints, KinError> {

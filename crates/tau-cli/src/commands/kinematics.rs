@@ -391,9 +391,9 @@ pub fn fk(a: &FkArgs) -> anyhow::Result<ExitCode> {
         // The q typed or read are encoder readings; the kinematics take true cart positions.
         let positions = machine.positions_from_readings(&q);
         // A guess of the tool point (the TCP where the geometry has no tool offset).
-        let guess = near.or(previous).unwrap_or_else(|| {
-            machine.default_fk_start() + machine.tool_offset().unwrap_or_else(Vec3::zeros)
-        });
+        let guess = near
+            .or(previous)
+            .unwrap_or_else(|| machine.default_tool_guess());
         let fk = || {
             machine
                 .fk_tool_pose(&positions, config, &guess)

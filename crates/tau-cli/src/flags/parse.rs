@@ -83,11 +83,5 @@ pub(super) fn outliers(s: &str) -> Result<OutlierAction, String> {
 
 /// A residual kind's name.
 pub(super) fn residual(s: &str) -> Result<ResidualKind, String> {
-    match s {
-        "joint" => Ok(ResidualKind::Joint),
-        "cartesian" => Ok(ResidualKind::Cartesian),
-        other => Err(format!(
-            "unknown residual {other:?}; expected joint or cartesian"
-        )),
-    }
+    s.parse()
 }

@@ -1,6 +1,7 @@
 //! Exit codes: 1 where the job could not be done although the input was usable, 2 for
 //! unusable input or flags; and which library errors are which.
 
+use tau_error::fault::{Fault, identify_fault, kin_fault, validate_fault};
 use tau_error::{IdentifyError, PipelineError, PoseRows, SimulateError, ValidateError};
 use tau_kin::KinError;
 
@@ -24,13 +25,7 @@ pub fn exit_code(e: &anyhow::Error) -> u8 {
 
 /// Whether a kinematic error says the input was unusable (rather than the job impossible).
 pub fn kin_error_is_input(e: &KinError) -> bool {
-    matches!(
-        e,
-        KinError::InvalidGeometry { .. }
-            | KinError::InvalidConfig { .. }
-            | KinError::NotFinite { .. }
-            | KinError::Implausible { .. }
-    )
+    kin_fault(e) == Fault::Input
 }
 
 /// A simulation's error: an unreachable pose (or one outside a track range) is a failed job,
@@ -45,20 +40,17 @@ pub fn simulate_failure(e: SimulateError, poses: &PoseRows) -> anyhow::Error {
 }
 
 fn identify_failure(e: IdentifyError) -> anyhow::Error {
-    match e {
-        IdentifyError::TooFewMeasurements { .. }
-        | IdentifyError::NoMeasurements
-        | IdentifyError::InvalidOption { .. }
-        | IdentifyError::Model { .. } => anyhow::Error::new(e),
-        other => anyhow::Error::new(JobFailed(other.to_string())),
+    match identify_fault(&e) {
+        Fault::Input => anyhow::Error::new(e),
+        Fault::Job => anyhow::Error::new(JobFailed(e.to_string())),
     }
 }
 
 /// A validation's error: no measurements is unusable input, the rest a failed job.
 pub fn validate_failure(e: ValidateError) -> anyhow::Error {
-    match e {
-        ValidateError::NoMeasurements => anyhow::Error::new(e),
-        other => anyhow::Error::new(JobFailed(other.to_string())),
+    match validate_fault(&e) {
+        Fault::Input => anyhow::Error::new(e),
+        Fault::Job => anyhow::Error::new(JobFailed(e.to_string())),
     }
 }
 

@@ -6,17 +6,21 @@
 //!   that repeat it, the validations);
 //! - [`read_bounds`] ([`bounds`]): a bounds file for the bounded solvers;
 //! - [`default_error_model`]: the error model a machine is calibrated with unless told;
-//! - [`perturbed_machine`] ([`perturb`]): seeded perturbed 6-link machines for simulation.
+//! - [`perturbed_machine`] ([`perturb`]): seeded perturbed 6-link machines for simulation;
+//! - [`CalibrateSettings`] ([`settings`]): a calibration's settings as a user states them,
+//!   turned into the error model, the frame, the options and the result's inputs.
 
 pub mod bounds;
 pub mod perturb;
 pub mod result;
 pub mod run;
+pub mod settings;
 
 pub use bounds::{BoundsError, read_bounds};
 pub use perturb::{Perturbation, perturbed_machine};
 pub use result::ResultFile;
 pub use run::{CalibrationRun, PipelineError, calibrate, start_frame};
+pub use settings::{CalibrateSettings, FrameMode, SettingsError, Source, Sources};
 
 use crate::model::ErrorModelKind;
 use tau_kin::Machine;
