@@ -229,8 +229,9 @@ impl PyCalibration {
         match &self.run.validation {
             None => Ok(None),
             Some((before, after)) => {
-                let b = before.to_json_string().map_err(input)?;
-                let a = after.to_json_string().map_err(input)?;
+                // As the result document holds them.
+                let b = serde_json::to_string(before).map_err(input)?;
+                let a = serde_json::to_string(after).map_err(input)?;
                 Ok(Some((from_json(py, &b)?, from_json(py, &a)?)))
             }
         }
