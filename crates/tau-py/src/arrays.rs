@@ -49,6 +49,37 @@ pub fn rows(
     Ok(out)
 }
 
+/// Points of three finite numbers: an `(n, 3)` array or one `(3,)` point, without a copy per
+/// row (the kinematics take thousands).
+pub fn points(
+    array: &PyArrayLikeDyn<'_, f64, AllowTypeChange>,
+    what: &str,
+    columns: &[&str; 3],
+) -> PyResult<Vec<Vec3>> {
+    let a = array.as_array();
+    let shape = a.shape().to_vec();
+    if !matches!(shape.as_slice(), [3] | [_, 3]) {
+        return Err(input(format!(
+            "{what}: an array of shape (n, 3) is needed, got shape {shape:?}"
+        )));
+    }
+    let flat: Vec<f64> = match a.as_slice() {
+        Some(s) => s.to_vec(),
+        None => a.iter().copied().collect(),
+    };
+    let mut out = Vec::with_capacity(flat.len() / 3);
+    for (r, p) in flat.chunks_exact(3).enumerate() {
+        if let Some(c) = p.iter().position(|v| !v.is_finite()) {
+            return Err(input(format!(
+                "{what} row {r}, column {}: {} is not a finite number",
+                columns[c], p[c]
+            )));
+        }
+        out.push(Vec3::new(p[0], p[1], p[2]));
+    }
+    Ok(out)
+}
+
 /// Configuration bits from three numbers of row `r` (each 0 or 1).
 pub fn config(bits: &[f64], what: &str, r: usize) -> PyResult<Config> {
     let mut b = [0u8; 3];

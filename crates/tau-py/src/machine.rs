@@ -1,11 +1,11 @@
 //! `tau.Machine`: a geometry of either format (from a file, a dict, or built in) and its
 //! kinematics on numpy arrays. IK and FK work on the tool point, as `tau ik` and `tau fk` do.
 
-use crate::arrays::{array3, configs, rows, vec3};
+use crate::arrays::{array3, configs, points};
 use crate::errors::input;
-use numpy::{AllowTypeChange, PyArray2, PyArrayLikeDyn};
+use numpy::{AllowTypeChange, PyArray1, PyArray2, PyArrayLikeDyn};
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyDict, PyString};
 use std::path::PathBuf;
 use tau_error::{GeometryFile, input_name, parse_geometry, read_input_text};
 use tau_kin::{AngleReading, Config, KinError, Machine, Vec3};
@@ -153,14 +153,14 @@ impl PyMachine {
         tcp: PyArrayLikeDyn<'py, f64, AllowTypeChange>,
         config: Option<PyArrayLikeDyn<'py, f64, AllowTypeChange>>,
     ) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyAny>)> {
-        let points = rows(&tcp, "tcp", &["x", "y", "z"], &[3])?;
+        let points = points(&tcp, "tcp", &["x", "y", "z"])?;
         let configs = configs(config, points.len())?;
         let machine = self.machine();
         let solved: Vec<Result<Vec3, KinError>> = py.detach(|| {
             points
                 .iter()
                 .zip(&configs)
-                .map(|(t, &c)| machine.ik_tool_joints(&vec3(t), c).map(|j| j.readings))
+                .map(|(t, &c)| machine.ik_tool_joints(t, c).map(|j| j.readings))
                 .collect()
         });
         answer(py, &solved)
@@ -178,17 +178,17 @@ impl PyMachine {
         config: Option<PyArrayLikeDyn<'py, f64, AllowTypeChange>>,
         near: Option<PyArrayLikeDyn<'py, f64, AllowTypeChange>>,
     ) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyAny>)> {
-        let qs = rows(&readings, "readings", &["q1", "q2", "q3"], &[3])?;
+        let qs = points(&readings, "readings", &["q1", "q2", "q3"])?;
         let n = qs.len();
         let configs: Vec<Config> = configs(config, n)?;
         let machine = self.machine();
         let guesses: Vec<Vec3> = match near {
             None => vec![machine.default_tool_guess(); n],
             Some(a) => {
-                let g = rows(&a, "near", &["x", "y", "z"], &[3])?;
+                let g = points(&a, "near", &["x", "y", "z"])?;
                 match g.len() {
-                    1 => vec![vec3(&g[0]); n],
-                    m if m == n => g.iter().map(|r| vec3(r)).collect(),
+                    1 => vec![g[0]; n],
+                    m if m == n => g,
                     m => {
                         return Err(input(format!(
                             "near: {m} rows for {n} readings; give one guess (3,) or one per \
@@ -204,7 +204,7 @@ impl PyMachine {
                 .zip(&guesses)
                 .map(|((q, &c), guess)| {
                     // Readings are what encoders show; the kinematics take true positions.
-                    let positions = machine.positions_from_readings(&vec3(q));
+                    let positions = machine.positions_from_readings(q);
                     machine.check_range(&positions, &positions)?;
                     machine.fk_tool_pose(&positions, c, guess).map(|p| p.tcp)
                 })
@@ -234,15 +234,15 @@ fn answer<'py>(
             Err(_) => [f64::NAN; 3],
         })
         .collect();
-    let status: Vec<String> = solved
+    // One "ok" object shared by every solved row: a status array costs a reference each.
+    let ok = PyString::intern(py, "ok").into_any().unbind();
+    let status: Vec<Py<PyAny>> = solved
         .iter()
         .map(|r| match r {
-            Ok(_) => "ok".to_string(),
-            Err(e) => e.to_string(),
+            Ok(_) => Ok(ok.clone_ref(py)),
+            Err(e) => Ok(PyString::new(py, &e.to_string()).into_any().unbind()),
         })
-        .collect();
-    let status = py
-        .import("numpy")?
-        .call_method1("array", (status, "object"))?;
+        .collect::<PyResult<_>>()?;
+    let status = PyArray1::from_vec(py, status).into_any();
     Ok((array3(py, &values), status))
 }
