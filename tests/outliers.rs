@@ -172,7 +172,14 @@ fn many_failing_poses_are_counted_and_blamed_on_the_model() {
     let r = tau(
         p,
         &[
-            "path", "random", "--count", "3000", "--seed", "1", "--output", "poses.csv",
+            "path",
+            "random",
+            "--count",
+            "3000",
+            "--seed",
+            "1",
+            "--output",
+            "poses.csv",
         ],
     );
     assert_eq!(r.code, 0, "{r:?}");
@@ -221,7 +228,8 @@ fn many_failing_poses_are_counted_and_blamed_on_the_model() {
         r.stdout
     );
     assert!(
-        r.stdout.contains("the error model may not explain the data"),
+        r.stdout
+            .contains("the error model may not explain the data"),
         "{}",
         r.stdout
     );

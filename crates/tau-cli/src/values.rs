@@ -348,8 +348,18 @@ fn result_file(path: &Path) -> anyhow::Result<(ResultFile, serde_json::Value)> {
             e.line()
         )
     };
-    let result = ResultFile::from_json_str(&text).map_err(bad)?;
+    let mut result = ResultFile::from_json_str(&text).map_err(bad)?;
     let document = serde_json::from_str(&text).map_err(bad)?;
+    if let Some(name) = result.residuals_file.clone() {
+        // The per-pose residuals of a large calibration, in their file beside the document.
+        let csv = path.with_file_name(&name);
+        let shown = input_name(&csv);
+        let text = std::fs::read_to_string(&csv)
+            .map_err(|e| anyhow::anyhow!("{shown}: cannot read the per-pose residuals: {e}"))?;
+        result
+            .join_per_pose(&text, &shown)
+            .map_err(|e| anyhow::anyhow!("{e}"))?;
+    }
     Ok((result, document))
 }
 
@@ -639,6 +649,10 @@ pub(crate) fn files(command: &Command) -> Files {
             .input("--bounds", a.bounds.as_deref())
             .input("--validation", a.validation.as_deref())
             .output("--output", a.output.as_deref())
+            .output(
+                "--output (its per-pose residuals file)",
+                a.output.as_deref().map(tau_error::per_pose_path).as_deref(),
+            )
             .output("--output-geometry", a.output_geometry.as_deref())
             .output("--output-frame", a.output_frame.as_deref())
             .report("--report", a.report.as_deref()),

@@ -46,9 +46,9 @@ pub use measurement::{
 };
 pub use model::{ErrorModel, ErrorModelKind, ModelError, ResidualKind, residual};
 pub use pipeline::{
-    BoundsError, CalibrateSettings, CalibrationRun, FrameMode, Perturbation, PipelineError,
-    ResultFile, SettingsError, Source, Sources, calibrate, default_error_model, perturbed_machine,
-    read_bounds, start_frame,
+    BoundsError, CalibrateSettings, CalibrationRun, FrameMode, INLINE_POSES, PER_POSE_HEADER,
+    Perturbation, PipelineError, ResultFile, SettingsError, Source, Sources, calibrate,
+    default_error_model, per_pose_path, perturbed_machine, read_bounds, start_frame,
 };
 pub use plan::{
     Observability, PlanError, Region, Selection, TargetPlan, observability, plan, plan_to_target,

@@ -7,7 +7,7 @@ use crate::output::{emit, outlier_warnings, pipeline_failure, spinner};
 use crate::values::CalibrateJob;
 use std::process::ExitCode;
 use tau_error::assess::accuracy;
-use tau_error::{ResultFile, calibrate, write_atomic};
+use tau_error::{ResultFile, calibrate, per_pose_path, write_atomic};
 
 /// `tau calibrate`.
 pub fn run(job: CalibrateJob) -> anyhow::Result<ExitCode> {
@@ -35,7 +35,25 @@ pub fn run(job: CalibrateJob) -> anyhow::Result<ExitCode> {
     let result = ResultFile::from_run(&run, job.inputs).with_accuracy(accuracy);
     let json = result.to_json_string()? + "\n";
     if let Some(p) = &job.output {
-        write_atomic(p, json.as_bytes())?;
+        // Past INLINE_POSES poses the per-pose residuals go to a CSV file beside it.
+        let mut document = result.clone();
+        let per_pose = per_pose_path(p);
+        let name = per_pose
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        match document.split_per_pose(&name) {
+            Some(csv) => {
+                write_atomic(&per_pose, csv.as_bytes())?;
+                let text = document.to_json_string()? + "\n";
+                if let Err(e) = write_atomic(p, text.as_bytes()) {
+                    // No half-written output: the CSV goes with the document or not at all.
+                    let _ = std::fs::remove_file(&per_pose);
+                    return Err(e.into());
+                }
+            }
+            None => write_atomic(p, json.as_bytes())?,
+        }
     }
     if let Some(p) = &job.output_geometry {
         write_atomic(p, run.geometry_json().as_bytes())?;
