@@ -227,6 +227,24 @@ struct Separator {
     convert: &'static str,
 }
 
+/// Whether a line of `found` fields under a header of `expected` columns reads as numbers
+/// written with decimal commas: exactly twice as many fields as columns (every number split
+/// once at its decimal comma), and every field digits only, with an optional sign (the two
+/// halves of a split decimal). A line with one field too many is an ordinary ragged line.
+fn decimal_commas<'a>(
+    found: usize,
+    expected: usize,
+    fields: impl Iterator<Item = &'a str>,
+) -> bool {
+    if expected == 0 || found != 2 * expected {
+        return false;
+    }
+    fields.into_iter().all(|f| {
+        let digits = f.trim().trim_start_matches(['-', '+']);
+        !digits.is_empty() && digits.bytes().all(|b| b.is_ascii_digit())
+    })
+}
+
 /// The separator other than the comma that a field holds, if any (`;` or tab).
 fn foreign_separator(field: &str) -> Option<Separator> {
     if field.contains('\t') {
@@ -380,6 +398,11 @@ impl Table {
                         "; this line is separated by {}, but fields must be separated by commas",
                         sep.name
                     );
+                } else if decimal_commas(r.len(), names.len(), r.iter()) {
+                    message += "; its numbers look like decimal commas (\"1,25\") in a \
+                                comma-separated file, which cannot be told apart from the \
+                                separators: export the file with a decimal point, or with `;` \
+                                between fields and convert it with `sed 's/,/./g' | tr ';' ','`";
                 }
                 return Err(DataError::Line {
                     file: file.to_string(),
@@ -754,6 +777,24 @@ mod tests {
             "p.csv:2: 1 fields, but the header has 2 columns (x,y); this line is separated by \
              `;`, but fields must be separated by commas"
         );
+    }
+
+    #[test]
+    fn unquoted_decimal_commas_in_a_comma_separated_file_are_named() {
+        let e = parse("x,y\n0,25,-1,5\n").unwrap_err().to_string();
+        assert!(
+            e.starts_with(
+                "p.csv:2: 4 fields, but the header has 2 columns (x,y); its numbers look like \
+                 decimal commas"
+            ),
+            "{e}"
+        );
+        assert!(e.contains("`sed 's/,/./g' | tr ';' ','`"), "{e}");
+        // Fields that are not split numbers, or more than two per column: no such guess.
+        for text in ["x,y\n1.5,2,3,4\n", "x,y\n1,2,3\n", "x,y\n1,a,3,4\n"] {
+            let e = parse(text).unwrap_err().to_string();
+            assert!(!e.contains("decimal commas"), "{text:?}: {e}");
+        }
     }
 
     #[test]
