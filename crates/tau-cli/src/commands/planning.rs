@@ -6,7 +6,6 @@ use crate::values;
 use anyhow::Context;
 use std::process::ExitCode;
 use tau_error::plan::{self, Observability, PlanError, Region};
-use tau_error::predict::{DEFAULT_GRID_COUNTS, workspace_grid};
 use tau_error::{ErrorModel, write_poses};
 use tau_kin::{AngleReading, Machine, ThesisModel, Vec3};
 
@@ -116,11 +115,6 @@ fn observability_text(o: &Observability, list_fixed: bool) -> String {
     s
 }
 
-/// Default of `tau plan --tracker-sigma-um`, micrometres.
-const DEFAULT_TRACKER_SIGMA_UM: f64 = 10.0;
-/// Default of `tau plan --encoder-sigma-um`, micrometres.
-const DEFAULT_ENCODER_SIGMA_UM: f64 = 1.0;
-
 /// `tau plan --target-um`: poses chosen one by one until the predicted TCP error over the
 /// workspace grid is at most the target.
 fn plan_target(
@@ -129,17 +123,21 @@ fn plan_target(
     region: &Region,
     target_um: f64,
 ) -> anyhow::Result<ExitCode> {
-    let config = a.config.unwrap_or_default();
-    let tracker_um = a.tracker_sigma_um.unwrap_or(DEFAULT_TRACKER_SIGMA_UM);
-    let encoder_um = a.encoder_sigma_um.unwrap_or(DEFAULT_ENCODER_SIGMA_UM);
+    let tracker_um = a.tracker_sigma_um.unwrap_or(plan::DEFAULT_TRACKER_SIGMA_UM);
+    let encoder_um = a.encoder_sigma_um.unwrap_or(plan::DEFAULT_ENCODER_SIGMA_UM);
     let noise = values::noise_from_um(tracker_um, encoder_um, 0.0);
-    let kin = model.nominal_kinematics();
     let bar = spinner(a.quiet, "planning poses to the target");
-    let planned = plan::random(kin, region, a.candidates, config, a.max_condition, a.seed)
-        .and_then(|candidates| {
-            let grid = workspace_grid(kin, region, DEFAULT_GRID_COUNTS, config, a.max_condition)?;
-            plan::plan_to_target(model, &candidates, &grid, a.residual, &noise, target_um)
-        });
+    let planned = plan::plan_region_to_target(
+        model,
+        region,
+        a.candidates,
+        a.config.unwrap_or_default(),
+        a.max_condition,
+        a.seed,
+        a.residual,
+        &noise,
+        target_um,
+    );
     bar.finish_and_clear();
     let p = planned.map_err(plan_failure)?;
     emit(a.output.as_deref(), &write_poses(&p.pose_specs()))?;

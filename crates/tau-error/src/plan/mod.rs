@@ -19,7 +19,10 @@ pub use paths::{
     thesis_line,
 };
 pub use select::{Selection, plan, select_poses};
-pub use target::{TargetPlan, plan_to_target};
+pub use target::{
+    DEFAULT_ENCODER_SIGMA_UM, DEFAULT_TRACKER_SIGMA_UM, TargetPlan, plan_region_to_target,
+    plan_to_target,
+};
 
 use tau_kin::KinError;
 

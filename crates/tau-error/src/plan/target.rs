@@ -24,21 +24,31 @@
 //!   `trace((I_3 + B_c P)^-1 P^T M P)`; ties go to the lowest candidate index. After each
 //!   pose, once the set has at least one residual more than base parameters, `f(S)` (without
 //!   `eps`) is compared with the target; the search stops at the first set at or below it.
+//!
+//! [`plan_region_to_target`] is the whole of `tau plan --target-um`: the seeded random
+//! candidates in a box, the workspace grid of [`crate::predict::workspace_grid`] over the same
+//! box, and [`plan_to_target`] on them.
 
 use super::PlanError;
 use super::observability::{
     Observability, RANK_RTOL, base_of, nominal_measurements, observability_of, scaled_jacobian,
 };
+use super::{Region, random};
 use crate::identify::rank::base_set;
 use crate::identify::weights;
 use crate::measurement::PoseSpec;
 use crate::model::{ErrorModel, ResidualKind};
-use crate::predict::{machine_parameters, pose_sensitivity};
+use crate::predict::{DEFAULT_GRID_COUNTS, machine_parameters, pose_sensitivity, workspace_grid};
 use crate::simulate::Noise;
 use nalgebra::{DMatrix, Matrix3};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use tau_kin::Config;
+
+/// Tracker noise a plan to a target assumes unless told, micrometres (one sigma per axis).
+pub const DEFAULT_TRACKER_SIGMA_UM: f64 = 10.0;
+/// Encoder noise a plan to a target assumes unless told, micrometres (one sigma).
+pub const DEFAULT_ENCODER_SIGMA_UM: f64 = 1.0;
 
 /// A pose set planned to a target.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -268,4 +278,25 @@ pub fn plan_to_target(
         trace_um,
         observability,
     })
+}
+
+/// `tau plan --target-um`: `candidates` seeded random valid poses in `region` (as
+/// [`random`] draws them), the workspace grid over the same region
+/// ([`workspace_grid`] with [`DEFAULT_GRID_COUNTS`]), and [`plan_to_target`] on them.
+#[allow(clippy::too_many_arguments)]
+pub fn plan_region_to_target(
+    model: &ErrorModel,
+    region: &Region,
+    candidates: usize,
+    config: Config,
+    max_condition: f64,
+    seed: u64,
+    residual: ResidualKind,
+    noise: &Noise,
+    target_um: f64,
+) -> Result<TargetPlan, PlanError> {
+    let kin = model.nominal_kinematics();
+    let candidates = random(kin, region, candidates, config, max_condition, seed)?;
+    let grid = workspace_grid(kin, region, DEFAULT_GRID_COUNTS, config, max_condition)?;
+    plan_to_target(model, &candidates, &grid, residual, noise, target_um)
 }
