@@ -254,8 +254,8 @@ pub struct ValidateJob {
     /// The covariance of its calibration, if the geometry file carries one: the TCP error
     /// is then predicted beside the measured one.
     pub covariance: Option<ParameterCovariance>,
-    /// The noise of the validation shots for the prediction: the flags', else the one the
-    /// calibration recorded ([`tau_error::predict::calibration_noise`]).
+    /// The noise of the validation shots for the prediction, the flags'; `None`: the one the
+    /// calibration recorded ([`tau_error::predict::predict_calibrated_validation`]).
     pub noise: Option<Noise>,
     /// The measurements (in the machine frame, or in the tracker frame with `register`).
     pub measurements: Vec<Measurement>,
@@ -292,13 +292,9 @@ impl ValidateJob {
                 path_or(a.geometry.as_deref(), "the built-in nominal geometry")
             );
         }
-        let noise = match a.tracker_sigma_um {
-            Some(s) => Some(noise_from_um(s, a.encoder_sigma_um.unwrap_or(0.0), 0.0)),
-            None => file
-                .covariance
-                .as_ref()
-                .and_then(tau_error::predict::calibration_noise),
-        };
+        let noise = a
+            .tracker_sigma_um
+            .map(|s| noise_from_um(s, a.encoder_sigma_um.unwrap_or(0.0), 0.0));
         let frame = match &a.frame {
             Some(p) => Some(read_frame(p)?.frame()),
             None => None,

@@ -6,6 +6,7 @@ use crate::frame::FrameError;
 use crate::identify::IdentifyError;
 use crate::pipeline::PipelineError;
 use crate::plan::PlanError;
+use crate::predict::PredictError;
 use crate::simulate::SimulateError;
 use crate::validate::ValidateError;
 use tau_kin::KinError;
@@ -92,6 +93,15 @@ pub fn plan_fault(e: &PlanError) -> Fault {
     }
 }
 
+/// A prediction's error: a covariance or error model that does not fit the machine is
+/// input; no poses, or a pose without a TCP sensitivity, a failed job.
+pub fn predict_fault(e: &PredictError) -> Fault {
+    match e {
+        PredictError::Covariance(_) | PredictError::Model(_) => Fault::Input,
+        _ => Fault::Job,
+    }
+}
+
 /// A frame error: a measurement without a forward kinematics solution for the registration
 /// is a failed job; a frame file that cannot be used, or too few measurements, is input.
 pub fn frame_fault(e: &FrameError) -> Fault {
@@ -122,5 +132,15 @@ mod tests {
         assert_eq!(kin_fault(&bad).exit_code(), 2);
         assert_eq!(validate_fault(&ValidateError::NoMeasurements), Fault::Input);
         assert_eq!(identify_fault(&IdentifyError::NoMeasurements), Fault::Input);
+    }
+
+    #[test]
+    fn a_covariance_that_does_not_fit_is_input_and_no_poses_a_job() {
+        let bad = PredictError::Covariance(crate::predict::CovarianceError {
+            field: "covariance.matrix".into(),
+            reason: "is not symmetric".into(),
+        });
+        assert_eq!(predict_fault(&bad), Fault::Input);
+        assert_eq!(predict_fault(&PredictError::NoPoses), Fault::Job);
     }
 }

@@ -5,9 +5,11 @@ use crate::output::{JobFailed, emit, outlier_warnings, validate_failure};
 use crate::values::ValidateJob;
 use serde::Serialize;
 use std::process::ExitCode;
+use tau_error::fault::{Fault, predict_fault};
+use tau_error::predict::predict_calibrated_validation;
 use tau_error::{
-    ErrorModel, FrameError, FrameFit, Measurement, ValidationPrediction, fit_frame,
-    predict_validation, readings_out_of_range, validate,
+    FrameError, FrameFit, Measurement, ValidationPrediction, fit_frame, readings_out_of_range,
+    validate,
 };
 
 /// The predicted validation RMS of the job's geometry on `measurements` (machine frame) from
@@ -19,11 +21,11 @@ fn prediction(
     let Some(cov) = &job.covariance else {
         return Ok(None);
     };
-    let model = ErrorModel::new(cov.error_model, &job.machine)?;
-    let x = model.nominal().to_vec();
-    let block = cov.block(&model, &x)?;
-    let p = predict_validation(&model, &x, &block, measurements, job.noise.as_ref())
-        .map_err(|e| JobFailed(e.to_string()))?;
+    let p = predict_calibrated_validation(&job.machine, cov, measurements, job.noise.as_ref())
+        .map_err(|e| match predict_fault(&e) {
+            Fault::Job => anyhow::Error::new(JobFailed(e.to_string())),
+            Fault::Input => anyhow::Error::new(e),
+        })?;
     Ok(Some(p))
 }
 

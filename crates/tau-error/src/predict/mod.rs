@@ -64,7 +64,9 @@ pub use tcp::{
     TcpPrediction, TcpSensitivity, WorkspacePrediction, machine_parameters, pose_sensitivity,
     predict_workspace, tcp_sensitivity,
 };
-pub use validation::{ValidationPrediction, calibration_noise, predict_validation};
+pub use validation::{
+    ValidationPrediction, calibration_noise, predict_calibrated_validation, predict_validation,
+};
 
 use crate::model::ModelError;
 use tau_kin::KinError;

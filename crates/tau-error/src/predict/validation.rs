@@ -9,6 +9,7 @@ use crate::model::ErrorModel;
 use crate::simulate::Noise;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
+use tau_kin::Machine;
 
 /// The predicted RMS TCP error of a validation set.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -31,6 +32,25 @@ pub struct ValidationPrediction {
 /// ([`crate::identify::noise`], [`crate::Calibration::noise_estimate`] says which).
 pub fn calibration_noise(covariance: &ParameterCovariance) -> Option<Noise> {
     covariance.noise
+}
+
+/// The predicted validation RMS `tau validate` reports beside the measured one: the
+/// calibrated `machine` on `measurements` (machine frame) with the `covariance` its
+/// calibrated geometry carries: its error model built on `machine`, evaluated at its
+/// nominal (`machine` itself), the machine parameters' block of the covariance, and the
+/// validation shots' noise `noise`, else the one the calibration recorded
+/// ([`calibration_noise`]).
+pub fn predict_calibrated_validation(
+    machine: &Machine,
+    covariance: &ParameterCovariance,
+    measurements: &[Measurement],
+    noise: Option<&Noise>,
+) -> Result<ValidationPrediction, PredictError> {
+    let model = ErrorModel::new(covariance.error_model, machine)?;
+    let x = model.nominal().to_vec();
+    let block = covariance.block(&model, &x)?;
+    let noise = noise.copied().or_else(|| calibration_noise(covariance));
+    predict_validation(&model, &x, &block, measurements, noise.as_ref())
 }
 
 /// The predicted RMS TCP error of `model.apply(x)` on `measurements` with the covariance
