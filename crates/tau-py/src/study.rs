@@ -10,6 +10,7 @@ use pyo3::types::PyDict;
 use std::path::PathBuf;
 use tau_error::fault;
 use tau_error::plan::{self, Region};
+use tau_error::predict::predict_calibrated_validation;
 use tau_error::{
     ErrorModel, ErrorModelKind, Noise, ResidualKind, default_error_model, fit_frame, read_frame,
     simulate, validate, write_measurements,
@@ -83,9 +84,14 @@ pub fn simulate_py<'py>(
 }
 
 /// `tau.validate`: the TCP errors of `machine` on `measurements`, as `tau validate --format
-/// json` reports them.
+/// json` reports them, with the predicted RMS beside the measured one when the geometry
+/// carries the covariance of its calibration.
 #[pyfunction(name = "validate")]
-#[pyo3(signature = (machine, measurements, *, units = "m", frame = None, register = false))]
+#[pyo3(signature = (
+    machine, measurements, *, units = "m", frame = None, register = false,
+    tracker_sigma_um = None, encoder_sigma_um = None,
+))]
+#[allow(clippy::too_many_arguments)]
 pub fn validate_py<'py>(
     py: Python<'py>,
     machine: &Bound<'py, PyAny>,
@@ -93,6 +99,8 @@ pub fn validate_py<'py>(
     units: &str,
     frame: Option<PathBuf>,
     register: bool,
+    tracker_sigma_um: Option<f64>,
+    encoder_sigma_um: Option<f64>,
 ) -> PyResult<Bound<'py, PyAny>> {
     if register && frame.is_some() {
         return Err(input(
@@ -100,8 +108,30 @@ pub fn validate_py<'py>(
              register fits it",
         ));
     }
+    if encoder_sigma_um.is_some() && tracker_sigma_um.is_none() {
+        return Err(input(
+            "encoder_sigma_um needs tracker_sigma_um: the validation shots' noise is given by \
+             both (give tracker_sigma_um=0 for encoder noise alone)",
+        ));
+    }
     let m = PyMachine::from_any(Some(machine))?;
     let kin = m.machine();
+    let covariance = m.file.covariance.as_ref();
+    if covariance.is_none() && tracker_sigma_um.is_some() {
+        return Err(input(
+            "tracker_sigma_um sets the noise of the predicted validation RMS, but the geometry \
+             carries no covariance to predict from (a geometry written by tau calibrate \
+             --output-geometry does)",
+        ));
+    }
+    let noise = match tracker_sigma_um {
+        Some(t) => Some(Noise::from_um(
+            non_negative("tracker_sigma_um", t)?,
+            non_negative("encoder_sigma_um", encoder_sigma_um.unwrap_or(0.0))?,
+            0.0,
+        )),
+        None => None,
+    };
     let mut ms = arrays::measurements(measurements, kin, units, "measurements")?;
     if let Some(p) = &frame {
         ms = read_frame(p).map_err(input)?.frame().map_measurements(&ms);
@@ -117,8 +147,20 @@ pub fn validate_py<'py>(
     let report = py
         .detach(|| validate(kin, &ms))
         .map_err(|e| raise(fault::validate_fault(&e), Job::Calibration, e.to_string()))?;
+    let prediction = match covariance {
+        Some(cov) => Some(
+            py.detach(|| predict_calibrated_validation(kin, cov, &ms, noise.as_ref()))
+                .map_err(|e| raise(fault::predict_fault(&e), Job::Calibration, e.to_string()))?,
+        ),
+        None => None,
+    };
     let text = report.to_json_string().map_err(input)?;
     let out = from_json(py, &text)?;
+    if let Some(p) = prediction {
+        let text = serde_json::to_string(&p).map_err(input)?;
+        out.cast::<PyDict>()?
+            .update(from_json(py, &text)?.cast::<PyDict>()?.as_mapping())?;
+    }
     if let Some(fit) = fit {
         let text = serde_json::to_string(&fit).map_err(input)?;
         out.cast::<PyDict>()?
@@ -139,12 +181,15 @@ fn region(kin: &Machine, min: [f64; 3], max: [f64; 3]) -> PyResult<Region> {
 }
 
 /// `tau.plan`: `count` poses chosen from `candidates` random valid poses in the box for the
-/// observability of the error model's parameters (D-optimal, greedy plus exchange).
+/// observability of the error model's parameters (D-optimal, greedy plus exchange); with
+/// `target_um`, as `tau plan --target-um`: poses chosen one by one until the predicted RMS
+/// TCP error over the workspace grid is at most the target, for an identification with the
+/// noise `tracker_sigma_um`, `encoder_sigma_um` (defaults 10 and 1 um).
 #[pyfunction(name = "plan")]
 #[pyo3(signature = (
-    machine = None, *, error_model = None, candidates = 400, count = 40, seed = 1,
+    machine = None, *, error_model = None, candidates = 400, count = None, seed = 1,
     min = [0.9, -0.1, 0.9], max = [1.9, 0.4, 1.4], config = [1, 1, 1], max_condition = 100.0,
-    residual = "joint",
+    residual = "joint", target_um = None, tracker_sigma_um = None, encoder_sigma_um = None,
 ))]
 #[allow(clippy::too_many_arguments)]
 pub fn plan_py<'py>(
@@ -152,14 +197,34 @@ pub fn plan_py<'py>(
     machine: Option<&Bound<'py, PyAny>>,
     error_model: Option<&str>,
     candidates: usize,
-    count: usize,
+    count: Option<usize>,
     seed: u64,
     min: [f64; 3],
     max: [f64; 3],
     config: [u8; 3],
     max_condition: f64,
     residual: &str,
+    target_um: Option<f64>,
+    tracker_sigma_um: Option<f64>,
+    encoder_sigma_um: Option<f64>,
 ) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyAny>)> {
+    if target_um.is_some() && count.is_some() {
+        return Err(input(
+            "count and target_um cannot be used together: the target decides the count",
+        ));
+    }
+    if target_um.is_none()
+        && let Some(name) = [
+            (tracker_sigma_um.is_some(), "tracker_sigma_um"),
+            (encoder_sigma_um.is_some(), "encoder_sigma_um"),
+        ]
+        .iter()
+        .find_map(|(given, name)| given.then_some(*name))
+    {
+        return Err(input(format!(
+            "{name} is the noise of a plan to a target: it needs target_um"
+        )));
+    }
     let m = PyMachine::from_any(machine)?;
     let kin = m.machine();
     let model = self::error_model(error_model, kin)?;
@@ -171,20 +236,52 @@ pub fn plan_py<'py>(
         )));
     }
     let region = region(kin, min, max)?;
+    let planning =
+        |e: tau_error::PlanError| raise(fault::plan_fault(&e), Job::Planning, e.to_string());
+    if let Some(target_um) = target_um {
+        let noise = Noise::from_um(
+            non_negative(
+                "tracker_sigma_um",
+                tracker_sigma_um.unwrap_or(plan::DEFAULT_TRACKER_SIGMA_UM),
+            )?,
+            non_negative(
+                "encoder_sigma_um",
+                encoder_sigma_um.unwrap_or(plan::DEFAULT_ENCODER_SIGMA_UM),
+            )?,
+            0.0,
+        );
+        let planned = py
+            .detach(|| {
+                plan::plan_region_to_target(
+                    &model,
+                    &region,
+                    candidates,
+                    config,
+                    max_condition,
+                    seed,
+                    residual,
+                    &noise,
+                    target_um,
+                )
+            })
+            .map_err(planning)?;
+        let text = serde_json::to_string(&planned).map_err(input)?;
+        return Ok((pose_array(py, &planned.pose_specs()), from_json(py, &text)?));
+    }
     let selection = py
         .detach(|| {
             plan::plan(
                 &model,
                 &region,
                 candidates,
-                count,
+                count.unwrap_or(40),
                 config,
                 max_condition,
                 seed,
                 residual,
             )
         })
-        .map_err(|e| raise(fault::plan_fault(&e), Job::Planning, e.to_string()))?;
+        .map_err(planning)?;
     let text = serde_json::to_string(&selection).map_err(input)?;
     Ok((
         pose_array(py, &selection.pose_specs()),

@@ -154,23 +154,39 @@ def validate(
     units: Units = "m",
     frame: Optional[PathLike] = None,
     register: bool = False,
+    tracker_sigma_um: Optional[float] = None,
+    encoder_sigma_um: Optional[float] = None,
 ) -> Dict[str, Any]:
-    """``tau validate --format json``'s figures (and ``registration`` with register)."""
+    """``tau validate --format json``'s figures (and ``registration`` with register). For a
+    geometry that carries its calibration's covariance also ``predicted_rms_um``,
+    ``predicted_estimation_rms_um``, ``predicted_noise_rms_um`` (and ``predicted_left_out``),
+    the shots' noise given by ``tracker_sigma_um`` (and ``encoder_sigma_um``), else the one the
+    calibration recorded; a noise for a geometry without a covariance raises InputError."""
 
 def plan(
     machine: Optional[Geometry] = None,
     *,
     error_model: Optional[ErrorModelName] = None,
     candidates: int = 400,
-    count: int = 40,
+    count: Optional[int] = None,
     seed: int = 1,
     min: Sequence[float] = (0.9, -0.1, 0.9),
     max: Sequence[float] = (1.9, 0.4, 1.4),
     config: Sequence[int] = (1, 1, 1),
     max_condition: float = 100.0,
     residual: Literal["joint", "cartesian"] = "joint",
+    target_um: Optional[float] = None,
+    tracker_sigma_um: Optional[float] = None,
+    encoder_sigma_um: Optional[float] = None,
 ) -> Tuple[FloatArray, Dict[str, Any]]:
-    """``tau plan``: the chosen poses ``(n, 6)`` and the selection (with its observability)."""
+    """``tau plan``: the chosen poses ``(n, 6)`` and the selection (with its observability);
+    ``count`` defaults to 40. With ``target_um``, ``tau plan --target-um``: poses chosen one
+    by one until the predicted TCP error RMS over the workspace grid is at most the target,
+    for the noise ``tracker_sigma_um`` (default 10) and ``encoder_sigma_um`` (default 1); the
+    plan's ``predicted_rms_um``, ``all_candidates_rms_um``, ``grid_poses``, ``indices``,
+    ``noise``, ``trace_um`` and ``observability``. A target the candidates cannot reach
+    raises PlanningError; ``count`` with ``target_um``, or a target that is not finite and
+    positive, InputError."""
 
 def observability(
     poses: Poses,
