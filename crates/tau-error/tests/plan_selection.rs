@@ -165,3 +165,52 @@ fn selection_is_deterministic_and_checks_its_inputs() {
         Err(PlanError::TooFewPoses { .. })
     ));
 }
+
+#[test]
+fn a_plan_is_refused_exactly_where_its_calibration_would_be() {
+    // `calibrate` needs more residuals than identifiable parameters (3M > n), so a plan of
+    // M = n / 3 poses, whose calibration would be refused, is refused too; one pose more is
+    // planned. The boundary 3M = n exists only where n is a multiple of 3: at least one model
+    // must have such an n, or this test would not test the equality.
+    let kin = Machine::links_nominal();
+    let cands = random(
+        &kin,
+        &Region::links_default(),
+        80,
+        C111,
+        DEFAULT_MAX_CONDITION,
+        5,
+    )
+    .unwrap();
+    let mut boundary = 0;
+    for kind in [
+        ErrorModelKind::Link6,
+        ErrorModelKind::Link6Enc,
+        ErrorModelKind::Full,
+    ] {
+        let model = ErrorModel::new(kind, &kin).unwrap();
+        let n = observability(&model, &cands, ResidualKind::Joint)
+            .unwrap()
+            .rank;
+        let needed = n / 3 + 1;
+        match select_poses(&model, &cands, needed - 1, ResidualKind::Joint) {
+            Err(PlanError::TooFewPoses { poses, parameters }) => {
+                assert_eq!((poses, parameters), (needed - 1, n), "{kind}");
+            }
+            other => panic!("{kind}: {} poses for {n} parameters: {other:?}", needed - 1),
+        }
+        let e = select_poses(&model, &cands, needed - 1, ResidualKind::Joint)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains(&format!("at least {needed} poses are needed")),
+            "{kind}: {e}"
+        );
+        let chosen = select_poses(&model, &cands, needed, ResidualKind::Joint).unwrap();
+        assert_eq!(chosen.poses.len(), needed, "{kind}");
+        if n % 3 == 0 {
+            boundary += 1;
+        }
+    }
+    assert!(boundary > 0, "no model has 3M = n at its boundary");
+}

@@ -79,10 +79,14 @@ pub enum PlanError {
         /// Why.
         source: KinError,
     },
-    /// Fewer residuals than identifiable parameters.
+    /// Not more residuals than identifiable parameters: the calibration of such a set would
+    /// be refused (it needs at least one residual more than parameters, as `calibrate` says).
     #[error(
-        "{poses} poses give {} residuals, fewer than the {parameters} identifiable parameters",
-        3 * poses
+        "{poses} poses give {} residuals, not more than the {parameters} identifiable \
+         parameters: at least {} poses are needed (3 residuals each, at least one more \
+         residual than identifiable parameters, as calibrating them needs)",
+        3 * poses,
+        crate::identify::minimum::needed(*parameters)
     )]
     TooFewPoses {
         /// Poses asked for.

@@ -170,8 +170,8 @@ pub(crate) fn observability_of(
 }
 
 /// The observability of `poses` for `model` (see the module docs). A pose the nominal machine
-/// cannot reach is an error naming it (1-based); fewer residuals than identifiable parameters
-/// is `TooFewPoses`.
+/// cannot reach is an error naming it (1-based). Few poses are not an error here: their
+/// figures are those of the parameters the poses can identify (`rank`), at most 3 per pose.
 pub fn observability(
     model: &ErrorModel,
     poses: &[PoseSpec],

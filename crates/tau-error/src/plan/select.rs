@@ -185,7 +185,9 @@ pub fn select_poses(
         })?;
         let (base, _) = base_of(model, &jac);
         let n = base.free.len();
-        if 3 * count < n {
+        // The calibration of the chosen poses needs more residuals than parameters
+        // (`identify::minimum::needed`): a plan of exactly as many is refused here already.
+        if 3 * count <= n {
             return Err(PlanError::TooFewPoses {
                 poses: count,
                 parameters: n,
