@@ -652,7 +652,9 @@ pub fn levenberg_marquardt(
     let jac_ok = jac_current || ev.jacobian(&x, &r, &mut jac).is_ok();
     let value = fnorm * fnorm;
     let (cov, singular_values) = if jac_ok {
-        let raw = Mat::<f64>::from_fn(m, n, |i, j| jac[i * n + j])
+        // The triangular factor has the Jacobian's singular values: blocked, in parallel,
+        // without a second m x n copy and the SVD's m x n workspace.
+        let raw = crate::tall::r_factor(m, n, |i, j| jac[i * n + j])
             .singular_values()
             .unwrap_or_default();
         (covariance(&jac, m, n, value, opts.rank_rtol), raw)

@@ -107,6 +107,14 @@ impl Linearization {
         })
     }
 
+    /// Frees the stored Jacobian (3M x n values) once the estimate no longer needs this
+    /// linearisation, so that the next pass of the kinematics does not hold two of them;
+    /// only [`Linearization::at`] makes a new one to fit again.
+    pub fn release(&mut self) {
+        self.jac = Vec::new();
+        self.rs = Vec::new();
+    }
+
     /// `W J_i` over the columns `cols`: 3 x `cols.len()`.
     fn weighted_block(&self, i: usize, w: &Mat3, cols: &[usize]) -> DMatrix<f64> {
         let base = 3 * i * self.n;
@@ -184,28 +192,26 @@ impl Linearization {
         let k = cols.len();
         let ncols = k + usize::from(rhs.is_some());
         let n = self.n;
-        // The weighted rows written once, in parallel, three per measurement; the factor
-        // reads them back (a closure computing each entry would be called 3M (k + 1) times).
-        let mut rows = vec![0.0; 3 * active.len() * ncols];
-        rows.par_chunks_mut(3 * ncols)
-            .zip(active.par_iter())
-            .for_each(|(out, &i)| {
-                let w = &weights[i];
-                for a in 0..3 {
-                    let row = &mut out[a * ncols..(a + 1) * ncols];
-                    for (c, &col) in cols.iter().enumerate() {
-                        let base = 3 * i * n + col;
-                        row[c] = w[(a, 0)] * self.jac[base]
-                            + w[(a, 1)] * self.jac[base + n]
-                            + w[(a, 2)] * self.jac[base + 2 * n];
-                    }
-                    if let Some(rhs) = rhs {
-                        let r = &rhs[i];
-                        row[k] = w[(a, 0)] * r.x + w[(a, 1)] * r.y + w[(a, 2)] * r.z;
-                    }
+        // Each entry of `[W J | W r]` from the stored Jacobian as the factor asks for it:
+        // no weighted copy of the 3M rows (which would double the peak memory of a large
+        // session), and the factor's blocks are formed in parallel.
+        let r = tau_opt::r_factor(3 * active.len(), ncols, |row, c| {
+            let i = active[row / 3];
+            let a = row % 3;
+            let w = &weights[i];
+            match rhs {
+                Some(rhs) if c == k => {
+                    let r = &rhs[i];
+                    w[(a, 0)] * r.x + w[(a, 1)] * r.y + w[(a, 2)] * r.z
                 }
-            });
-        let r = tau_opt::r_factor(3 * active.len(), ncols, |row, c| rows[row * ncols + c]);
+                _ => {
+                    let base = 3 * i * n + cols[c];
+                    w[(a, 0)] * self.jac[base]
+                        + w[(a, 1)] * self.jac[base + n]
+                        + w[(a, 2)] * self.jac[base + 2 * n]
+                }
+            }
+        });
         DMatrix::from_fn(r.nrows(), ncols, |i, j| r[(i, j)])
     }
 

@@ -85,8 +85,10 @@ impl State<'_> {
         Ok(())
     }
 
-    /// Residuals and weighted Jacobian at `self.x`.
+    /// Residuals and weighted Jacobian at `self.x`. The linearisation is released first:
+    /// after an evaluation the rounds linearise again before they fit.
     fn evaluate(&mut self) -> Result<(), IdentifyError> {
+        self.lin.release();
         (self.rs, self.jac) = self
             .problem
             .reduced_jacobian(&self.x)
@@ -96,6 +98,7 @@ impl State<'_> {
 
     /// The linearisation at `self.x` (one pass of the kinematics).
     fn linearize(&mut self) -> Result<(), IdentifyError> {
+        self.lin.release();
         self.lin = Linearization::at(&self.problem, &self.x)
             .map_err(|source| IdentifyError::AtEstimate { source })?;
         self.rs = self.lin.rs.clone();
@@ -124,6 +127,8 @@ impl State<'_> {
 
     /// LM from the current estimate within `budget` evaluations (and the options' budget).
     fn refit_within(&mut self, budget: usize) -> Result<(), IdentifyError> {
+        // LM holds its own Jacobian: the linearisation's is not needed beside it.
+        self.lin.release();
         self.problem.base = self.x.clone();
         let polish = solve(
             &self.problem,
