@@ -196,6 +196,242 @@ fn a_tracker_frame_session_validates_as_the_machine_frame_session() {
     }
 }
 
+/// `m.csv` of `dir` (metres, in the tracker's frame) written as a tracker session writes it:
+/// a tracker export `<stem>T.csv` in millimetres by point id with time and temperature
+/// columns, and a controller log `<stem>E.csv` in millimetres in another (seeded, shuffled)
+/// order; then joined by `tau measurements merge` into `<stem>.csv`. Returns that name.
+fn split_and_merge(dir: &std::path::Path, simulated: &str, stem: &str) -> String {
+    let text = std::fs::read_to_string(dir.join(simulated)).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("x,y,z,q1,q2,q3,c1,c2,c3"));
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    let n = rows.len();
+    let mut tracker = String::from("id,time_s,x_mm,y_mm,z_mm,temp_c\n");
+    for (k, v) in rows.iter().enumerate() {
+        tracker += &format!(
+            "{stem}{k},{},{},{},{},20.5\n",
+            10 * k,
+            v[0] * 1e3,
+            v[1] * 1e3,
+            v[2] * 1e3
+        );
+    }
+    tracker = tracker.replace("x_mm,y_mm,z_mm", "x,y,z");
+    // The controller log in the order k -> 37 k mod n (37 is prime to 40 and 60).
+    let mut log = String::from("id,q1,q2,q3,c1,c2,c3\n");
+    for j in 0..n {
+        let k = (37 * j) % n;
+        let v = &rows[k];
+        log += &format!(
+            "{stem}{k},{},{},{},{},{},{}\n",
+            v[3] * 1e3,
+            v[4] * 1e3,
+            v[5] * 1e3,
+            v[6],
+            v[7],
+            v[8]
+        );
+    }
+    let (t, e, out) = (
+        format!("{stem}T.csv"),
+        format!("{stem}E.csv"),
+        format!("{stem}.csv"),
+    );
+    write(dir, &t, &tracker);
+    write(dir, &e, &log);
+    ok(&tau(
+        dir,
+        &[
+            "measurements",
+            "merge",
+            "--tracker",
+            &t,
+            "--encoders",
+            &e,
+            "--tracker-units",
+            "mm",
+            "--encoder-units",
+            "mm",
+            "--output",
+            &out,
+        ],
+    ));
+    out
+}
+
+/// `tau validate --register` of `geometry` on `measurements`: the registered RMS
+/// (`rms_dof_um`) and the degrees of freedom the frame used.
+fn registered(dir: &std::path::Path, geometry: &str, measurements: &str) -> (f64, u64) {
+    let r = tau(
+        dir,
+        &[
+            "validate",
+            "--geometry",
+            geometry,
+            "--measurements",
+            measurements,
+            "--register",
+            "--format",
+            "json",
+        ],
+    );
+    ok(&r);
+    let v = json(&r.stdout);
+    (
+        v["registration"]["rms_dof_um"].as_f64().unwrap(),
+        v["registration"]["dof_used"].as_u64().unwrap(),
+    )
+}
+
+#[test]
+fn five_tracker_frames_in_millimetres_and_two_files_calibrate_as_the_machine_frame() {
+    // The whole tracker workflow end to end: the same simulated session expressed in five
+    // tracker set-ups (any heading, tilts up to 5 degrees, up to 20 m away), exported in
+    // millimetres as a tracker file and a shuffled controller log, merged by id, calibrated
+    // with the frame estimated, and validated with the session's frame and with --register.
+    // Each gives the machine-frame session's validated accuracy (frame estimated there too)
+    // to 0.1 %: the frame costs nothing whatever the set-up.
+    let machine = temp_dir();
+    session(machine.path());
+    simulate(machine.path(), "poses.csv", "m.csv", None, "3");
+    simulate(machine.path(), "vposes.csv", "v.csv", None, "4");
+    let models = ["link6", "link6-enc", "full"];
+    let rms = |v: &serde_json::Value| v["validation_after"]["rms_um"].as_f64().unwrap();
+    let mut base = Vec::new();
+    for model in models {
+        let out = format!("cal-{model}.json");
+        let frame = format!("frame-{model}.json");
+        let c = calibrate(
+            machine.path(),
+            &[
+                "--error-model",
+                model,
+                "--output-geometry",
+                &out,
+                "--output-frame",
+                &frame,
+            ],
+        );
+        base.push((rms(&c), registered(machine.path(), &out, "v.csv").0));
+    }
+    let frames = [
+        (35.0, 4.5, [3.0, -2.0, 0.5]),
+        (130.0, -3.0, [12.0, -7.0, 1.5]),
+        (215.0, 5.0, [-19.5, 4.0, -1.0]),
+        (290.0, 1.0, [0.5, 19.9, 2.0]),
+        (355.0, -4.9, [-8.0, -15.0, 0.2]),
+    ];
+    for (f, &(yaw, tilt, t)) in frames.iter().enumerate() {
+        let d = temp_dir();
+        let d = d.path();
+        session(d);
+        write(d, "tracker.json", &frame_json(yaw, tilt, t));
+        simulate(d, "poses.csv", "sim-m.csv", Some("tracker.json"), "3");
+        simulate(d, "vposes.csv", "sim-v.csv", Some("tracker.json"), "4");
+        let m = split_and_merge(d, "sim-m.csv", "M");
+        let v = split_and_merge(d, "sim-v.csv", "V");
+        // Merged in the controller log's order, with the operator's point ids.
+        let merged = std::fs::read_to_string(d.join(&m)).unwrap();
+        let first = merged.lines().nth(1).unwrap();
+        assert!(first.ends_with(",M0"), "{first}");
+        assert!(merged.lines().nth(2).unwrap().ends_with(",M37"), "{merged}");
+        for (model, &(base_rms, base_reg)) in models.iter().zip(&base) {
+            let r = tau(
+                d,
+                &[
+                    "calibrate",
+                    "--measurements",
+                    &m,
+                    "--validation",
+                    &v,
+                    "--error-model",
+                    model,
+                    "--output-frame",
+                    "frame.json",
+                    "--output-geometry",
+                    "cal.json",
+                    "--format",
+                    "json",
+                    "--quiet",
+                ],
+            );
+            ok(&r);
+            let c = json(&r.stdout);
+            let got = rms(&c);
+            assert!(
+                (got / base_rms - 1.0).abs() < 1e-3,
+                "frame {f}, {model}: {got} vs {base_rms} um in the machine frame"
+            );
+            let with_frame = tau(
+                d,
+                &[
+                    "validate",
+                    "--geometry",
+                    "cal.json",
+                    "--measurements",
+                    &v,
+                    "--frame",
+                    "frame.json",
+                    "--format",
+                    "json",
+                ],
+            );
+            ok(&with_frame);
+            let wf = json(&with_frame.stdout)["rms_um"].as_f64().unwrap();
+            assert!(
+                (wf / got - 1.0).abs() < 1e-9,
+                "frame {f}, {model}: {wf} vs {got}"
+            );
+            let (reg, dof) = registered(d, "cal.json", &v);
+            assert_eq!(dof, 6, "frame {f}, {model}");
+            assert!(
+                (reg / base_reg - 1.0).abs() < 1e-3,
+                "frame {f}, {model}: registered {reg} vs {base_reg} um in the machine frame"
+            );
+            // The frame found is the machine-frame run's after the set-up's, F = F_id o f:
+            // R = R_id R_f, t = R_id t_f + t_id, to a fifth of its standard deviation (`full`
+            // leaves the frame's translation weakly determined, std up to 17 mm here) or
+            // 50 um.
+            let (rf, tf, _) = frame_file(&d.join("tracker.json"));
+            let (ri, ti, _) = frame_file(&machine.path().join(format!("frame-{model}.json")));
+            let (re, te, sd) = frame_file(&d.join("frame.json"));
+            let sd = sd.expect("the frame file has its std");
+            for a in 0..3 {
+                let want_t = ti[a] + (0..3).map(|b| ri[a][b] * tf[b]).sum::<f64>();
+                let tol = 5e-5f64.max(0.2 * sd[a]);
+                assert!(
+                    (te[a] - want_t).abs() < tol,
+                    "frame {f}, {model}: translation {a} {} vs {want_t} (std {})",
+                    te[a],
+                    sd[a]
+                );
+                for c in 0..3 {
+                    let want_r: f64 = (0..3).map(|b| ri[a][b] * rf[b][c]).sum();
+                    assert!(
+                        (re[a][c] - want_r).abs() < 5e-5,
+                        "frame {f}, {model}: rotation {a},{c} {} vs {want_r}",
+                        re[a][c]
+                    );
+                }
+            }
+        }
+    }
+}
+
+/// Rotation, translation and (when written) the six standard deviations of a frame file.
+fn frame_file(path: &std::path::Path) -> ([[f64; 3]; 3], [f64; 3], Option<[f64; 6]>) {
+    let v = json(&std::fs::read_to_string(path).unwrap());
+    let num = |x: &serde_json::Value| x.as_f64().unwrap();
+    let r = std::array::from_fn(|a| std::array::from_fn(|c| num(&v["rotation"][a][c])));
+    let t = std::array::from_fn(|a| num(&v["translation_m"][a]));
+    let sd = v["std"]
+        .as_array()
+        .map(|s| std::array::from_fn(|i| num(&s[i])));
+    (r, t, sd)
+}
+
 const FRAME_OK: &str = r#"{"rotation":[[1,0,0],[0,1,0],[0,0,1]],"translation_m":[0,0,0]}"#;
 
 #[test]
