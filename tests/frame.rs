@@ -2,7 +2,7 @@
 //! calibrates and validates as the same data in the machine frame; bad frame files and
 //! refused flag combinations exit 2 with nothing written.
 
-use tau_tests::{files, tau, temp_dir, write};
+use tau_tests::{files, merge_mm, tau, temp_dir, write};
 
 /// A frame file: heading `yaw_deg` about z after a tilt `tilt_deg` about x, translation `t`.
 fn frame_json(yaw_deg: f64, tilt_deg: f64, t: [f64; 3]) -> String {
@@ -84,7 +84,12 @@ fn calibrate(d: &std::path::Path, extra: &[&str]) -> serde_json::Value {
         "--quiet",
     ];
     args.extend(extra);
-    let r = tau(d, &args);
+    run_json(d, &args)
+}
+
+/// `tau args` in `d`, which must succeed, and its standard output as JSON.
+fn run_json(d: &std::path::Path, args: &[&str]) -> serde_json::Value {
+    let r = tau(d, args);
     ok(&r);
     json(&r.stdout)
 }
@@ -149,38 +154,16 @@ fn a_tracker_frame_session_validates_as_the_machine_frame_session() {
         // One session: the frame's six extra parameters move the figure by a few per cent.
         assert!((r / k - 1.0).abs() < 0.06, "{model}: {r} vs {k}");
         // Validation in the tracker frame: with the session's frame, and registered.
-        let with_frame = tau(
+        let wf = validate_json(
             tracker.path(),
-            &[
-                "validate",
-                "--geometry",
-                "cal.json",
-                "--measurements",
-                "v.csv",
-                "--frame",
-                "frame.json",
-                "--format",
-                "json",
-            ],
-        );
-        ok(&with_frame);
-        let wf = json(&with_frame.stdout)["rms_um"].as_f64().unwrap();
+            "cal.json",
+            "v.csv",
+            &["--frame", "frame.json"],
+        )["rms_um"]
+            .as_f64()
+            .unwrap();
         assert!((wf / r - 1.0).abs() < 1e-9, "{model}: {wf} vs {r}");
-        let registered = tau(
-            tracker.path(),
-            &[
-                "validate",
-                "--geometry",
-                "cal.json",
-                "--measurements",
-                "v.csv",
-                "--register",
-                "--format",
-                "json",
-            ],
-        );
-        ok(&registered);
-        let reg = json(&registered.stdout);
+        let reg = validate_json(tracker.path(), "cal.json", "v.csv", &["--register"]);
         assert_eq!(reg["registration"]["dof_used"], 6);
         assert_eq!(reg["registration"]["dof_left"], 114);
         let dof = reg["registration"]["rms_dof_um"].as_f64().unwrap();
@@ -241,48 +224,38 @@ fn split_and_merge(dir: &std::path::Path, simulated: &str, stem: &str) -> String
     );
     write(dir, &t, &tracker);
     write(dir, &e, &log);
-    ok(&tau(
-        dir,
-        &[
-            "measurements",
-            "merge",
-            "--tracker",
-            &t,
-            "--encoders",
-            &e,
-            "--tracker-units",
-            "mm",
-            "--encoder-units",
-            "mm",
-            "--output",
-            &out,
-        ],
-    ));
+    ok(&merge_mm(dir, &t, &e, &out));
     out
 }
 
 /// `tau validate --register` of `geometry` on `measurements`: the registered RMS
 /// (`rms_dof_um`) and the degrees of freedom the frame used.
 fn registered(dir: &std::path::Path, geometry: &str, measurements: &str) -> (f64, u64) {
-    let r = tau(
-        dir,
-        &[
-            "validate",
-            "--geometry",
-            geometry,
-            "--measurements",
-            measurements,
-            "--register",
-            "--format",
-            "json",
-        ],
-    );
-    ok(&r);
-    let v = json(&r.stdout);
+    let v = validate_json(dir, geometry, measurements, &["--register"]);
     (
         v["registration"]["rms_dof_um"].as_f64().unwrap(),
         v["registration"]["dof_used"].as_u64().unwrap(),
     )
+}
+
+/// `tau validate --format json` of `geometry` on `measurements` with the flags `how`.
+fn validate_json(
+    dir: &std::path::Path,
+    geometry: &str,
+    measurements: &str,
+    how: &[&str],
+) -> serde_json::Value {
+    let mut args = vec![
+        "validate",
+        "--geometry",
+        geometry,
+        "--measurements",
+        measurements,
+        "--format",
+        "json",
+    ];
+    args.extend(how);
+    run_json(dir, &args)
 }
 
 #[test]
@@ -364,22 +337,9 @@ fn five_tracker_frames_in_millimetres_and_two_files_calibrate_as_the_machine_fra
                 (got / base_rms - 1.0).abs() < 1e-3,
                 "frame {f}, {model}: {got} vs {base_rms} um in the machine frame"
             );
-            let with_frame = tau(
-                d,
-                &[
-                    "validate",
-                    "--geometry",
-                    "cal.json",
-                    "--measurements",
-                    &v,
-                    "--frame",
-                    "frame.json",
-                    "--format",
-                    "json",
-                ],
-            );
-            ok(&with_frame);
-            let wf = json(&with_frame.stdout)["rms_um"].as_f64().unwrap();
+            let wf = validate_json(d, "cal.json", &v, &["--frame", "frame.json"])["rms_um"]
+                .as_f64()
+                .unwrap();
             assert!(
                 (wf / got - 1.0).abs() < 1e-9,
                 "frame {f}, {model}: {wf} vs {got}"

@@ -2,7 +2,7 @@
 //! and a controller log joined by `tau measurements merge`, and every bad input of the two
 //! (exit 2, file, line and value named, nothing written).
 
-use tau_tests::{files, tau, temp_dir, write};
+use tau_tests::{files, merge_mm, tau, temp_dir, write};
 
 /// A simulated session of the nominal machine in millimetres, as the shop floor writes it: a
 /// tracker export with time and temperature columns, and a controller log in another order.
@@ -63,23 +63,7 @@ fn session(dir: &std::path::Path) -> (String, String, String) {
 fn a_session_in_millimetres_merges_into_the_measurements_it_came_from() {
     let d = temp_dir();
     let (t, e, truth) = session(d.path());
-    let r = tau(
-        d.path(),
-        &[
-            "measurements",
-            "merge",
-            "--tracker",
-            &t,
-            "--encoders",
-            &e,
-            "--tracker-units",
-            "mm",
-            "--encoder-units",
-            "mm",
-            "--output",
-            "M.csv",
-        ],
-    );
+    let r = merge_mm(d.path(), &t, &e, "M.csv");
     assert_eq!(r.code, 0, "{r:?}");
     assert_eq!(r.stderr, "5 measurements: T.csv joined with E.csv by id\n");
     let merged = std::fs::read_to_string(d.path().join("M.csv")).unwrap();

@@ -66,6 +66,28 @@ pub fn tau_env(dir: &Path, args: &[&str], env: &[(&str, &str)]) -> Run {
     }
 }
 
+/// `tau measurements merge` of a tracker export and a controller log, both in millimetres,
+/// into `out` (metres), in folder `dir`.
+pub fn merge_mm(dir: &Path, tracker: &str, encoders: &str, out: &str) -> Run {
+    tau(
+        dir,
+        &[
+            "measurements",
+            "merge",
+            "--tracker",
+            tracker,
+            "--encoders",
+            encoders,
+            "--tracker-units",
+            "mm",
+            "--encoder-units",
+            "mm",
+            "--output",
+            out,
+        ],
+    )
+}
+
 /// Runs `tau` with `args` in folder `dir`, with `input` on a pipe as its standard input.
 pub fn tau_piped(dir: &Path, args: &[&str], input: &[u8]) -> Run {
     use std::io::Write;
