@@ -168,22 +168,35 @@ fn any_tracker_frame_validates_as_the_machine_data_with_the_frame_estimated() {
 }
 
 #[test]
-fn estimating_an_identity_frame_costs_no_accuracy_over_sessions() {
-    // Machine-frame data: the mean over 4 sessions of validated RMS with the frame estimated
-    // over the RMS with the frame known (`--frame machine`). One session differs by a few
-    // per cent either way (the noise of estimating 6 more parameters from 60 poses); the mean
-    // shows no cost.
+fn estimating_an_identity_frame_costs_what_six_more_parameters_cost() {
+    // Machine-frame data calibrated with the frame estimated (the default) against the frame
+    // known (`--frame machine`): the validated RMS over 24 sessions of 60 poses. A least-
+    // squares fit of p parameters from N residuals predicts new shots with a mean squared
+    // error of about sigma^2 (1 + p / N); the frame adds the parameters by which the rank
+    // grows (6 for link6 and link6-enc, about none for `full`, whose tracks already move
+    // with it and whose convention holds those at nominal), so the expected ratio is
+    // sqrt((1 + p_frame / N) / (1 + p_known / N)): 1.016 for link6 and link6-enc at N = 180,
+    // 1.000 for `full`. That is the price of not knowing where the tracker stands, whatever
+    // the estimator; the measured mean must be that price (within 0.6 %, about 1.5 standard
+    // errors of a 24-session mean), not more.
     for kind in KINDS {
-        let mut ratios = Vec::new();
-        for seed in 0..4 {
+        let (mut measured, mut expected) = (Vec::new(), Vec::new());
+        for seed in 0..24 {
             let (ms, vs) = session(seed, &errors_for(kind), 60);
-            let known = rms_after(&run(kind, &ms, &vs, false));
-            let estimated = rms_after(&run(kind, &ms, &vs, true));
-            ratios.push(estimated / known);
+            let known = run(kind, &ms, &vs, false);
+            let estimated = run(kind, &ms, &vs, true);
+            let n = 3.0 * ms.len() as f64;
+            let (p0, pf) = (
+                known.calibration.rank as f64,
+                estimated.calibration.rank as f64,
+            );
+            measured.push(rms_after(&estimated) / rms_after(&known));
+            expected.push(((1.0 + pf / n) / (1.0 + p0 / n)).sqrt());
         }
-        let mean = ratios.iter().sum::<f64>() / ratios.len() as f64;
-        eprintln!("{kind}: estimated / known per session {ratios:.4?}, mean {mean:.4}");
-        assert!((mean - 1.0).abs() < 0.015, "{kind}: {ratios:?}");
+        let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+        let (m, e) = (mean(&measured), mean(&expected));
+        eprintln!("{kind}: estimated / known, mean of 24 sessions {m:.4}, expected {e:.4}");
+        assert!((m - e).abs() < 0.006, "{kind}: {m} vs {e}: {measured:?}");
     }
 }
 
