@@ -208,7 +208,7 @@ fn a_plan_is_refused_exactly_where_its_calibration_would_be() {
         );
         let chosen = select_poses(&model, &cands, needed, ResidualKind::Joint).unwrap();
         assert_eq!(chosen.poses.len(), needed, "{kind}");
-        if n % 3 == 0 {
+        if n.is_multiple_of(3) {
             boundary += 1;
         }
     }
