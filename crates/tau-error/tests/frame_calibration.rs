@@ -332,3 +332,41 @@ fn a_gross_shot_in_a_tracker_frame_is_removed_with_the_frame_estimated() {
     let (va, vb) = (rms_after(&r), rms_after(&clean));
     assert!(relative(va, vb) < 0.05, "{va} {vb}");
 }
+
+#[test]
+fn the_nominal_is_validated_in_its_own_registered_frame_for_every_model() {
+    // The "before" figure of a session is the nominal machine on the validation shots mapped
+    // by the closed-form registration of the calibration shots onto the nominal (the models'
+    // frame at nominal), whatever the error model; the calibrated machine is validated in its
+    // estimated frame. Independently: validate() of the nominal on the shots mapped by
+    // start_frame's registration.
+    let (ms, vs) = session(7, &all_errors(), 60);
+    let f = random_frame(7);
+    let inv = f.inverse();
+    let (ms, vs) = (inv.map_measurements(&ms), inv.map_measurements(&vs));
+    let nominal = Machine::links_nominal();
+    let start = start_frame(
+        ErrorModel::new(ErrorModelKind::Full, &nominal).unwrap(),
+        &ms,
+    )
+    .unwrap();
+    let registered = start.frame(start.nominal());
+    let want = tau_error::validate(&nominal, &registered.map_measurements(&vs)).unwrap();
+    let mut after = Vec::new();
+    for kind in KINDS {
+        let r = run(kind, &ms, &vs, true);
+        let (before, calibrated) = r.validation.as_ref().unwrap();
+        assert_eq!(before.rms_um, want.rms_um, "{kind}");
+        assert_eq!(before.max_um, want.max_um, "{kind}");
+        let est = r.model.frame(&r.calibration.estimate());
+        let mapped = est.map_measurements(&vs);
+        assert_eq!(
+            calibrated.rms_um,
+            tau_error::validate(&r.calibrated, &mapped).unwrap().rms_um,
+            "{kind}"
+        );
+        after.push(calibrated.rms_um);
+    }
+    // The models differ after calibration, not before.
+    assert!(after[0] > 2.0 * after[2], "{after:?}");
+}

@@ -100,7 +100,8 @@ fn estimated_frame(model: &ErrorModel, calibration: &Calibration) -> Option<Fram
 }
 
 /// Identifies `model` from `measurements` with `options`, then, if `validation` is given,
-/// validates the model's nominal machine and the calibrated one on it. Measurements outside
+/// validates the model's nominal machine (in the model's frame at nominal) and the
+/// calibrated one (in the estimated frame) on it. Measurements outside
 /// the nominal track ranges are flagged ([`CalibrationRun::out_of_range`]), not refused.
 pub fn calibrate(
     model: ErrorModel,
@@ -113,13 +114,18 @@ pub fn calibrate(
     let calibrated = calibration
         .kinematics(&model)
         .map_err(PipelineError::Calibrated)?;
-    let frame = model.frame(&calibration.estimate());
-    let mapped = validation.map(|v| frame.map_measurements(v));
-    let validation = match mapped.as_deref() {
+    // The nominal machine is validated in its own frame, the model's at nominal (the
+    // closed-form registration of the calibration shots onto the nominal machine, or the
+    // identity), and the calibrated one in the estimated frame: the "before" figure is then
+    // the same for every error model of a session.
+    let before = model.frame(model.nominal());
+    let after = model.frame(&calibration.estimate());
+    let validation = match validation {
         None => None,
         Some(v) => Some((
-            validate(model.nominal_kinematics(), v).map_err(PipelineError::Validate)?,
-            validate(&calibrated, v).map_err(PipelineError::Validate)?,
+            validate(model.nominal_kinematics(), &before.map_measurements(v))
+                .map_err(PipelineError::Validate)?,
+            validate(&calibrated, &after.map_measurements(v)).map_err(PipelineError::Validate)?,
         )),
     };
     let frame = estimated_frame(&model, &calibration);
