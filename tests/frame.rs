@@ -154,16 +154,26 @@ fn a_tracker_frame_session_validates_as_the_machine_frame_session() {
         // One session: the frame's six extra parameters move the figure by a few per cent.
         assert!((r / k - 1.0).abs() < 0.06, "{model}: {r} vs {k}");
         // Validation in the tracker frame: with the session's frame, and registered.
-        let wf = validate_json(
+        let framed = validate_json(
             tracker.path(),
             "cal.json",
             "v.csv",
             &["--frame", "frame.json"],
-        )["rms_um"]
-            .as_f64()
-            .unwrap();
+        );
+        let wf = framed["rms_um"].as_f64().unwrap();
         assert!((wf / r - 1.0).abs() < 1e-9, "{model}: {wf} vs {r}");
         let reg = validate_json(tracker.path(), "cal.json", "v.csv", &["--register"]);
+        // The predicted RMS beside the measured one, in the tracker's frame: the machine's
+        // rigid placement is taken up by the frame, so only what no rigid motion explains is
+        // predicted (the marginal covariance of `full` alone predicted 70 times too much).
+        for (how, v) in [("--frame", &framed), ("--register", &reg)] {
+            let (p, m) = (
+                v["predicted_rms_um"].as_f64().unwrap(),
+                v["rms_um"].as_f64().unwrap(),
+            );
+            eprintln!("{model} {how}: predicted {p:.3} um, measured {m:.3} um");
+            assert!((p / m - 1.0).abs() < 0.2, "{model} {how}: {p} vs {m}");
+        }
         assert_eq!(reg["registration"]["dof_used"], 6);
         assert_eq!(reg["registration"]["dof_left"], 114);
         let dof = reg["registration"]["rms_dof_um"].as_f64().unwrap();

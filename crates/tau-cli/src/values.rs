@@ -12,6 +12,7 @@ use crate::output::report::{compare_files, report_files};
 use anyhow::Context;
 use std::path::{Path, PathBuf};
 use tau_error::fault::{self, Fault};
+use tau_error::predict::Placement;
 use tau_error::{
     CalibrateSettings, Declared, ErrorModel, ErrorModelKind, Frame, FrameMode, GeometryFile,
     IdentifyOptions, Measurement, Noise, ParameterCovariance, PoseRows, ResultFile, Source,
@@ -261,6 +262,9 @@ pub struct ValidateJob {
     pub measurements: Vec<Measurement>,
     /// Fit the frame to the measurements before validating (`--register`).
     pub register: bool,
+    /// Where the measurements' frame comes from, for the prediction: the machine frame, the
+    /// session's frame file (`--frame`) or the registration (`--register`).
+    pub placement: Placement,
     /// Text or JSON.
     pub format: SummaryFormat,
     /// The figures' file, or standard output.
@@ -309,6 +313,13 @@ impl ValidateJob {
             noise,
             measurements,
             register: a.register,
+            placement: if a.register {
+                Placement::Registered
+            } else if a.frame.is_some() {
+                Placement::Frame
+            } else {
+                Placement::Machine
+            },
             format: a.format,
             output: a.output.clone(),
         })

@@ -488,3 +488,86 @@ fn the_predicted_noise_part_uses_the_calibrations_estimated_noise() {
     let want_um = (want / val.len() as f64).sqrt() * 1e6;
     assert!((p.predicted_noise_rms_um.unwrap() - want_um).abs() < 1e-9 * want_um);
 }
+
+#[test]
+fn a_registered_prediction_leaves_out_the_rigid_motion_of_the_dense_form() {
+    // Independently, with dense matrices: S stacks the 3 x k TCP sensitivities A_i of n
+    // shots, B the rigid motion's derivatives [I, -[t_i]x], P = B (B^T B)^-1 B^T; the
+    // estimation part is trace((I - P) S C S^T (I - P)) / n. 300 shots: more than one of the
+    // prediction's partial sums.
+    let kin = Machine::links_nominal();
+    let model = ErrorModel::new(ErrorModelKind::Full, &kin).unwrap();
+    let x = model.nominal().to_vec();
+    let ms = simulate(&kin, &poses(&kin, 300, 9), &Noise::none(), 0).unwrap();
+    let indices: Vec<usize> = machine_parameters(&model, &x)
+        .into_iter()
+        .take(12)
+        .collect();
+    let k = indices.len();
+    // A covariance with correlations: L L^T, L lower triangular, entries of (10 um)^2 scale.
+    let l = DMatrix::from_fn(k, k, |r, c| {
+        if c <= r {
+            1e-5 * (1.0 + ((3 * r + 7 * c) % 5) as f64) / 5.0
+        } else {
+            0.0
+        }
+    });
+    let block = CovarianceBlock {
+        indices: indices.clone(),
+        matrix: &l * l.transpose(),
+        left_out: Vec::new(),
+    };
+    let n = ms.len();
+    let mut s = DMatrix::zeros(3 * n, k);
+    let mut b = DMatrix::zeros(3 * n, 6);
+    for (i, m) in ms.iter().enumerate() {
+        let sens = tau_error::predict::tcp_sensitivity(&model, &kin, &x, m).unwrap();
+        let t = sens.tcp;
+        for a in 0..3 {
+            for (c, &j) in indices.iter().enumerate() {
+                s[(3 * i + a, c)] = sens.dt_dx[(a, j)];
+            }
+            b[(3 * i + a, a)] = 1.0;
+        }
+        // d + w x t: rows x, y, z of the rotation part.
+        b[(3 * i, 4)] = t.z;
+        b[(3 * i, 5)] = -t.y;
+        b[(3 * i + 1, 3)] = -t.z;
+        b[(3 * i + 1, 5)] = t.x;
+        b[(3 * i + 2, 3)] = t.y;
+        b[(3 * i + 2, 4)] = -t.x;
+    }
+    let btb = (b.transpose() * &b).try_inverse().unwrap();
+    let m = &s - &b * (btb * (b.transpose() * &s));
+    let dense = ((&m * &block.matrix * m.transpose()).trace() / n as f64).sqrt() * 1e6;
+    let full = ((&s * &block.matrix * s.transpose()).trace() / n as f64).sqrt() * 1e6;
+    let noise = Noise::isotropic(10e-6, 1e-6);
+    let at = |placement| {
+        tau_error::predict::predict_validation_in(&model, &x, &block, &ms, Some(&noise), placement)
+            .unwrap()
+    };
+    use tau_error::predict::Placement;
+    let (machine, framed, registered) = (
+        at(Placement::Machine),
+        at(Placement::Frame),
+        at(Placement::Registered),
+    );
+    assert!((machine.predicted_estimation_rms_um / full - 1.0).abs() < 1e-9);
+    for p in [&framed, &registered] {
+        assert!(
+            (p.predicted_estimation_rms_um / dense - 1.0).abs() < 1e-7,
+            "{} vs {dense}",
+            p.predicted_estimation_rms_um
+        );
+    }
+    // The rigid part is a real share of this covariance, so the test tells the two apart.
+    assert!(dense < 0.9 * full, "{dense} vs {full}");
+    // The frame's own shots: the noise as in the machine frame; registered, the fit's 6 of
+    // the 3n degrees of freedom take their share.
+    assert_eq!(
+        framed.predicted_noise_rms_um,
+        machine.predicted_noise_rms_um
+    );
+    let want = machine.predicted_noise_rms_um.unwrap() * ((900.0 - 6.0) / 900.0f64).sqrt();
+    assert!((registered.predicted_noise_rms_um.unwrap() - want).abs() < 1e-9);
+}

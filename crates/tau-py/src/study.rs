@@ -10,7 +10,7 @@ use pyo3::types::PyDict;
 use std::path::PathBuf;
 use tau_error::fault;
 use tau_error::plan::{self, Region};
-use tau_error::predict::predict_calibrated_validation;
+use tau_error::predict::{Placement, predict_calibrated_validation_in};
 use tau_error::{
     ErrorModel, ErrorModelKind, Noise, ResidualKind, default_error_model, fit_frame, read_frame,
     simulate, validate, write_measurements,
@@ -149,8 +149,17 @@ pub fn validate_py<'py>(
         .map_err(|e| raise(fault::validate_fault(&e), Job::Calibration, e.to_string()))?;
     let prediction = match covariance {
         Some(cov) => Some(
-            py.detach(|| predict_calibrated_validation(kin, cov, &ms, noise.as_ref()))
-                .map_err(|e| raise(fault::predict_fault(&e), Job::Calibration, e.to_string()))?,
+            py.detach(|| {
+                let placement = if register {
+                    Placement::Registered
+                } else if frame.is_some() {
+                    Placement::Frame
+                } else {
+                    Placement::Machine
+                };
+                predict_calibrated_validation_in(kin, cov, &ms, noise.as_ref(), placement)
+            })
+            .map_err(|e| raise(fault::predict_fault(&e), Job::Calibration, e.to_string()))?,
         ),
         None => None,
     };

@@ -6,7 +6,7 @@ use crate::values::ValidateJob;
 use serde::Serialize;
 use std::process::ExitCode;
 use tau_error::fault::{Fault, predict_fault};
-use tau_error::predict::predict_calibrated_validation;
+use tau_error::predict::predict_calibrated_validation_in;
 use tau_error::{
     FrameError, FrameFit, Measurement, ValidationPrediction, fit_frame, readings_out_of_range,
     validate,
@@ -21,11 +21,17 @@ fn prediction(
     let Some(cov) = &job.covariance else {
         return Ok(None);
     };
-    let p = predict_calibrated_validation(&job.machine, cov, measurements, job.noise.as_ref())
-        .map_err(|e| match predict_fault(&e) {
-            Fault::Job => anyhow::Error::new(JobFailed(e.to_string())),
-            Fault::Input => anyhow::Error::new(e),
-        })?;
+    let p = predict_calibrated_validation_in(
+        &job.machine,
+        cov,
+        measurements,
+        job.noise.as_ref(),
+        job.placement,
+    )
+    .map_err(|e| match predict_fault(&e) {
+        Fault::Job => anyhow::Error::new(JobFailed(e.to_string())),
+        Fault::Input => anyhow::Error::new(e),
+    })?;
     Ok(Some(p))
 }
 

@@ -93,7 +93,9 @@ estimated parameters; validate then also prints the predicted RMS beside the mea
 (JSON: predicted_rms_um beside rms_um), with its estimation part (the calibration's
 uncertainty) and its noise part (the validation shots' tracker and encoder noise: from
 --tracker-sigma-um / --encoder-sigma-um, else the noise the calibration was weighted with; no
-noise part is predicted when neither is known).";
+noise part is predicted when neither is known). With --frame or --register the frame takes up
+the machine's rigid placement, so the estimation part is what no rigid motion of the shots
+explains.";
 
 pub(super) const REPORT_EXAMPLES: &str = "\
 Examples:

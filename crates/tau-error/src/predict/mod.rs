@@ -49,7 +49,25 @@
 //! predicted RMS   = sqrt( estimation^2 + noise^2 )
 //! ```
 //!
-//! with `A_i`, `G_i` at the measured TCP and readings. The noise of the validation shots is the
+//! with `A_i`, `G_i` at the measured TCP and readings.
+//!
+//! Shots in a tracker's frame are mapped by a frame that was estimated with the geometry
+//! (`tau validate --frame`) or is fitted to them (`--register`), [`Placement`]. That frame
+//! takes up any rigid motion of the machine: the marginal covariance of the geometry, whose
+//! placement against its datum is weakly determined when the frame was estimated, would
+//! predict errors the validation never sees (70 times the measured RMS for `full` on the
+//! demo). Only what no rigid motion explains counts: with `B_i = [I, -[t_i]x]` the rigid
+//! motion's derivative at the TCP, `H = sum B_i^T A_i`, `K = sum B_i^T B_i`,
+//!
+//! ```text
+//! estimation part = sqrt( (sum_i trace(A_i C A_i^T) - trace(C H^T K^-1 H)) / M )
+//! ```
+//!
+//! (the projection of the errors `A dx` off the rigid motions over the shots). With
+//! `--register` the fit also takes 6 of the `3M` degrees of freedom of the shots' noise: its
+//! part is multiplied by `sqrt((3M - 6) / 3M)`, to compare with the RMS after the fit.
+//!
+//! The noise of the validation shots is the
 //! one given (`tau validate --tracker-sigma-um`), else [`calibration_noise`]: the noise the
 //! calibration was weighted with, as the geometry file records it.
 
@@ -65,7 +83,8 @@ pub use tcp::{
     predict_workspace, tcp_sensitivity,
 };
 pub use validation::{
-    ValidationPrediction, calibration_noise, predict_calibrated_validation, predict_validation,
+    Placement, ValidationPrediction, calibration_noise, predict_calibrated_validation,
+    predict_calibrated_validation_in, predict_validation, predict_validation_in,
 };
 
 use crate::model::ModelError;

@@ -7,6 +7,7 @@ use super::tcp::tcp_sensitivity;
 use crate::measurement::Measurement;
 use crate::model::ErrorModel;
 use crate::simulate::Noise;
+use nalgebra::DMatrix;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use tau_kin::Machine;
@@ -34,6 +35,24 @@ pub fn calibration_noise(covariance: &ParameterCovariance) -> Option<Noise> {
     covariance.noise
 }
 
+/// Where the frame of the validation shots comes from: it decides which part of the
+/// estimate's uncertainty reaches the validated errors (see the [module docs](super)).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Placement {
+    /// The shots are in the machine frame: every direction of the covariance counts.
+    Machine,
+    /// The shots are mapped by the session's frame, estimated with the geometry (`tau
+    /// validate --frame`): an error of the machine's rigid placement is taken up by that
+    /// frame, so only the part of the TCP errors that no rigid motion of the shots explains
+    /// counts (the frame's own estimation noise, which the marginal covariance does not
+    /// carry, is left out).
+    Frame,
+    /// The frame is fitted to the shots themselves (`tau validate --register`): as `Frame`,
+    /// and the fit's 6 degrees of freedom take their share of the shots' noise, a factor
+    /// `(3M - 6) / 3M` on its mean square.
+    Registered,
+}
+
 /// The predicted validation RMS `tau validate` reports beside the measured one: the
 /// calibrated `machine` on `measurements` (machine frame) with the `covariance` its
 /// calibrated geometry carries: its error model built on `machine`, evaluated at its
@@ -46,11 +65,22 @@ pub fn predict_calibrated_validation(
     measurements: &[Measurement],
     noise: Option<&Noise>,
 ) -> Result<ValidationPrediction, PredictError> {
+    predict_calibrated_validation_in(machine, covariance, measurements, noise, Placement::Machine)
+}
+
+/// [`predict_calibrated_validation`] for shots whose frame comes from `placement`.
+pub fn predict_calibrated_validation_in(
+    machine: &Machine,
+    covariance: &ParameterCovariance,
+    measurements: &[Measurement],
+    noise: Option<&Noise>,
+    placement: Placement,
+) -> Result<ValidationPrediction, PredictError> {
     let model = ErrorModel::new(covariance.error_model, machine)?;
     let x = model.nominal().to_vec();
     let block = covariance.block(&model, &x)?;
     let noise = noise.copied().or_else(|| calibration_noise(covariance));
-    predict_validation(&model, &x, &block, measurements, noise.as_ref())
+    predict_validation_in(&model, &x, &block, measurements, noise.as_ref(), placement)
 }
 
 /// The predicted RMS TCP error of `model.apply(x)` on `measurements` with the covariance
@@ -62,29 +92,97 @@ pub fn predict_validation(
     measurements: &[Measurement],
     noise: Option<&Noise>,
 ) -> Result<ValidationPrediction, PredictError> {
+    predict_validation_in(model, x, block, measurements, noise, Placement::Machine)
+}
+
+/// Poses per partial sum of the rigid-motion terms: fixed, so that the sums are the same on
+/// any number of threads.
+const CHUNK: usize = 256;
+
+/// The rigid motion's 3 x 6 derivative at a TCP `t` (machine frame): a translation `d`
+/// and a small rotation `w` move it by `d + w x t`.
+fn rigid(t: &tau_kin::Vec3) -> DMatrix<f64> {
+    DMatrix::from_row_slice(
+        3,
+        6,
+        &[
+            1.0, 0.0, 0.0, 0.0, t.z, -t.y, //
+            0.0, 1.0, 0.0, -t.z, 0.0, t.x, //
+            0.0, 0.0, 1.0, t.y, -t.x, 0.0,
+        ],
+    )
+}
+
+/// [`predict_validation`] for shots whose frame comes from `placement`.
+pub fn predict_validation_in(
+    model: &ErrorModel,
+    x: &[f64],
+    block: &CovarianceBlock,
+    measurements: &[Measurement],
+    noise: Option<&Noise>,
+    placement: Placement,
+) -> Result<ValidationPrediction, PredictError> {
     if measurements.is_empty() {
         return Err(PredictError::NoPoses);
     }
     let kin = model.apply(x)?;
-    let parts: Vec<(f64, f64)> = measurements
-        .par_iter()
+    let k = block.indices.len();
+    let rigid_part = placement != Placement::Machine;
+    // Per chunk of poses: the sums of trace(A C A^T), of the shots' noise, and (for a
+    // frame) of B^T A and B^T B, B the rigid motion's derivative at each TCP.
+    type Part = (f64, f64, DMatrix<f64>, DMatrix<f64>);
+    let chunks: Vec<Part> = measurements
+        .par_chunks(CHUNK)
         .enumerate()
-        .map(|(i, m)| {
-            let s = tcp_sensitivity(model, &kin, x, m).map_err(|source| PredictError::Pose {
-                label: m.label(i),
-                source,
-            })?;
-            let estimation = s.covariance(block).trace();
-            let shot = noise.map_or(0.0, |n| {
-                let st = n.tracker_sigma_at(&m.tcp);
-                3.0 * st * st + n.encoder_variance() * s.dt_dq.norm_squared()
-            });
-            Ok((estimation, shot))
+        .map(|(c, chunk)| {
+            let mut part = (0.0, 0.0, DMatrix::zeros(6, k), DMatrix::zeros(6, 6));
+            for (j, m) in chunk.iter().enumerate() {
+                let i = c * CHUNK + j;
+                let s =
+                    tcp_sensitivity(model, &kin, x, m).map_err(|source| PredictError::Pose {
+                        label: m.label(i),
+                        source,
+                    })?;
+                part.0 += s.covariance(block).trace();
+                part.1 += noise.map_or(0.0, |n| {
+                    let st = n.tracker_sigma_at(&m.tcp);
+                    3.0 * st * st + n.encoder_variance() * s.dt_dq.norm_squared()
+                });
+                if rigid_part {
+                    let a = DMatrix::from_fn(3, k, |r, col| s.dt_dx[(r, block.indices[col])]);
+                    let b = rigid(&s.tcp);
+                    part.2 += b.transpose() * a;
+                    part.3 += b.transpose() * &b;
+                }
+            }
+            Ok(part)
         })
         .collect::<Result<_, PredictError>>()?;
-    let n = parts.len() as f64;
-    let estimation = (parts.iter().map(|p| p.0).sum::<f64>() / n).max(0.0).sqrt();
-    let shots = (parts.iter().map(|p| p.1).sum::<f64>() / n).sqrt();
+    let mut total = 0.0;
+    let mut noise_total = 0.0;
+    let mut h = DMatrix::<f64>::zeros(6, k);
+    let mut kk = DMatrix::<f64>::zeros(6, 6);
+    for (e, sh, hc, kc) in &chunks {
+        total += e;
+        noise_total += sh;
+        h += hc;
+        kk += kc;
+    }
+    let count = measurements.len() as f64;
+    if rigid_part {
+        // The rigid motion that best explains the TCP errors A dx over the shots is taken
+        // up by the frame: E|(I - P) A dx|^2 = trace(C A^T A) - trace(C H^T K^-1 H), with
+        // H = sum B_i^T A_i, K = sum B_i^T B_i (P the projection onto the rigid motions).
+        if let Some(kinv) = kk.clone().try_inverse() {
+            total -= (&h.transpose() * kinv * &h * &block.matrix).trace();
+        }
+    }
+    if placement == Placement::Registered {
+        let residuals = 3.0 * count;
+        noise_total *= ((residuals - 6.0) / residuals).max(0.0);
+    }
+    let estimation = (total / count).max(0.0).sqrt();
+    let shots = (noise_total / count).sqrt();
     Ok(ValidationPrediction {
         predicted_rms_um: noise.map(|_| estimation.hypot(shots) * 1e6),
         predicted_estimation_rms_um: estimation * 1e6,
