@@ -128,52 +128,53 @@ pub fn predict_validation_in(
     let kin = model.apply(x)?;
     let k = block.indices.len();
     let rigid_part = placement != Placement::Machine;
-    // Per chunk of poses: the sums of trace(A C A^T), of the shots' noise, and (for a
-    // frame) of B^T A and B^T B, B the rigid motion's derivative at each TCP.
-    type Part = (f64, f64, DMatrix<f64>, DMatrix<f64>);
-    let chunks: Vec<Part> = measurements
+    // Per pose trace(A C A^T) and the shot's noise, summed in pose order below; per chunk
+    // of poses (for a frame) the sums of B^T A and B^T B, B the rigid motion's derivative at
+    // each TCP.
+    type Chunk = (Vec<(f64, f64)>, Option<(DMatrix<f64>, DMatrix<f64>)>);
+    let chunks: Vec<Chunk> = measurements
         .par_chunks(CHUNK)
         .enumerate()
         .map(|(c, chunk)| {
-            let mut part = (0.0, 0.0, DMatrix::zeros(6, k), DMatrix::zeros(6, 6));
+            let mut parts = Vec::with_capacity(chunk.len());
+            let mut rigid_sums =
+                rigid_part.then(|| (DMatrix::zeros(6, k), DMatrix::<f64>::zeros(6, 6)));
             for (j, m) in chunk.iter().enumerate() {
-                let i = c * CHUNK + j;
                 let s =
                     tcp_sensitivity(model, &kin, x, m).map_err(|source| PredictError::Pose {
-                        label: m.label(i),
+                        label: m.label(c * CHUNK + j),
                         source,
                     })?;
-                part.0 += s.covariance(block).trace();
-                part.1 += noise.map_or(0.0, |n| {
+                let shot = noise.map_or(0.0, |n| {
                     let st = n.tracker_sigma_at(&m.tcp);
                     3.0 * st * st + n.encoder_variance() * s.dt_dq.norm_squared()
                 });
-                if rigid_part {
+                parts.push((s.covariance(block).trace(), shot));
+                if let Some((h, kk)) = &mut rigid_sums {
                     let a = DMatrix::from_fn(3, k, |r, col| s.dt_dx[(r, block.indices[col])]);
                     let b = rigid(&s.tcp);
-                    part.2 += b.transpose() * a;
-                    part.3 += b.transpose() * &b;
+                    *h += b.transpose() * a;
+                    *kk += b.transpose() * &b;
                 }
             }
-            Ok(part)
+            Ok((parts, rigid_sums))
         })
         .collect::<Result<_, PredictError>>()?;
-    let mut total = 0.0;
-    let mut noise_total = 0.0;
-    let mut h = DMatrix::<f64>::zeros(6, k);
-    let mut kk = DMatrix::<f64>::zeros(6, 6);
-    for (e, sh, hc, kc) in &chunks {
-        total += e;
-        noise_total += sh;
-        h += hc;
-        kk += kc;
-    }
+    let parts = || chunks.iter().flat_map(|c| c.0.iter());
+    let mut total = parts().map(|p| p.0).sum::<f64>();
+    let mut noise_total = parts().map(|p| p.1).sum::<f64>();
     let count = measurements.len() as f64;
     if rigid_part {
         // The rigid motion that best explains the TCP errors A dx over the shots is taken
         // up by the frame: E|(I - P) A dx|^2 = trace(C A^T A) - trace(C H^T K^-1 H), with
         // H = sum B_i^T A_i, K = sum B_i^T B_i (P the projection onto the rigid motions).
-        if let Some(kinv) = kk.clone().try_inverse() {
+        let mut h = DMatrix::<f64>::zeros(6, k);
+        let mut kk = DMatrix::<f64>::zeros(6, 6);
+        for (hc, kc) in chunks.iter().filter_map(|c| c.1.as_ref()) {
+            h += hc;
+            kk += kc;
+        }
+        if let Some(kinv) = kk.try_inverse() {
             total -= (&h.transpose() * kinv * &h * &block.matrix).trace();
         }
     }
