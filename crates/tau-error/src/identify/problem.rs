@@ -1,6 +1,7 @@
 //! The identification as a least-squares problem over the free parameters, and the thesis's
 //! fitness over the same parameters for the Complex method.
 
+use super::linear::Linearization;
 use super::prior::Prior;
 use crate::measurement::Measurement;
 use crate::model::{ErrorModel, ResidualKind};
@@ -65,34 +66,15 @@ impl Problem<'_> {
 
     /// The unweighted residuals and the triangular factor `R` (`min(3M, n) x n`) of the
     /// weighted Jacobian of every parameter at full parameters `x`: `RᵀR = JᵀWᵀWJ`, which is
-    /// all the rank analysis and the statistics need ([`tau_opt::tall`]). The 3M x n Jacobian
-    /// exists only while it is reduced.
+    /// all the rank analysis and the statistics need ([`tau_opt::tall`]). One pass of the
+    /// kinematics ([`Linearization::at`]); the 3M x n Jacobian exists only while it is
+    /// reduced.
     pub fn reduced_jacobian(&self, x: &[f64]) -> Result<(Vec<Vec3>, DMatrix<f64>), EvalError> {
-        let kin = self.kinematics(x)?;
-        let n = self.model.len();
-        let mut jac = vec![0.0; 3 * self.measurements.len() * n];
-        let rs: Vec<Result<Vec3, EvalError>> = jac
-            .par_chunks_mut(3 * n)
-            .zip(self.measurements.par_iter())
-            .enumerate()
-            .map(|(i, (rows, m))| {
-                let pj = self
-                    .model
-                    .residual_jacobian(&kin, x, m, self.kind)
-                    .map_err(|e| infeasible(format!("{}: {e}", m.label(i))))?;
-                let wj = self.weights[i] * pj.jacobian;
-                for a in 0..3 {
-                    for c in 0..n {
-                        rows[a * n + c] = wj[(a, c)];
-                    }
-                }
-                Ok(pj.residual)
-            })
-            .collect();
-        let rs: Vec<Vec3> = rs.into_iter().collect::<Result<_, _>>()?;
-        let r = tau_opt::r_factor(3 * rs.len(), n, |i, j| jac[i * n + j]);
-        drop(jac);
-        Ok((rs, DMatrix::from_fn(r.nrows(), n, |i, j| r[(i, j)])))
+        let mut lin = Linearization::at(self, x)?;
+        let all: Vec<usize> = (0..self.measurements.len()).collect();
+        let r = lin.reduced(&self.weights, &all);
+        let rs = std::mem::take(&mut lin.rs);
+        Ok((rs, r))
     }
 }
 
