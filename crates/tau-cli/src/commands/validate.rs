@@ -1,15 +1,14 @@
 //! `tau validate`.
 
 use crate::flags::SummaryFormat;
-use crate::output::{JobFailed, emit, outlier_warnings, validate_failure};
+use crate::output::{by_fault, emit, outlier_warnings, validate_failure};
 use crate::values::ValidateJob;
 use serde::Serialize;
 use std::process::ExitCode;
-use tau_error::fault::{Fault, predict_fault};
+use tau_error::fault::{frame_fault, predict_fault};
 use tau_error::predict::predict_calibrated_validation_in;
 use tau_error::{
-    FrameError, FrameFit, Measurement, ValidationPrediction, fit_frame, readings_out_of_range,
-    validate,
+    FrameFit, Measurement, ValidationPrediction, fit_frame, readings_out_of_range, validate,
 };
 
 /// The predicted validation RMS of the job's geometry on `measurements` (machine frame) from
@@ -28,10 +27,7 @@ fn prediction(
         job.noise.as_ref(),
         job.placement,
     )
-    .map_err(|e| match predict_fault(&e) {
-        Fault::Job => anyhow::Error::new(JobFailed(e.to_string())),
-        Fault::Input => anyhow::Error::new(e),
-    })?;
+    .map_err(|e| by_fault(predict_fault(&e), e))?;
     Ok(Some(p))
 }
 
@@ -89,12 +85,7 @@ pub fn run(job: &ValidateJob) -> anyhow::Result<ExitCode> {
         eprintln!("warning: {}", flag.message);
     }
     let fit = if job.register {
-        Some(
-            fit_frame(&job.machine, &job.measurements).map_err(|e| match e {
-                FrameError::Measurement { .. } => anyhow::Error::new(JobFailed(e.to_string())),
-                other => anyhow::Error::new(other),
-            })?,
-        )
+        Some(fit_frame(&job.machine, &job.measurements).map_err(|e| by_fault(frame_fault(&e), e))?)
     } else {
         None
     };

@@ -39,19 +39,25 @@ pub fn simulate_failure(e: SimulateError, poses: &PoseRows) -> anyhow::Error {
     }
 }
 
-fn identify_failure(e: IdentifyError) -> anyhow::Error {
-    match identify_fault(&e) {
+/// A library error as the CLI's, by its [`Fault`]: unusable input as itself (exit 2), a
+/// failed job as [`JobFailed`] with its message (exit 1).
+pub fn by_fault<E>(fault: Fault, e: E) -> anyhow::Error
+where
+    E: std::error::Error + Send + Sync + 'static,
+{
+    match fault {
         Fault::Input => anyhow::Error::new(e),
         Fault::Job => anyhow::Error::new(JobFailed(e.to_string())),
     }
 }
 
+fn identify_failure(e: IdentifyError) -> anyhow::Error {
+    by_fault(identify_fault(&e), e)
+}
+
 /// A validation's error: no measurements is unusable input, the rest a failed job.
 pub fn validate_failure(e: ValidateError) -> anyhow::Error {
-    match validate_fault(&e) {
-        Fault::Input => anyhow::Error::new(e),
-        Fault::Job => anyhow::Error::new(JobFailed(e.to_string())),
-    }
+    by_fault(validate_fault(&e), e)
 }
 
 /// A calibration run's error, by stage: identification (too few or no measurements, a bad

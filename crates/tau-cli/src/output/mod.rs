@@ -6,7 +6,8 @@ pub mod report;
 pub mod summary;
 
 pub use exit::{
-    JobFailed, exit_code, kin_error_is_input, pipeline_failure, simulate_failure, validate_failure,
+    JobFailed, by_fault, exit_code, kin_error_is_input, pipeline_failure, simulate_failure,
+    validate_failure,
 };
 
 use anyhow::Context;
