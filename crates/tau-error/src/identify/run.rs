@@ -412,7 +412,7 @@ pub fn identify(
             opts.rank_rtol,
             base.free.len(),
         );
-        if mres <= parameters {
+        if mcount < minimum::needed(parameters) {
             return Err(IdentifyError::TooFewMeasurements {
                 model: model.name(),
                 measurements: mcount,

@@ -185,9 +185,9 @@ pub fn select_poses(
         })?;
         let (base, _) = base_of(model, &jac);
         let n = base.free.len();
-        // The calibration of the chosen poses needs more residuals than parameters
-        // (`identify::minimum::needed`): a plan of exactly as many is refused here already.
-        if 3 * count <= n {
+        // The calibration of the chosen poses needs more residuals than parameters: a plan
+        // of exactly as many is refused here already.
+        if count < crate::identify::minimum::needed(n) {
             return Err(PlanError::TooFewPoses {
                 poses: count,
                 parameters: n,

@@ -192,7 +192,7 @@ pub fn plan_to_target(
     let f_all = information(&everything);
     let reached = objective(&f_all, &m).map(|v| v.max(0.0).sqrt() * 1e6);
     let all_um = match reached {
-        Some(v) if 3 * candidates.len() > k => v,
+        Some(v) if candidates.len() >= crate::identify::minimum::needed(k) => v,
         _ => {
             return Err(PlanError::TooFewPoses {
                 poses: candidates.len(),
