@@ -73,12 +73,22 @@ fn simulate(d: &std::path::Path, poses: &str, out: &str, frame: Option<&str>, se
 }
 
 fn calibrate(d: &std::path::Path, extra: &[&str]) -> serde_json::Value {
+    calibrate_files(d, "m.csv", "v.csv", extra)
+}
+
+/// `tau calibrate --format json` of `measurements`, validated on `validation`, with `extra`.
+fn calibrate_files(
+    d: &std::path::Path,
+    measurements: &str,
+    validation: &str,
+    extra: &[&str],
+) -> serde_json::Value {
     let mut args = vec![
         "calibrate",
         "--measurements",
-        "m.csv",
+        measurements,
         "--validation",
-        "v.csv",
+        validation,
         "--format",
         "json",
         "--quiet",
@@ -321,27 +331,19 @@ fn five_tracker_frames_in_millimetres_and_two_files_calibrate_as_the_machine_fra
         assert!(first.ends_with(",M0"), "{first}");
         assert!(merged.lines().nth(2).unwrap().ends_with(",M37"), "{merged}");
         for (model, &(base_rms, base_reg)) in models.iter().zip(&base) {
-            let r = tau(
+            let c = calibrate_files(
                 d,
+                &m,
+                &v,
                 &[
-                    "calibrate",
-                    "--measurements",
-                    &m,
-                    "--validation",
-                    &v,
                     "--error-model",
                     model,
                     "--output-frame",
                     "frame.json",
                     "--output-geometry",
                     "cal.json",
-                    "--format",
-                    "json",
-                    "--quiet",
                 ],
             );
-            ok(&r);
-            let c = json(&r.stdout);
             let got = rms(&c);
             assert!(
                 (got / base_rms - 1.0).abs() < 1e-3,

@@ -4,7 +4,7 @@
 //! `--format json`, and `tau report` reads them back. Without that file the report stops with
 //! exit 2 and names it.
 
-use tau_tests::{tau, temp_dir};
+use tau_tests::{random_measurements, tau, temp_dir};
 
 /// The numbers of a JSON array of `[x, y, z]` triples.
 fn triples(v: &serde_json::Value) -> Vec<[f64; 3]> {
@@ -24,33 +24,7 @@ fn above_ten_thousand_poses_the_residuals_go_to_a_csv_beside_the_result() {
     let p = d.path();
     let n = 10_050;
     let count = n.to_string();
-    let r = tau(
-        p,
-        &[
-            "path",
-            "random",
-            "--count",
-            &count,
-            "--seed",
-            "1",
-            "--output",
-            "poses.csv",
-        ],
-    );
-    assert_eq!(r.code, 0, "{r:?}");
-    let r = tau(
-        p,
-        &[
-            "simulate",
-            "--poses",
-            "poses.csv",
-            "--seed",
-            "2",
-            "--output",
-            "m.csv",
-        ],
-    );
-    assert_eq!(r.code, 0, "{r:?}");
+    random_measurements(p, (&count, "1", "poses.csv"), ("2", &[]), "m.csv");
     let r = tau(
         p,
         &[
@@ -106,33 +80,7 @@ fn above_ten_thousand_poses_the_residuals_go_to_a_csv_beside_the_result() {
 fn an_input_named_as_the_per_pose_file_is_refused() {
     let d = temp_dir();
     let p = d.path();
-    let r = tau(
-        p,
-        &[
-            "path",
-            "random",
-            "--count",
-            "30",
-            "--seed",
-            "1",
-            "--output",
-            "poses.csv",
-        ],
-    );
-    assert_eq!(r.code, 0, "{r:?}");
-    let r = tau(
-        p,
-        &[
-            "simulate",
-            "--poses",
-            "poses.csv",
-            "--seed",
-            "2",
-            "--output",
-            "x.residuals.csv",
-        ],
-    );
-    assert_eq!(r.code, 0, "{r:?}");
+    random_measurements(p, ("30", "1", "poses.csv"), ("2", &[]), "x.residuals.csv");
     let before = std::fs::read(p.join("x.residuals.csv")).unwrap();
     let r = tau(
         p,

@@ -2,37 +2,11 @@
 //! result.json (`outliers`, the noise estimate), honours `--outliers flag|off`, and refuses
 //! `--outliers remove` with `--solver complex`.
 
-use tau_tests::{tau, temp_dir, write};
+use tau_tests::{random_measurements, tau, temp_dir, write};
 
 /// 40 planned-like random poses and the simulated shots, with shot 7's TCP 3 mm off in x.
 fn measurements(d: &std::path::Path) {
-    let r = tau(
-        d,
-        &[
-            "path",
-            "random",
-            "--count",
-            "40",
-            "--seed",
-            "3",
-            "--output",
-            "poses.csv",
-        ],
-    );
-    assert_eq!(r.code, 0, "{r:?}");
-    let r = tau(
-        d,
-        &[
-            "simulate",
-            "--poses",
-            "poses.csv",
-            "--seed",
-            "4",
-            "--output",
-            "m.csv",
-        ],
-    );
-    assert_eq!(r.code, 0, "{r:?}");
+    random_measurements(d, ("40", "3", "poses.csv"), ("4", &[]), "m.csv");
     let text = std::fs::read_to_string(d.join("m.csv")).unwrap();
     let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
     let mut fields: Vec<String> = lines[7].split(',').map(str::to_string).collect();
@@ -169,35 +143,12 @@ fn many_failing_poses_are_counted_and_blamed_on_the_model() {
     let p = d.path();
     let r = tau(p, &["demo", "--out", "demo", "--seed", "7"]);
     assert_eq!(r.code, 0, "{r:?}");
-    let r = tau(
+    random_measurements(
         p,
-        &[
-            "path",
-            "random",
-            "--count",
-            "3000",
-            "--seed",
-            "1",
-            "--output",
-            "poses.csv",
-        ],
+        ("3000", "1", "poses.csv"),
+        ("3", &["--geometry", "demo/true-geometry.json"]),
+        "m.csv",
     );
-    assert_eq!(r.code, 0, "{r:?}");
-    let r = tau(
-        p,
-        &[
-            "simulate",
-            "--geometry",
-            "demo/true-geometry.json",
-            "--poses",
-            "poses.csv",
-            "--seed",
-            "3",
-            "--output",
-            "m.csv",
-        ],
-    );
-    assert_eq!(r.code, 0, "{r:?}");
     let r = tau(
         p,
         &[

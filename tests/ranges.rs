@@ -2,7 +2,7 @@
 //! positions typed in millimetres, and on a validation set with a grossly wrong row.
 
 use std::path::Path;
-use tau_tests::{csv_rows, files, tau, temp_dir, write};
+use tau_tests::{csv_rows, files, random_measurements, tau, temp_dir, write};
 
 /// The nominal 6-link geometry with `range` on every track, written to `dir/name`.
 fn ranged_geometry(dir: &Path, name: &str, range: [f64; 2]) -> String {
@@ -20,30 +20,15 @@ fn ranged_geometry(dir: &Path, name: &str, range: [f64; 2]) -> String {
 /// Exact measurements of `count` random poses by the nominal machine, written to `dir/name`.
 fn measurements(dir: &Path, name: &str, count: &str, seed: &str) -> String {
     let poses = format!("{name}.poses.csv");
-    let r = tau(
+    random_measurements(
         dir,
-        &[
-            "path", "random", "--count", count, "--seed", seed, "--output", &poses,
-        ],
-    );
-    assert_eq!(r.code, 0, "{r:?}");
-    let r = tau(
-        dir,
-        &[
-            "simulate",
-            "--poses",
-            &poses,
-            "--seed",
+        (count, seed, &poses),
+        (
             seed,
-            "--tracker-sigma-um",
-            "10",
-            "--encoder-sigma-um",
-            "0",
-            "--output",
-            name,
-        ],
+            &["--tracker-sigma-um", "10", "--encoder-sigma-um", "0"],
+        ),
+        name,
     );
-    assert_eq!(r.code, 0, "{r:?}");
     name.to_string()
 }
 

@@ -88,6 +88,29 @@ pub fn merge_mm(dir: &Path, tracker: &str, encoders: &str, out: &str) -> Run {
     )
 }
 
+/// Seeded random poses and their simulated measurements in folder `dir`: `tau path random
+/// --count <count> --seed <path_seed> --output <poses>`, then `tau simulate --poses <poses>
+/// --seed <sim_seed> <simulate...> --output <out>`. Both must succeed.
+pub fn random_measurements(
+    dir: &Path,
+    (count, path_seed, poses): (&str, &str, &str),
+    (sim_seed, simulate): (&str, &[&str]),
+    out: &str,
+) {
+    let r = tau(
+        dir,
+        &[
+            "path", "random", "--count", count, "--seed", path_seed, "--output", poses,
+        ],
+    );
+    assert_eq!(r.code, 0, "{r:?}");
+    let mut args = vec!["simulate", "--poses", poses, "--seed", sim_seed];
+    args.extend(simulate);
+    args.extend(["--output", out]);
+    let r = tau(dir, &args);
+    assert_eq!(r.code, 0, "{r:?}");
+}
+
 /// Runs `tau` with `args` in folder `dir`, with `input` on a pipe as its standard input.
 pub fn tau_piped(dir: &Path, args: &[&str], input: &[u8]) -> Run {
     use std::io::Write;
