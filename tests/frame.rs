@@ -142,8 +142,68 @@ fn a_tracker_frame_session_validates_as_the_machine_frame_session() {
             machine.path(),
             &["--error-model", model, "--frame", "machine"],
         );
-        let identity = calibrate(machine.path(), &["--error-model", model]);
+        let identity = calibrate(
+            machine.path(),
+            &["--error-model", model, "--frame", "estimate"],
+        );
         let rms = |v: &serde_json::Value| v["validation_after"]["rms_um"].as_f64().unwrap();
+        // The default (--frame auto) on machine-frame data: the frame held at the identity,
+        // and the run --frame machine's, where the test says the data cannot tell it from
+        // the identity; else --frame estimate's (and always for `full`, which has no test).
+        let auto = calibrate(
+            machine.path(),
+            &[
+                "--error-model",
+                model,
+                "--output-frame",
+                "auto-frame.json",
+                "--output-geometry",
+                "auto-cal.json",
+            ],
+        );
+        let test = &auto["frame"]["identity_test"];
+        assert_eq!(test.is_null(), model == "full", "{model}: {auto}");
+        let held = test["held"].as_bool() == Some(true);
+        eprintln!("{model}: identity test {test}");
+        // The summary says what was decided.
+        let text = tau(
+            machine.path(),
+            &[
+                "calibrate",
+                "--measurements",
+                "m.csv",
+                "--error-model",
+                model,
+                "--quiet",
+            ],
+        );
+        ok(&text);
+        let line = text
+            .stdout
+            .lines()
+            .find(|l| l.starts_with("measurement frame:"))
+            .unwrap_or_default()
+            .to_string();
+        let said = match (model, held) {
+            ("full", _) => "yaw",
+            (_, true) => "held at the identity, as --frame machine",
+            (_, false) => "): estimated",
+        };
+        assert!(line.contains(said), "{model}: {line}");
+        let same = if held { &known } else { &identity };
+        assert_eq!(auto["parameters"], same["parameters"], "{model}");
+        assert_eq!(rms(&auto), rms(same), "{model}");
+        let auto_framed = validate_json(
+            machine.path(),
+            "auto-cal.json",
+            "v.csv",
+            &["--frame", "auto-frame.json"],
+        );
+        assert_eq!(
+            auto_framed["rms_um"].as_f64().unwrap(),
+            rms(&auto),
+            "{model}"
+        );
         let tr = calibrate(
             tracker.path(),
             &[
@@ -156,6 +216,10 @@ fn a_tracker_frame_session_validates_as_the_machine_frame_session() {
             ],
         );
         assert!(known["frame"].is_null() && !identity["frame"].is_null());
+        // A tracker 14 m away is no identity frame.
+        if model != "full" {
+            assert_eq!(tr["frame"]["identity_test"]["held"], false, "{model}");
+        }
         let (k, i, r) = (rms(&known), rms(&identity), rms(&tr));
         eprintln!(
             "{model}: --frame machine {k:.3} um, estimated on machine data {i:.3} um, tracker frame {r:.3} um"
@@ -284,8 +348,9 @@ fn five_tracker_frames_in_millimetres_and_two_files_calibrate_as_the_machine_fra
     // tracker set-ups (any heading, tilts up to 5 degrees, up to 20 m away), exported in
     // millimetres as a tracker file and a shuffled controller log, merged by id, calibrated
     // with the frame estimated, and validated with the session's frame and with --register.
-    // Each gives the machine-frame session's validated accuracy (frame estimated there too)
-    // to 0.1 %: the frame costs nothing whatever the set-up.
+    // Each gives the machine-frame session's validated accuracy (frame estimated there too,
+    // --frame estimate: the default would hold it at the identity) to 0.1 %: the frame costs
+    // nothing whatever the set-up.
     let machine = temp_dir();
     session(machine.path());
     simulate(machine.path(), "poses.csv", "m.csv", None, "3");
@@ -301,6 +366,8 @@ fn five_tracker_frames_in_millimetres_and_two_files_calibrate_as_the_machine_fra
             &[
                 "--error-model",
                 model,
+                "--frame",
+                "estimate",
                 "--output-geometry",
                 &out,
                 "--output-frame",

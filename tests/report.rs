@@ -47,6 +47,11 @@ fn the_demo_reports_first_screen_holds_verdict_badge_figures_and_plot() {
     // figures and the validation plot all before the workspace section, within the first
     // 4 % of the page.
     let workspace = at(&html, "<h2 id=\"workspace\">");
+    // The appendix's summary says where the tracker stood (the frame file's translation, to
+    // the digits shown).
+    let t = result["frame"]["translation_m"][0].as_f64().unwrap();
+    let row = format!("machine = R tracker + t: t = ({t:.6},");
+    assert!(at(&html, "Summary of the identification") < at(&html, &row));
     for id in [
         "id=\"badge\"",
         "id=\"verdict\"",

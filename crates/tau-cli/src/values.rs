@@ -152,6 +152,8 @@ impl SimulateJob {
 pub struct CalibrateJob {
     /// The error model (it holds the nominal machine).
     pub model: ErrorModel,
+    /// The frame of the measured TCPs (`--frame`).
+    pub frame: FrameMode,
     /// The identification's options.
     pub options: IdentifyOptions,
     /// The calibration measurements.
@@ -206,6 +208,7 @@ impl CalibrateJob {
         let inputs = settings.inputs(&sources, &model, frame);
         Ok(CalibrateJob {
             model,
+            frame,
             options,
             measurements,
             validation,
@@ -226,6 +229,7 @@ fn calibrate_settings(a: &CalibrateArgs) -> CalibrateSettings {
     CalibrateSettings {
         error_model: a.error_model,
         frame: a.frame.map(|f| match f {
+            FrameArg::Auto => FrameMode::Auto,
             FrameArg::Estimate => FrameMode::Estimate,
             FrameArg::Machine => FrameMode::Machine,
         }),

@@ -282,6 +282,71 @@ pub struct FrameFile {
     /// square roots; informational.
     #[serde(default)]
     pub std: Option<[f64; 6]>,
+    /// The test of the estimated frame against the identity that decided whether it was held
+    /// there (`--frame auto`, [`IdentityTest`]); informational (not read back), left out when
+    /// no test was made.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub identity_test: Option<IdentityTest>,
+}
+
+/// The test of an estimated measurement frame against the identity (`--frame auto`).
+///
+/// With `d` the free frame parameters' distance from the identity frame (in the parameters of
+/// [`Frame::corrected`]) and `C` their covariance, the Wald statistic is `W = d^T C^-1 d` on
+/// `k` degrees of freedom (`k` the free frame parameters). In the linearised model, fixing
+/// the frame at the identity leaves a bias whose squared size in the calibration's whitened
+/// residuals is the non-centrality `lambda` of `W`, while estimating it adds `k` (the variance
+/// of `k` more parameters); `W - k` estimates `lambda` without bias, so the identity predicts
+/// better when `W < 2 k` (Mallows' Cp, and Akaike's criterion for nested Gaussian models). The
+/// frame is then held at the identity: the calibration is the one of `--frame machine`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct IdentityTest {
+    /// `W = d^T C^-1 d`.
+    pub statistic: f64,
+    /// `k`, the free frame parameters.
+    pub degrees_of_freedom: usize,
+    /// `2 k`: the frame is held at the identity when `W` is below it.
+    pub threshold: f64,
+    /// Whether the frame was held at the identity.
+    pub held: bool,
+}
+
+impl IdentityTest {
+    /// The test of the frame parameters `d` (distance from the identity) with covariance `c`;
+    /// `None` when `c` is not positive definite (the frame is then estimated).
+    pub fn new(d: &[f64], c: &nalgebra::DMatrix<f64>) -> Option<IdentityTest> {
+        let k = d.len();
+        if k == 0 || c.shape() != (k, k) {
+            return None;
+        }
+        let chol = c.clone().cholesky()?;
+        let d = nalgebra::DVector::from_column_slice(d);
+        let statistic = d.dot(&chol.solve(&d));
+        let threshold = 2.0 * k as f64;
+        statistic.is_finite().then_some(IdentityTest {
+            statistic,
+            degrees_of_freedom: k,
+            threshold,
+            held: statistic < threshold,
+        })
+    }
+
+    /// One line for a summary.
+    pub fn describe(&self) -> String {
+        if self.held {
+            format!(
+                "the estimated frame is within noise of the identity (Wald {:.2} on {} degrees of \
+                 freedom, below {:.0}): held at the identity, as --frame machine",
+                self.statistic, self.degrees_of_freedom, self.threshold
+            )
+        } else {
+            format!(
+                "the estimated frame differs from the identity (Wald {:.3e} on {} degrees of \
+                 freedom, at least {:.0}): estimated",
+                self.statistic, self.degrees_of_freedom, self.threshold
+            )
+        }
+    }
 }
 
 /// The text of [`FrameFile::convention`].
@@ -302,7 +367,25 @@ impl FrameFile {
             rpy_deg: Some(frame.rpy().map(f64::to_degrees)),
             covariance: cov,
             std: cov.map(|c| std::array::from_fn(|i| c[i][i].max(0.0).sqrt())),
+            identity_test: None,
         }
+    }
+
+    /// One line for a summary: the translation, the angles and, when known, the test
+    /// against the identity.
+    pub fn describe(&self) -> String {
+        let t = self.translation_m;
+        let rpy = self.frame().rpy().map(f64::to_degrees);
+        let mut s = format!(
+            "machine = R tracker + t: t = ({:.6}, {:.6}, {:.6}) m, roll {:.6} pitch {:.6} yaw \
+             {:.6} deg",
+            t[0], t[1], t[2], rpy[0], rpy[1], rpy[2]
+        );
+        if let Some(test) = &self.identity_test {
+            s += "; ";
+            s += &test.describe();
+        }
+        s
     }
 
     /// The frame.
@@ -338,13 +421,14 @@ impl FrameFile {
                     .to_string(),
             });
         };
-        const KNOWN: [&str; 6] = [
+        const KNOWN: [&str; 7] = [
             "convention",
             "rotation",
             "translation_m",
             "rpy_deg",
             "covariance",
             "std",
+            "identity_test",
         ];
         if let Some(k) = obj.keys().find(|k| !KNOWN.contains(&k.as_str())) {
             return Err(field(
@@ -459,6 +543,7 @@ impl FrameFile {
             rpy_deg: None,
             covariance: cov.map(|c| std::array::from_fn(|i| std::array::from_fn(|j| c[i][j]))),
             std: None,
+            identity_test: None,
         })
     }
 }
@@ -592,6 +677,26 @@ pub fn fit_frame(kin: &Machine, ms: &[Measurement]) -> Result<FrameFit, FrameErr
 mod tests {
     use super::*;
     use tau_opt::Stream;
+
+    #[test]
+    fn identity_test_is_the_wald_statistic_against_twice_its_degrees_of_freedom() {
+        // Closed forms: diagonal C, W = sum d_i^2 / c_ii; C = [[2, 1], [1, 2]],
+        // C^-1 = [[2, -1], [-1, 2]] / 3, so d = (1, 1) gives W = 2 / 3.
+        let diag = nalgebra::DMatrix::from_diagonal(&nalgebra::DVector::from_vec(vec![1.0, 4.0]));
+        let t = IdentityTest::new(&[1.0, 2.0], &diag).unwrap();
+        assert!((t.statistic - 2.0).abs() < 1e-12, "{t:?}");
+        assert_eq!((t.degrees_of_freedom, t.threshold, t.held), (2, 4.0, true));
+        let t = IdentityTest::new(&[2.0, 0.0], &diag).unwrap();
+        assert_eq!((t.statistic, t.held), (4.0, false), "held only below 2k");
+        let c = nalgebra::DMatrix::from_row_slice(2, 2, &[2.0, 1.0, 1.0, 2.0]);
+        let t = IdentityTest::new(&[1.0, 1.0], &c).unwrap();
+        assert!((t.statistic - 2.0 / 3.0).abs() < 1e-12, "{t:?}");
+        // Not positive definite, no parameters, wrong shape: no test.
+        let singular = nalgebra::DMatrix::from_row_slice(2, 2, &[1.0, 1.0, 1.0, 1.0]);
+        assert!(IdentityTest::new(&[1.0, 1.0], &singular).is_none());
+        assert!(IdentityTest::new(&[], &nalgebra::DMatrix::zeros(0, 0)).is_none());
+        assert!(IdentityTest::new(&[1.0], &diag).is_none());
+    }
 
     fn random_frame(u: &mut Stream) -> Frame {
         let tau = std::f64::consts::TAU;

@@ -30,7 +30,8 @@ pub use table::{
 pub use units::{Declared, LengthUnit};
 
 pub use frame::{
-    Frame, FrameError, FrameFile, FrameFit, fit_frame, read_frame, register, register_measurements,
+    Frame, FrameError, FrameFile, FrameFit, IdentityTest, fit_frame, read_frame, register,
+    register_measurements,
 };
 pub use geometry_file::{
     GeometryFile, GeometryFileError, geometry_json, geometry_text, parse_geometry,
@@ -48,7 +49,7 @@ pub use model::{ErrorModel, ErrorModelKind, ModelError, ResidualKind, residual};
 pub use pipeline::{
     BoundsError, CalibrateSettings, CalibrationRun, FrameMode, INLINE_POSES, PER_POSE_HEADER,
     Perturbation, PipelineError, ResultFile, SettingsError, Source, Sources, calibrate,
-    default_error_model, per_pose_path, perturbed_machine, read_bounds, start_frame,
+    calibrate_in, default_error_model, per_pose_path, perturbed_machine, read_bounds, start_frame,
 };
 pub use plan::{
     Observability, PlanError, Region, Selection, TargetPlan, observability, plan, plan_to_target,

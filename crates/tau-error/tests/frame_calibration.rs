@@ -11,8 +11,9 @@ use nalgebra::{Rotation3, Unit};
 use tau_error::model::FRAME_PARAM_NAMES;
 use tau_error::plan::{self, DEFAULT_MAX_CONDITION, Region};
 use tau_error::{
-    CalibrationRun, ErrorModel, ErrorModelKind, Frame, IdentifyOptions, Measurement, Noise,
-    Perturbation, ResidualKind, calibrate, fit_frame, perturbed_machine, simulate, start_frame,
+    CalibrationRun, ErrorModel, ErrorModelKind, Frame, FrameMode, IdentifyOptions, Measurement,
+    Noise, Perturbation, ResidualKind, calibrate, calibrate_in, fit_frame, perturbed_machine,
+    simulate, start_frame,
 };
 use tau_kin::{Config, Machine, Vec3};
 
@@ -168,19 +169,26 @@ fn any_tracker_frame_validates_as_the_machine_data_with_the_frame_estimated() {
 }
 
 #[test]
-fn estimating_an_identity_frame_costs_what_six_more_parameters_cost() {
-    // Machine-frame data calibrated with the frame estimated (the default) against the frame
-    // known (`--frame machine`): the validated RMS over 24 sessions of 60 poses. A least-
-    // squares fit of p parameters from N residuals predicts new shots with a mean squared
-    // error of about sigma^2 (1 + p / N); the frame adds the parameters by which the rank
-    // grows (6 for link6 and link6-enc, about none for `full`, whose tracks already move
+fn an_identity_frame_costs_what_six_more_parameters_cost_unless_auto_holds_it() {
+    // Machine-frame data calibrated with the frame estimated (`--frame estimate`) against
+    // the frame known (`--frame machine`): the validated RMS over 24 sessions of 60 poses. A
+    // least-squares fit of p parameters from N residuals predicts new shots with a mean
+    // squared error of about sigma^2 (1 + p / N); the frame adds the parameters by which the
+    // rank grows (6 for link6 and link6-enc, about none for `full`, whose tracks already move
     // with it and whose convention holds those at nominal), so the expected ratio is
     // sqrt((1 + p_frame / N) / (1 + p_known / N)): 1.016 for link6 and link6-enc at N = 180,
     // 1.000 for `full`. That is the price of not knowing where the tracker stands, whatever
     // the estimator; the measured mean must be that price (within 0.6 %, about 1.5 standard
     // errors of a 24-session mean), not more.
+    //
+    // The default (`--frame auto`) tests the estimated frame against the identity and holds
+    // it there when W < 2k (IdentityTest): then the run is the one of `--frame machine`,
+    // parameter for parameter, and otherwise the one of `--frame estimate`. For a true
+    // identity frame W is chi-square with k degrees of freedom, below 2k in 94 % of sessions
+    // (k = 6): the default's mean validated RMS is within 1 % of `--frame machine`'s.
     for kind in KINDS {
-        let (mut measured, mut expected) = (Vec::new(), Vec::new());
+        let (mut measured, mut expected, mut auto) = (Vec::new(), Vec::new(), Vec::new());
+        let mut held = 0;
         for seed in 0..24 {
             let (ms, vs) = session(seed, &errors_for(kind), 60);
             let known = run(kind, &ms, &vs, false);
@@ -192,11 +200,82 @@ fn estimating_an_identity_frame_costs_what_six_more_parameters_cost() {
             );
             measured.push(rms_after(&estimated) / rms_after(&known));
             expected.push(((1.0 + pf / n) / (1.0 + p0 / n)).sqrt());
+            let model = start_frame(
+                ErrorModel::new(kind, &Machine::links_nominal()).unwrap(),
+                &ms,
+            )
+            .unwrap();
+            let a = calibrate_in(
+                FrameMode::Auto,
+                model,
+                &ms,
+                Some(&vs),
+                &IdentifyOptions::default(),
+            )
+            .unwrap();
+            let test = a.frame.as_ref().unwrap().identity_test.clone();
+            // No test where the machine's parameters can make every frame change (`full`).
+            assert_eq!(test.is_none(), kind == ErrorModelKind::Full, "{kind}");
+            let held_here = test.as_ref().is_some_and(|t| t.held);
+            let same = if held_here { &known } else { &estimated };
+            assert_eq!(
+                a.calibration.estimate(),
+                same.calibration.estimate(),
+                "{kind} seed {seed}: {test:?}"
+            );
+            assert_eq!(rms_after(&a), rms_after(same), "{kind} seed {seed}");
+            // The test's statistic is the estimated run's frame against the identity.
+            assert_eq!(estimated.calibration.identity_test, test);
+            // Its degrees of freedom are the rank the frame adds (6 for link6, 5 for
+            // link6-enc, whose equal encoder offsets are a translation along the tracks).
+            if let Some(t) = &test {
+                assert_eq!(t.degrees_of_freedom as f64, pf - p0, "{kind}");
+            }
+            if held_here {
+                held += 1;
+                assert!(a.model.frame_indices().is_empty());
+                assert_eq!(a.frame.as_ref().unwrap().frame(), Frame::identity());
+            }
+            auto.push(rms_after(&a) / rms_after(&known));
         }
         let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
-        let (m, e) = (mean(&measured), mean(&expected));
-        eprintln!("{kind}: estimated / known, mean of 24 sessions {m:.4}, expected {e:.4}");
+        let (m, e, d) = (mean(&measured), mean(&expected), mean(&auto));
+        eprintln!(
+            "{kind}: estimated / known, mean of 24 sessions {m:.4}, expected {e:.4}; auto / known \
+             {d:.4}, held in {held} of 24"
+        );
         assert!((m - e).abs() < 0.006, "{kind}: {m} vs {e}: {measured:?}");
+        assert!((d - 1.0).abs() < 0.01, "{kind}: auto {d}: {auto:?}");
+    }
+}
+
+#[test]
+fn auto_estimates_every_real_tracker_frame_even_one_close_to_the_identity() {
+    // A tracker 1 mm and 0.01 degree from the machine frame, and the five random set-ups:
+    // the test rejects the identity by far, and the run is `--frame estimate`'s.
+    let kind = ErrorModelKind::Link6;
+    let (ms, vs) = session(5, &errors_for(kind), 60);
+    let near = Frame::from_rpy(0.0, 0.0, 0.01f64.to_radians(), Vec3::new(1e-3, 0.0, 0.0));
+    for f in std::iter::once(near).chain((0..5).map(|s| random_frame(100 + s))) {
+        let inv = f.inverse();
+        let (ms_t, vs_t) = (inv.map_measurements(&ms), inv.map_measurements(&vs));
+        let model = start_frame(
+            ErrorModel::new(kind, &Machine::links_nominal()).unwrap(),
+            &ms_t,
+        )
+        .unwrap();
+        let a = calibrate_in(
+            FrameMode::Auto,
+            model,
+            &ms_t,
+            Some(&vs_t),
+            &IdentifyOptions::default(),
+        )
+        .unwrap();
+        let test = a.frame.as_ref().unwrap().identity_test.clone().unwrap();
+        assert!(!test.held && test.statistic > 1e3, "{test:?}");
+        let e = run(kind, &ms_t, &vs_t, true);
+        assert_eq!(a.calibration.estimate(), e.calibration.estimate());
     }
 }
 
@@ -369,4 +448,18 @@ fn the_nominal_is_validated_in_its_own_registered_frame_for_every_model() {
     }
     // The models differ after calibration, not before.
     assert!(after[0] > 2.0 * after[2], "{after:?}");
+}
+
+#[test]
+fn without_frame_undoes_with_frame() {
+    for kind in KINDS {
+        let plain = ErrorModel::new(kind, &Machine::links_nominal()).unwrap();
+        let framed = plain.clone().with_frame(random_frame(3));
+        assert_eq!(framed.len(), plain.len() + 6);
+        let back = framed.without_frame();
+        assert!(!back.has_frame() && back.frame_indices().is_empty());
+        assert_eq!(back.param_names(), plain.param_names(), "{kind}");
+        assert_eq!(back.nominal(), plain.nominal(), "{kind}");
+        assert_eq!(back.frame(back.nominal()), Frame::identity());
+    }
 }

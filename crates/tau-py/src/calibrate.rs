@@ -13,7 +13,7 @@ use tau_error::assess::accuracy;
 use tau_error::fault::{self, Fault};
 use tau_error::{
     CalibrateSettings, CalibrationRun, FrameMode, OutlierAction, ResidualKind, ResultFile,
-    SolverKind, Source, Sources, calibrate,
+    SolverKind, Source, Sources, calibrate_in,
 };
 
 /// A calibration: the run and its result document.
@@ -136,7 +136,7 @@ pub fn calibrate_py(
     let inputs = settings.inputs(&sources, &model, frame);
     let (run, result) = py
         .detach(|| {
-            let run = calibrate(model, &ms, vs.as_deref(), &options)?;
+            let run = calibrate_in(frame, model, &ms, vs.as_deref(), &options)?;
             let acc = accuracy(&run, &ms, vs.as_deref(), options.noise.as_ref());
             let result = ResultFile::from_run(&run, inputs).with_accuracy(acc);
             Ok::<_, tau_error::PipelineError>((run, result))

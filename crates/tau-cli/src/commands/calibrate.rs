@@ -7,12 +7,13 @@ use crate::output::{emit, outlier_warnings, pipeline_failure, spinner};
 use crate::values::CalibrateJob;
 use std::process::ExitCode;
 use tau_error::assess::accuracy;
-use tau_error::{ResultFile, calibrate, per_pose_path, write_atomic};
+use tau_error::{ResultFile, calibrate_in, per_pose_path, write_atomic};
 
 /// `tau calibrate`.
 pub fn run(job: CalibrateJob) -> anyhow::Result<ExitCode> {
     let bar = spinner(job.quiet, &format!("calibrating {}", job.model.name()));
-    let run = calibrate(
+    let run = calibrate_in(
+        job.frame,
         job.model,
         &job.measurements,
         job.validation.as_deref(),

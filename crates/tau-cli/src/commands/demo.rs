@@ -18,8 +18,8 @@ use std::process::ExitCode;
 use tau_error::assess::accuracy;
 use tau_error::plan::{self, Region};
 use tau_error::{
-    Declared, ErrorModel, ErrorModelKind, Frame, FrameFile, IdentifyOptions, LengthUnit,
-    Measurement, Perturbation, ResidualKind, ResultFile, SessionFile, calibrate, merge_files,
+    Declared, ErrorModel, ErrorModelKind, Frame, FrameFile, FrameMode, IdentifyOptions, LengthUnit,
+    Measurement, Perturbation, ResidualKind, ResultFile, SessionFile, calibrate_in, merge_files,
     perturbed_machine, read_measurements, simulate, start_frame, write_atomic,
     write_controller_log, write_measurements, write_poses, write_tracker_export,
 };
@@ -186,7 +186,8 @@ pub fn run(job: &DemoJob) -> anyhow::Result<ExitCode> {
     for kind in [ErrorModelKind::Link6, ErrorModelKind::Full] {
         bar.set_message(format!("calibrating {}", kind.as_str()));
         let model = start_frame(ErrorModel::new(kind, &nominal)?, &ms)?;
-        let run = calibrate(model, &ms, Some(&vs), &opts).map_err(pipeline_failure)?;
+        let run = calibrate_in(FrameMode::Auto, model, &ms, Some(&vs), &opts)
+            .map_err(pipeline_failure)?;
         if let Some(frame) = &run.frame {
             write_text(
                 dir,

@@ -169,10 +169,12 @@ pub struct CalibrateArgs {
     /// Error model (default: link6, or thesis3 for a thesis geometry).
     #[arg(long, value_parser = error_model)]
     pub error_model: Option<ErrorModelKind>,
-    /// The measured TCPs' frame: `estimate` (a tracker's frame: its 6 parameters are estimated
-    /// with the geometry, started from a closed-form registration; the default for 6-link
-    /// models) or `machine` (already in the machine frame; the default, and the only choice,
-    /// for thesis3).
+    /// The measured TCPs' frame: `auto` (the default for 6-link models: a tracker's frame,
+    /// its 6 parameters estimated with the geometry from a closed-form registration, then
+    /// held at the identity, as `machine`, when the data cannot tell it from the identity:
+    /// Wald statistic below twice its free parameters), `estimate` (always estimated) or
+    /// `machine` (already in the machine frame; the default, and the only choice, for
+    /// thesis3).
     #[arg(long, value_enum)]
     pub frame: Option<FrameArg>,
     /// Write the estimated frame (rotation, translation, covariance of its 6 parameters) to

@@ -111,6 +111,9 @@ pub enum Format {
 /// Where the measured TCPs of a calibration are (`tau calibrate --frame`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum FrameArg {
+    /// In a tracker's frame: estimate the frame, then hold it at the identity (as `machine`)
+    /// when the data cannot tell it from the identity.
+    Auto,
     /// In a tracker's frame: estimate the frame (6 parameters) with the geometry.
     Estimate,
     /// Already in the machine's frame.

@@ -86,6 +86,9 @@ pub fn report_data(r: &ResultFile, outliers: Vec<IdentificationOutlier>) -> Repo
             ),
         ),
     ];
+    if let Some(f) = &r.frame {
+        summary.push(("measurement frame".to_string(), f.describe()));
+    }
     for w in &c.warnings {
         summary.push(("warning".to_string(), w.clone()));
     }

@@ -102,13 +102,7 @@ pub fn summary_text(run: &CalibrationRun) -> String {
         );
     }
     if let Some(f) = &run.frame {
-        let t = f.translation_m;
-        let rpy = f.frame().rpy().map(f64::to_degrees);
-        s += &format!(
-            "measurement frame (machine = R tracker + t): t = ({:.6}, {:.6}, {:.6}) m, roll {:.6} \
-             pitch {:.6} yaw {:.6} deg\n",
-            t[0], t[1], t[2], rpy[0], rpy[1], rpy[2]
-        );
+        s += &format!("measurement frame: {}\n", f.describe());
     }
     if let Some((before, after)) = &run.validation {
         s += &format!(

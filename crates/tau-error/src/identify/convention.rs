@@ -12,8 +12,25 @@
 //! at `r_f` (the frame and the other parameters can do what it did). These parameters define
 //! the machine frame; the frame's parameters are then always estimated (they come first in
 //! the base set), and the rank analysis fixes whatever else the machine cannot tell apart.
+//!
+//! # The frame against the identity
+//!
+//! A parameter `c` held at nominal with the frame estimated (by the convention, or by the rank
+//! analysis as a combination of the base set) may stand for a frame change: its column is
+//! `J_c = J_f g_c + J_o a_c` over the frame's columns `J_f` and the other base-set columns
+//! `J_o` (least squares; the base set's columns are independent, so the coefficients are
+//! unique), and moving `c` by `dc` is moving the frame by `g_c dc` and the others by
+//! `a_c dc`. The machine frame's model (`--frame machine`, no frame, such `c` free) is
+//! therefore the frame's model restricted to frames `phi` with `phi - phi_I` in the span of
+//! the `g_c` (`phi_I` the identity's parameters): with `L` an orthonormal basis of the
+//! complement (`k` rows), the restriction is `L (phi - phi_I) = 0`, and `identity_test` is
+//! its Wald test ([`IdentityTest`]) on `k` degrees of freedom. `k` is the rank the frame adds:
+//! 6 for `link6`, whose lengths cannot move the frame; none for `full`, whose tracks and
+//! joints can make every rigid motion.
 
+use super::Calibration;
 use super::rank::base_set;
+use crate::frame::{Frame, IdentityTest};
 use crate::model::ErrorModel;
 #[cfg(doc)]
 use crate::model::FRAME_CONVENTION;
@@ -65,4 +82,95 @@ pub(crate) fn frame_convention(model: &ErrorModel, jac: &DMatrix<f64>, rtol: f64
         }
     }
     taken
+}
+
+/// The frame changes `g_c` that the held parameters `held` stand for (see the module docs),
+/// 6 x d: the frame part of the least-squares coefficients of each held column of `jac` on
+/// the columns `basis` (the base set with the frame); 6 x 0 without a frame or held
+/// parameters.
+pub(crate) fn rigid_directions(
+    model: &ErrorModel,
+    jac: &DMatrix<f64>,
+    held: &[usize],
+    basis: &[usize],
+) -> DMatrix<f64> {
+    let frame: Vec<usize> = model.frame_indices().collect();
+    if frame.is_empty() || held.is_empty() {
+        return DMatrix::zeros(frame.len(), 0);
+    }
+    let a = DMatrix::from_fn(jac.nrows(), basis.len(), |i, k| jac[(i, basis[k])]);
+    let b = DMatrix::from_fn(jac.nrows(), held.len(), |i, k| jac[(i, held[k])]);
+    let Ok(coef) = a.svd(true, true).solve(&b, 1e-12) else {
+        return DMatrix::zeros(frame.len(), 0);
+    };
+    DMatrix::from_fn(frame.len(), held.len(), |r, c| {
+        basis
+            .iter()
+            .position(|&j| j == frame[r])
+            .map_or(0.0, |k| coef[(k, c)])
+    })
+}
+
+/// The Wald test of `calibration`'s estimated frame against the identity, modulo the frame
+/// changes `rigid` ([`rigid_directions`]) that the machine's own parameters can make (see
+/// the module docs); `None` without a frame, with a frame parameter not estimated, without
+/// the covariance, or when the machine's parameters can make every frame change (`k = 0`,
+/// as in `full`).
+pub(crate) fn identity_test(
+    model: &ErrorModel,
+    calibration: &Calibration,
+    rigid: &DMatrix<f64>,
+) -> Option<IdentityTest> {
+    let frame: Vec<usize> = model.frame_indices().collect();
+    let first = *frame.first()?;
+    let std = calibration.std();
+    // The identity in the frame's parameters: t = 0 and Rz Ry Rx R0 = I, the angles those of
+    // R0^T (R0 the start rotation: the frame at nominal angles).
+    let r0 = model.frame(model.nominal()).rotation;
+    let angles = Frame {
+        rotation: r0.transpose(),
+        translation: tau_kin::Vec3::zeros(),
+    }
+    .rpy();
+    let x = calibration.estimate();
+    let d = nalgebra::DVector::from_fn(6, |k, _| {
+        x[first + k] - if k < 3 { 0.0 } else { angles[k - 3] }
+    });
+    let mut c = DMatrix::zeros(6, 6);
+    for a in 0..6 {
+        for b in 0..6 {
+            let (i, j) = (first + a, first + b);
+            let r = if i == j {
+                1.0
+            } else {
+                calibration.correlation[i][j]?
+            };
+            c[(a, b)] = std[i]? * std[j]? * r;
+        }
+    }
+    // L: the orthonormal complement of the span of `rigid` (its projector's unit eigenvalues).
+    let p = if rigid.ncols() == 0 {
+        DMatrix::identity(6, 6)
+    } else {
+        let svd = rigid.clone().svd(true, false);
+        let u = svd.u?;
+        let top = svd.singular_values.max();
+        let mut p = DMatrix::identity(6, 6);
+        for (k, &s) in svd.singular_values.iter().enumerate() {
+            if s > 1e-9 * top {
+                let uk = u.column(k);
+                p -= uk * uk.transpose();
+            }
+        }
+        p
+    };
+    let eig = p.symmetric_eigen();
+    let rows: Vec<usize> = (0..6).filter(|&k| eig.eigenvalues[k] > 0.5).collect();
+    if rows.is_empty() {
+        return None;
+    }
+    let l = DMatrix::from_fn(rows.len(), 6, |r, k| eig.eigenvectors[(k, rows[r])]);
+    let ld = &l * &d;
+    let lcl = &l * &c * l.transpose();
+    IdentityTest::new(ld.as_slice(), &lcl)
 }

@@ -372,6 +372,12 @@ pub struct Calibration {
     pub stats: SolverStats,
     /// Things the user should know (rank deficiency, poor conditioning, ...).
     pub warnings: Vec<String>,
+    /// The test of the estimated measurement frame against the identity
+    /// ([`crate::frame::IdentityTest`], modulo the frame changes the machine's own parameters
+    /// can make), when the model has a frame and some frame change is not one of those; left
+    /// out otherwise.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub identity_test: Option<crate::frame::IdentityTest>,
 }
 
 impl Calibration {

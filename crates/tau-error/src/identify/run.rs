@@ -396,6 +396,9 @@ pub fn identify(
         &frame_first,
         None,
     );
+    // Every parameter held at nominal with the frame may stand for a frame change.
+    let held: Vec<usize> = (0..n).filter(|j| !base.free.contains(j)).collect();
+    let rigid = convention::rigid_directions(model, &jac0, &held, &base.free);
     if base.free.is_empty() {
         return Err(IdentifyError::Unidentifiable {
             model: model.name(),
@@ -598,7 +601,7 @@ pub fn identify(
     }
     let vce_rounds = vce.rounds;
     let vce_info = vce.info;
-    finish(
+    let mut calibration = finish(
         model,
         measurements,
         opts,
@@ -613,7 +616,9 @@ pub fn identify(
             rms_with_outliers,
             noise: noise_report_parts(estimating, vce_info, vce_rounds),
         },
-    )
+    )?;
+    calibration.identity_test = convention::identity_test(model, &calibration, &rigid);
+    Ok(calibration)
 }
 
 /// What the statistics need besides the state.
@@ -835,5 +840,6 @@ fn finish(
         prior: s.problem.prior.is_some(),
         stats: solver_stats,
         warnings,
+        identity_test: None,
     })
 }

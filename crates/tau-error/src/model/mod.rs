@@ -442,6 +442,17 @@ impl ErrorModel {
         self
     }
 
+    /// The model without its measurement frame (the measured TCPs in the machine frame), the
+    /// model itself when it has none: the same parameters as before [`ErrorModel::with_frame`].
+    pub fn without_frame(mut self) -> ErrorModel {
+        if let Some((_, first)) = self.frame.take() {
+            self.names.truncate(first);
+            self.nominal.truncate(first);
+            self.maps.truncate(first);
+        }
+        self
+    }
+
     /// Whether the model estimates the measurement frame.
     pub fn has_frame(&self) -> bool {
         self.frame.is_some()

@@ -19,7 +19,7 @@ pub mod settings;
 pub use bounds::{BoundsError, read_bounds};
 pub use perturb::{Perturbation, perturbed_machine};
 pub use result::{INLINE_POSES, PER_POSE_HEADER, ResultFile, per_pose_path};
-pub use run::{CalibrationRun, PipelineError, calibrate, start_frame};
+pub use run::{CalibrationRun, PipelineError, calibrate, calibrate_in, start_frame};
 pub use settings::{CalibrateSettings, FrameMode, SettingsError, Source, Sources};
 
 use crate::model::ErrorModelKind;

@@ -6,7 +6,8 @@
 //! to be in the same tracker frame and is mapped into the machine frame with the estimated
 //! frame before both machines are validated. The calibrated machine is in the machine frame.
 
-use crate::frame::{FrameError, FrameFile, register_measurements};
+use super::settings::FrameMode;
+use crate::frame::{Frame, FrameError, FrameFile, register_measurements};
 use crate::geometry_file::geometry_json;
 use crate::identify::{Calibration, IdentifyError, IdentifyOptions, identify};
 use crate::measurement::Measurement;
@@ -15,6 +16,7 @@ use crate::predict::ParameterCovariance;
 use crate::screen::{RangeFlag, readings_out_of_range};
 use crate::validate::{ValidateError, ValidationReport, validate};
 use tau_kin::Machine;
+use tau_opt::Bounds;
 
 /// Why a calibration run failed: the stage and its own error.
 #[derive(Debug, thiserror::Error)]
@@ -103,22 +105,86 @@ fn estimated_frame(model: &ErrorModel, calibration: &Calibration) -> Option<Fram
 /// validates the model's nominal machine (in the model's frame at nominal) and the
 /// calibrated one (in the estimated frame) on it. Measurements outside
 /// the nominal track ranges are flagged ([`CalibrationRun::out_of_range`]), not refused.
+/// A model with a frame has it estimated (`--frame estimate`); see [`calibrate_in`] for
+/// `--frame auto`.
 pub fn calibrate(
     model: ErrorModel,
     measurements: &[Measurement],
     validation: Option<&[Measurement]>,
     options: &IdentifyOptions,
 ) -> Result<CalibrationRun, PipelineError> {
-    let out_of_range = readings_out_of_range(model.nominal_kinematics(), measurements);
-    let calibration = identify(&model, measurements, options).map_err(PipelineError::Identify)?;
-    let calibrated = calibration
-        .kinematics(&model)
-        .map_err(PipelineError::Calibrated)?;
     // The nominal machine is validated in its own frame, the model's at nominal (the
     // closed-form registration of the calibration shots onto the nominal machine, or the
     // identity), and the calibrated one in the estimated frame: the "before" figure is then
     // the same for every error model of a session.
     let before = model.frame(model.nominal());
+    calibrate_validated_in(model, measurements, validation, options, &before)
+}
+
+/// [`calibrate`] in the frame `mode`: for [`FrameMode::Auto`] and a model with a frame, the
+/// frame is estimated and tested against the identity ([`crate::frame::IdentityTest`]); when the data
+/// cannot tell it from the identity, the calibration is repeated without it, as with
+/// `--frame machine` (options and bounds the same, less the frame's), and the run's frame
+/// is the identity, with the test. Every other mode and model is [`calibrate`]'s.
+pub fn calibrate_in(
+    mode: FrameMode,
+    model: ErrorModel,
+    measurements: &[Measurement],
+    validation: Option<&[Measurement]>,
+    options: &IdentifyOptions,
+) -> Result<CalibrationRun, PipelineError> {
+    let auto = mode == FrameMode::Auto && model.has_frame();
+    let mut run = calibrate(model, measurements, validation, options)?;
+    if !auto {
+        return Ok(run);
+    }
+    let Some(test) = run.calibration.identity_test.clone() else {
+        return Ok(run);
+    };
+    if !test.held {
+        if let Some(f) = run.frame.as_mut() {
+            f.identity_test = Some(test);
+        }
+        return Ok(run);
+    }
+    // The nominal is validated in the same registered frame as before (the session's
+    // "before" figure does not depend on the decision).
+    let before = run.model.frame(run.model.nominal());
+    let options = without_frame_options(options, &run.model);
+    let machine = run.model.without_frame();
+    let mut held = calibrate_validated_in(machine, measurements, validation, &options, &before)?;
+    let mut file = FrameFile::new(&Frame::identity(), None);
+    file.identity_test = Some(test);
+    held.frame = Some(file);
+    Ok(held)
+}
+
+/// `options` for `model` without its frame: the bounds less the frame's parameters (the
+/// last six, [`ErrorModel::with_frame`]).
+fn without_frame_options(options: &IdentifyOptions, model: &ErrorModel) -> IdentifyOptions {
+    let first = model.frame_indices().start;
+    let mut out = options.clone();
+    if let Some(b) = &options.bounds
+        && let Ok(kept) = Bounds::new(b.lower()[..first].to_vec(), b.upper()[..first].to_vec())
+    {
+        out.bounds = Some(kept);
+    }
+    out
+}
+
+/// [`calibrate`] with the nominal validated in the frame `before`.
+fn calibrate_validated_in(
+    model: ErrorModel,
+    measurements: &[Measurement],
+    validation: Option<&[Measurement]>,
+    options: &IdentifyOptions,
+    before: &Frame,
+) -> Result<CalibrationRun, PipelineError> {
+    let out_of_range = readings_out_of_range(model.nominal_kinematics(), measurements);
+    let calibration = identify(&model, measurements, options).map_err(PipelineError::Identify)?;
+    let calibrated = calibration
+        .kinematics(&model)
+        .map_err(PipelineError::Calibrated)?;
     let after = model.frame(&calibration.estimate());
     let validation = match validation {
         None => None,

@@ -26,6 +26,10 @@ pub const DEFAULT_BOUND_HALF_WIDTH_MM: f64 = 20.0;
 /// The frame the measured TCPs are in (`--frame`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum FrameMode {
+    /// A tracker's frame, estimated as with `Estimate`, then held at the identity (the
+    /// calibration of `Machine`) when the data cannot tell it from the identity
+    /// ([`crate::frame::IdentityTest`]); the default for the 6-link models.
+    Auto,
     /// A tracker's frame: its six parameters are estimated with the geometry.
     Estimate,
     /// Already in the machine frame.
@@ -36,6 +40,7 @@ impl FrameMode {
     /// The name on the command line and in the result's inputs.
     pub fn as_str(self) -> &'static str {
         match self {
+            FrameMode::Auto => "auto",
             FrameMode::Estimate => "estimate",
             FrameMode::Machine => "machine",
         }
@@ -46,10 +51,11 @@ impl std::str::FromStr for FrameMode {
     type Err = String;
     fn from_str(s: &str) -> Result<Self, Self::Err> {
         match s {
+            "auto" => Ok(FrameMode::Auto),
             "estimate" => Ok(FrameMode::Estimate),
             "machine" => Ok(FrameMode::Machine),
             other => Err(format!(
-                "unknown frame {other:?}; expected estimate or machine"
+                "unknown frame {other:?}; expected auto, estimate or machine"
             )),
         }
     }
@@ -207,22 +213,22 @@ impl CalibrateSettings {
         ErrorModel::new(kind, nominal)
     }
 
-    /// The frame of the measured TCPs: the one set, or estimate for a 6-link model and
-    /// machine for thesis3; estimate with thesis3, and writing the frame without estimating
+    /// The frame of the measured TCPs: the one set, or auto for a 6-link model and machine
+    /// for thesis3; auto or estimate with thesis3, and writing the frame without estimating
     /// it, are refused.
     pub fn frame_mode(&self, model: &ErrorModel) -> Result<FrameMode, SettingsError> {
         let thesis = model.kind() == ErrorModelKind::Thesis3;
         let mode = self.frame.unwrap_or(if thesis {
             FrameMode::Machine
         } else {
-            FrameMode::Estimate
+            FrameMode::Auto
         });
-        if thesis && mode == FrameMode::Estimate {
-            return Err(refused(
-                "--frame estimate applies to the 6-link error models; thesis3's measurements must be \
-                 in the machine frame (--frame machine, the default for thesis3)"
-                    .to_string(),
-            ));
+        if thesis && mode != FrameMode::Machine {
+            return Err(refused(format!(
+                "--frame {} applies to the 6-link error models; thesis3's measurements must be in \
+                 the machine frame (--frame machine, the default for thesis3)",
+                mode.as_str()
+            )));
         }
         if mode == FrameMode::Machine && self.output_frame {
             return Err(refused(
@@ -234,8 +240,8 @@ impl CalibrateSettings {
         Ok(mode)
     }
 
-    /// `model` with the measurement frame of `mode`: unchanged for machine; for estimate,
-    /// started at the registration of `measurements` ([`start_frame`]), or at the identity
+    /// `model` with the measurement frame of `mode`: unchanged for machine; for estimate and
+    /// auto, started at the registration of `measurements` ([`start_frame`]), or at the identity
     /// for fewer than 3 measurements, which cannot be registered (the identification then
     /// says how many it needs).
     pub fn framed_model(
@@ -245,10 +251,10 @@ impl CalibrateSettings {
     ) -> Result<ErrorModel, FrameError> {
         match mode {
             FrameMode::Machine => Ok(model),
-            FrameMode::Estimate if measurements.len() < 3 => {
+            FrameMode::Estimate | FrameMode::Auto if measurements.len() < 3 => {
                 Ok(model.with_frame(Frame::identity()))
             }
-            FrameMode::Estimate => start_frame(model, measurements),
+            FrameMode::Estimate | FrameMode::Auto => start_frame(model, measurements),
         }
     }
 
@@ -386,7 +392,7 @@ mod tests {
             ..CalibrateSettings::default()
         };
         assert_eq!(complex.outlier_action(), OutlierAction::Flag);
-        assert_eq!(s.frame_mode(&link6()).unwrap(), FrameMode::Estimate);
+        assert_eq!(s.frame_mode(&link6()).unwrap(), FrameMode::Auto);
         let thesis = ErrorModel::new(
             ErrorModelKind::Thesis3,
             &Machine::thesis(tau_kin::AngleReading::Radians),

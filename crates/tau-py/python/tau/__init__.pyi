@@ -121,7 +121,7 @@ def calibrate(
     validation: Optional[Measurements] = None,
     units: Units = "m",
     error_model: Optional[ErrorModelName] = None,
-    frame: Optional[Literal["estimate", "machine"]] = None,
+    frame: Optional[Literal["auto", "estimate", "machine"]] = None,
     solver: Literal["lm", "complex", "hybrid"] = "lm",
     residual: Literal["joint", "cartesian"] = "joint",
     restarts: int = 1,
