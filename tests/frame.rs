@@ -216,6 +216,27 @@ fn a_tracker_frame_session_validates_as_the_machine_frame_session() {
             ],
         );
         assert!(known["frame"].is_null() && !identity["frame"].is_null());
+        // The tracker's data-sheet error weights the shots instead of an estimated noise.
+        let mpe = calibrate(
+            tracker.path(),
+            &["--error-model", model, "--tracker-mpe", "15um+6um/m"],
+        );
+        let inputs = mpe["inputs"].as_array().unwrap();
+        let noise = inputs.iter().find(|p| p[0] == "noise").unwrap()[1]
+            .as_str()
+            .unwrap();
+        assert!(
+            noise.starts_with("given: tracker MPE 15um+6um/m"),
+            "{noise}"
+        );
+        assert_eq!(
+            mpe["noise_estimate"]["source"], "given",
+            "{}",
+            mpe["noise_estimate"]
+        );
+        // sigma at the first pose's distance (about 13.5 m): (15 + 6 d) / 2 um.
+        let t = mpe["noise_estimate"]["tracker_sigma_um"].as_f64().unwrap();
+        assert!((40.0..60.0).contains(&t), "{t}");
         // A tracker 14 m away is no identity frame.
         if model != "full" {
             assert_eq!(tr["frame"]["identity_test"]["held"], false, "{model}");
@@ -590,6 +611,46 @@ fn refused_frame_flags_exit_2_with_nothing_written() {
                 "o.json",
             ],
             "--output-frame needs the frame estimated",
+        ),
+        (
+            vec![
+                "calibrate",
+                "--measurements",
+                "m.csv",
+                "--frame",
+                "machine",
+                "--tracker-mpe",
+                "15um+6um/m",
+                "--output",
+                "o.json",
+            ],
+            "--tracker-mpe 15um+6um/m grows with the distance from the tracker",
+        ),
+        (
+            vec![
+                "calibrate",
+                "--measurements",
+                "m.csv",
+                "--tracker-mpe",
+                "15um+6um/m",
+                "--tracker-sigma-um",
+                "10",
+                "--output",
+                "o.json",
+            ],
+            "--tracker-mpe and --tracker-sigma-um both state the tracker's noise",
+        ),
+        (
+            vec![
+                "calibrate",
+                "--measurements",
+                "m.csv",
+                "--tracker-mpe",
+                "15mm+6um/m",
+                "--output",
+                "o.json",
+            ],
+            "tracker MPE \"15mm+6um/m\": \"15mm\" does not end in um; expected A um + B um/m",
         ),
         (
             vec![

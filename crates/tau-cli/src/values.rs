@@ -20,7 +20,7 @@ use tau_error::{
     parse_geometry, read_frame, read_input_text, read_measurements_in, read_pose_rows_in,
 };
 use tau_kin::AngleReading;
-use tau_kin::Machine;
+use tau_kin::{Machine, Vec3};
 
 /// Reads a geometry file (either format) or the built-in 6-link nominal geometry. `--angles`
 /// is refused unless the geometry is a thesis geometry, the only one it applies to.
@@ -241,6 +241,7 @@ fn calibrate_settings(a: &CalibrateArgs) -> CalibrateSettings {
         bounds: a.bounds.clone(),
         bound_half_width_mm: a.bound_half_width_mm,
         tracker_sigma_um: a.tracker_sigma_um,
+        tracker_mpe: a.tracker_mpe,
         encoder_sigma_um: a.encoder_sigma_um,
         outliers: a.outliers,
     }
@@ -262,6 +263,9 @@ pub struct ValidateJob {
     /// The noise of the validation shots for the prediction, the flags'; `None`: the one the
     /// calibration recorded ([`tau_error::predict::predict_calibrated_validation`]).
     pub noise: Option<Noise>,
+    /// Where the tracker stood in the machine frame, when a frame file says (`--frame`): the
+    /// origin of the shots' frame ([`tau_error::predict::predict_calibrated_validation_in`]).
+    pub tracker_at: Option<Vec3>,
     /// The measurements (in the machine frame, or in the tracker frame with `register`).
     pub measurements: Vec<Measurement>,
     /// Fit the frame to the measurements before validating (`--register`).
@@ -315,6 +319,7 @@ impl ValidateJob {
             machine: file.machine,
             covariance: file.covariance,
             noise,
+            tracker_at: frame.map(|f| f.translation),
             measurements,
             register: a.register,
             placement: if a.register {

@@ -67,7 +67,9 @@ pub use session::{
     EncoderRow, SessionError, SessionFile, TrackerPoint, merge, merge_files, read_controller_log,
     read_tracker_export, write_controller_log, write_tracker_export,
 };
-pub use simulate::{EncoderNoise, Noise, SimulateError, TrackerNoise, simulate};
+pub use simulate::{
+    EncoderNoise, Noise, SimulateError, TRACKER_MPE_FORM, TrackerMpe, TrackerNoise, simulate,
+};
 pub use validate::{
     ErrorFigures, Outlier, ValidateError, ValidationReport, outlier_threshold_um, validate,
 };

@@ -70,6 +70,75 @@ pub enum TrackerNoise {
     },
 }
 
+/// A laser tracker's maximum permissible error as its data sheet states it (ASME B89.4.19
+/// form): `MPE(d) = a + b d`, micrometres, `d` the distance from the tracker in metres;
+/// written `15um+6um/m` (`--tracker-mpe`). The data sheet's MPE is taken as twice the standard
+/// deviation of each coordinate: `sigma(d) = MPE(d) / 2`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TrackerMpe {
+    /// The constant part, micrometres.
+    pub a_um: f64,
+    /// The growth with distance, micrometres per metre.
+    pub b_um_per_m: f64,
+}
+
+/// The form [`TrackerMpe`] is written in.
+pub const TRACKER_MPE_FORM: &str = "A um + B um/m, e.g. 15um+6um/m (or 15um for a constant MPE)";
+
+impl TrackerMpe {
+    /// The tracker's noise standing at the origin of the frame the TCPs are given in (its
+    /// own), with encoder noise `encoder_sigma_um`: `sigma = MPE / 2` per axis.
+    pub fn noise(&self, encoder_sigma_um: f64) -> Noise {
+        Noise {
+            tracker: TrackerNoise::Distance {
+                a: self.a_um * 0.5e-6,
+                b: self.b_um_per_m * 0.5e-6,
+                tracker: [0.0; 3],
+            },
+            encoder: EncoderNoise {
+                sigma: encoder_sigma_um * 1e-6,
+                resolution: 0.0,
+            },
+        }
+    }
+}
+
+impl std::fmt::Display for TrackerMpe {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}um+{}um/m", self.a_um, self.b_um_per_m)
+    }
+}
+
+impl std::str::FromStr for TrackerMpe {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        let bad = |why: &str| format!("tracker MPE {s:?}: {why}; expected {TRACKER_MPE_FORM}");
+        let text: String = s.chars().filter(|c| !c.is_whitespace()).collect();
+        let (a, b) = match text.split_once('+') {
+            Some((a, b)) => (a, Some(b)),
+            None => (text.as_str(), None),
+        };
+        let number = |part: &str, unit: &str| -> Result<f64, String> {
+            let Some(v) = part.strip_suffix(unit) else {
+                return Err(bad(&format!("{part:?} does not end in {unit}")));
+            };
+            match v.parse::<f64>() {
+                Ok(x) if x.is_finite() && x >= 0.0 => Ok(x),
+                _ => Err(bad(&format!("{v:?} is not a number at least 0"))),
+            }
+        };
+        let a_um = number(a, "um")?;
+        let b_um_per_m = match b {
+            Some(b) => number(b, "um/m")?,
+            None => 0.0,
+        };
+        if a_um == 0.0 && b_um_per_m == 0.0 {
+            return Err(bad("a tracker without error cannot weight the residuals"));
+        }
+        Ok(TrackerMpe { a_um, b_um_per_m })
+    }
+}
+
 /// Noise of the encoder readings.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct EncoderNoise {
@@ -106,6 +175,20 @@ impl Noise {
                 resolution: 0.0,
             },
         }
+    }
+
+    /// The same noise with a distance-dependent tracker standing at `p` (metres, in the
+    /// frame the TCPs are then given in); isotropic tracker noise is unchanged.
+    pub fn with_tracker_at(self, p: &Vec3) -> Noise {
+        let mut n = self;
+        if let TrackerNoise::Distance { a, b, .. } = n.tracker {
+            n.tracker = TrackerNoise::Distance {
+                a,
+                b,
+                tracker: [p.x, p.y, p.z],
+            };
+        }
+        n
     }
 
     /// Isotropic tracker noise, encoder noise and the encoder resolution as a user states
@@ -246,6 +329,47 @@ pub fn simulate(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_tracker_mpe_reads_as_the_data_sheet_writes_it_and_is_twice_sigma() {
+        for (text, a, b) in [
+            ("15um+6um/m", 15.0, 6.0),
+            (" 15 um + 6 um/m ", 15.0, 6.0),
+            ("7.5um", 7.5, 0.0),
+            ("0um+2.5um/m", 0.0, 2.5),
+        ] {
+            let m: TrackerMpe = text.parse().unwrap();
+            assert_eq!((m.a_um, m.b_um_per_m), (a, b), "{text}");
+        }
+        for (text, why) in [
+            ("15", "\"15\" does not end in um"),
+            ("15mm+6um/m", "\"15mm\" does not end in um"),
+            ("15um+6um", "\"6um\" does not end in um/m"),
+            ("-1um", "\"-1\" is not a number at least 0"),
+            ("NaNum", "\"NaN\" is not a number at least 0"),
+            ("0um+0um/m", "a tracker without error"),
+        ] {
+            let e = text.parse::<TrackerMpe>().unwrap_err();
+            assert!(
+                e.contains(why) && e.contains(TRACKER_MPE_FORM),
+                "{text}: {e}"
+            );
+        }
+        // sigma(d) = (a + b d) / 2 at distance d from the tracker, at the frame's origin
+        // until placed elsewhere.
+        let n = TrackerMpe {
+            a_um: 15.0,
+            b_um_per_m: 6.0,
+        }
+        .noise(1.0);
+        let p = Vec3::new(3.0, 4.0, 0.0);
+        assert!((n.tracker_sigma_at(&p) - 0.5 * (15.0 + 6.0 * 5.0) * 1e-6).abs() < 1e-18);
+        let moved = n.with_tracker_at(&Vec3::new(3.0, 0.0, 0.0));
+        assert!((moved.tracker_sigma_at(&p) - 0.5 * (15.0 + 6.0 * 4.0) * 1e-6).abs() < 1e-18);
+        assert_eq!(n.encoder.sigma, 1e-6);
+        let iso = Noise::isotropic(1e-5, 0.0);
+        assert_eq!(iso.with_tracker_at(&p), iso);
+    }
 
     #[test]
     fn normals_have_unit_variance_and_zero_mean() {

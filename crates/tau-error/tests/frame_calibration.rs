@@ -87,6 +87,23 @@ fn run(
     calibrate(model, ms, Some(vs), &IdentifyOptions::default()).unwrap()
 }
 
+/// The calibration of `kind` on `ms` (a tracker's frame) validated on `vs`, `--frame auto`.
+fn run_auto(kind: ErrorModelKind, ms: &[Measurement], vs: &[Measurement]) -> CalibrationRun {
+    let model = start_frame(
+        ErrorModel::new(kind, &Machine::links_nominal()).unwrap(),
+        ms,
+    )
+    .unwrap();
+    calibrate_in(
+        FrameMode::Auto,
+        model,
+        ms,
+        Some(vs),
+        &IdentifyOptions::default(),
+    )
+    .unwrap()
+}
+
 fn rms_after(r: &CalibrationRun) -> f64 {
     r.validation.as_ref().unwrap().1.rms_um
 }
@@ -200,19 +217,7 @@ fn an_identity_frame_costs_what_six_more_parameters_cost_unless_auto_holds_it() 
             );
             measured.push(rms_after(&estimated) / rms_after(&known));
             expected.push(((1.0 + pf / n) / (1.0 + p0 / n)).sqrt());
-            let model = start_frame(
-                ErrorModel::new(kind, &Machine::links_nominal()).unwrap(),
-                &ms,
-            )
-            .unwrap();
-            let a = calibrate_in(
-                FrameMode::Auto,
-                model,
-                &ms,
-                Some(&vs),
-                &IdentifyOptions::default(),
-            )
-            .unwrap();
+            let a = run_auto(kind, &ms, &vs);
             let test = a.frame.as_ref().unwrap().identity_test.clone();
             // No test where the machine's parameters can make every frame change (`full`).
             assert_eq!(test.is_none(), kind == ErrorModelKind::Full, "{kind}");
@@ -259,19 +264,7 @@ fn auto_estimates_every_real_tracker_frame_even_one_close_to_the_identity() {
     for f in std::iter::once(near).chain((0..5).map(|s| random_frame(100 + s))) {
         let inv = f.inverse();
         let (ms_t, vs_t) = (inv.map_measurements(&ms), inv.map_measurements(&vs));
-        let model = start_frame(
-            ErrorModel::new(kind, &Machine::links_nominal()).unwrap(),
-            &ms_t,
-        )
-        .unwrap();
-        let a = calibrate_in(
-            FrameMode::Auto,
-            model,
-            &ms_t,
-            Some(&vs_t),
-            &IdentifyOptions::default(),
-        )
-        .unwrap();
+        let a = run_auto(kind, &ms_t, &vs_t);
         let test = a.frame.as_ref().unwrap().identity_test.clone().unwrap();
         assert!(!test.held && test.statistic > 1e3, "{test:?}");
         let e = run(kind, &ms_t, &vs_t, true);
@@ -462,4 +455,92 @@ fn without_frame_undoes_with_frame() {
         assert_eq!(back.nominal(), plain.nominal(), "{kind}");
         assert_eq!(back.frame(back.nominal()), Frame::identity());
     }
+}
+
+#[test]
+fn a_tracker_mpe_weights_by_distance_and_travels_with_the_geometry_to_the_prediction() {
+    // A tracker 4-9 m from the poses whose noise grows with distance: sigma = (15 um + 6 um/m
+    // d) / 2, as --tracker-mpe 15um+6um/m states it; the shots in the tracker's frame.
+    use tau_error::{CalibrateSettings, TrackerMpe, TrackerNoise, parse_geometry};
+    let f = Frame::from_rpy(0.0, 0.0, 2.2, Vec3::new(-4.0, 5.5, 0.3));
+    let truth = links(perturbed_machine(9, &all_errors()));
+    let nominal = Machine::links_nominal();
+    let region = Region::links_default();
+    let c = Config::THESIS_DEFAULT;
+    let poses = plan::random(&nominal, &region, 60, c, DEFAULT_MAX_CONDITION, 91).unwrap();
+    let vposes = plan::random(&nominal, &region, 40, c, DEFAULT_MAX_CONDITION, 92).unwrap();
+    let at_tracker = Noise {
+        tracker: TrackerNoise::Distance {
+            a: 7.5e-6,
+            b: 3e-6,
+            tracker: [f.translation.x, f.translation.y, f.translation.z],
+        },
+        // No encoder noise: the prediction's noise part below is then the tracker's alone.
+        ..Noise::isotropic(0.0, 0.0)
+    };
+    let inv = f.inverse();
+    let ms = inv.map_measurements(&simulate(&truth, &poses, &at_tracker, 93).unwrap());
+    let vs = inv.map_measurements(&simulate(&truth, &vposes, &at_tracker, 94).unwrap());
+    let settings = CalibrateSettings {
+        error_model: Some(ErrorModelKind::Full),
+        tracker_mpe: Some("15um+6um/m".parse::<TrackerMpe>().unwrap()),
+        encoder_sigma_um: Some(0.0),
+        ..CalibrateSettings::default()
+    };
+    settings.check().unwrap();
+    let model = start_frame(settings.error_model(&nominal).unwrap(), &ms).unwrap();
+    let opts = settings.identify_options(&model).unwrap();
+    let r = calibrate(model, &ms, Some(&vs), &opts).unwrap();
+    // The right noise model: the variance factor is about 1. Measured on seeds 0-7: 1.07-1.33
+    // (mean 1.23) with the class prior, which leaves the weakly seen parameters near nominal
+    // and so a little more residual, 0.94-1.16 (mean 1.08) without it; an isotropic 20 um
+    // gives 2.5-3.0 on the same data.
+    let s2 = r.calibration.sigma2;
+    assert!((0.7..1.5).contains(&s2), "{s2}");
+    // The geometry file records the noise with the tracker where it stood in the machine
+    // frame: the estimated frame's translation.
+    let g = parse_geometry(&r.geometry_json(), tau_kin::AngleReading::Radians).unwrap();
+    let cov = g.covariance.unwrap();
+    let est = r.frame.as_ref().unwrap().frame();
+    match cov.noise.unwrap().tracker {
+        TrackerNoise::Distance { a, b, tracker } => {
+            assert!(
+                (a - 7.5e-6).abs() < 1e-18 && (b - 3e-6).abs() < 1e-18,
+                "{a} {b}"
+            );
+            assert!((Vec3::from(tracker) - est.translation).norm() < 1e-12);
+            // Where the tracker stood, to the machine frame's convention (track 1 and link 1's
+            // base at nominal: millimetres from the true set-up here).
+            let off = (est.translation - f.translation).norm();
+            assert!(off < 0.05, "{off}");
+        }
+        other => panic!("{other:?}"),
+    }
+    // The prediction's noise part on the shots mapped into the machine frame, placed at the
+    // frame's translation, against sigma(d_i) from the tracker-frame distances |p_i|:
+    // sqrt(mean 3 sigma_i^2).
+    let mapped = est.map_measurements(&vs);
+    let want = (vs
+        .iter()
+        .map(|m| 3.0 * (0.5 * (15e-6 + 6e-6 * m.tcp.norm())).powi(2))
+        .sum::<f64>()
+        / vs.len() as f64)
+        .sqrt()
+        * 1e6;
+    let p = tau_error::predict::predict_calibrated_validation_in(
+        &g.machine,
+        &cov,
+        &mapped,
+        None,
+        tau_error::predict::Placement::Frame,
+        Some(&est.translation),
+    )
+    .unwrap();
+    let got = p.predicted_noise_rms_um.unwrap();
+    assert!((got / want - 1.0).abs() < 1e-9, "{got} vs {want}");
+    eprintln!(
+        "mpe: sigma2 {s2:.3}, validated {:.2} um, predicted {:.2} um (noise {got:.2} um)",
+        rms_after(&r),
+        p.predicted_rms_um.unwrap()
+    );
 }

@@ -13,7 +13,7 @@ use tau_error::assess::accuracy;
 use tau_error::fault::{self, Fault};
 use tau_error::{
     CalibrateSettings, CalibrationRun, FrameMode, OutlierAction, ResidualKind, ResultFile,
-    SolverKind, Source, Sources, calibrate_in,
+    SolverKind, Source, Sources, TrackerMpe, calibrate_in,
 };
 
 /// A calibration: the run and its result document.
@@ -48,8 +48,8 @@ fn file_or_array(p: &Option<PathBuf>) -> Source<'_> {
 #[pyo3(signature = (
     measurements, *, geometry = None, validation = None, units = "m", error_model = None,
     frame = None, solver = "lm", residual = "joint", restarts = 1, seed = None, bounds = None,
-    bound_half_width_mm = None, tracker_sigma_um = None, encoder_sigma_um = None,
-    outliers = None,
+    bound_half_width_mm = None, tracker_sigma_um = None, tracker_mpe = None,
+    encoder_sigma_um = None, outliers = None,
 ))]
 #[allow(clippy::too_many_arguments)]
 pub fn calibrate_py(
@@ -67,6 +67,7 @@ pub fn calibrate_py(
     bounds: Option<PathBuf>,
     bound_half_width_mm: Option<f64>,
     tracker_sigma_um: Option<f64>,
+    tracker_mpe: Option<&str>,
     encoder_sigma_um: Option<f64>,
     outliers: Option<&str>,
 ) -> PyResult<PyCalibration> {
@@ -96,6 +97,7 @@ pub fn calibrate_py(
         bounds,
         bound_half_width_mm,
         tracker_sigma_um,
+        tracker_mpe: parsed::<TrackerMpe>(tracker_mpe)?,
         encoder_sigma_um,
         outliers: parsed::<OutlierAction>(outliers)?,
     };

@@ -133,13 +133,18 @@ pub fn validate_py<'py>(
         None => None,
     };
     let mut ms = arrays::measurements(measurements, kin, units, "measurements")?;
+    // The tracker stood at the origin of the frame the shots are mapped from.
+    let mut tracker_at = None;
     if let Some(p) = &frame {
-        ms = read_frame(p).map_err(input)?.frame().map_measurements(&ms);
+        let f = read_frame(p).map_err(input)?.frame();
+        ms = f.map_measurements(&ms);
+        tracker_at = Some(f.translation);
     }
     let fit = if register {
         let fit = fit_frame(kin, &ms)
             .map_err(|e| raise(fault::frame_fault(&e), Job::Calibration, e.to_string()))?;
         ms = fit.frame.frame().map_measurements(&ms);
+        tracker_at = Some(fit.frame.frame().translation);
         Some(fit)
     } else {
         None
@@ -157,7 +162,14 @@ pub fn validate_py<'py>(
                 } else {
                     Placement::Machine
                 };
-                predict_calibrated_validation_in(kin, cov, &ms, noise.as_ref(), placement)
+                predict_calibrated_validation_in(
+                    kin,
+                    cov,
+                    &ms,
+                    noise.as_ref(),
+                    placement,
+                    tracker_at.as_ref(),
+                )
             })
             .map_err(|e| raise(fault::predict_fault(&e), Job::Calibration, e.to_string()))?,
         ),

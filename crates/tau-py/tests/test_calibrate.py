@@ -110,12 +110,28 @@ def test_every_setting_of_the_cli_is_honoured_as_the_cli_honours_it(demo, cli, t
     assert c.to_json() == (tmp_path / "r.json").read_text()
 
 
+def test_the_tracker_mpe_is_the_clis(demo, cli, tmp_path):
+    copy_demo(demo, tmp_path)
+    cli.run(
+        "calibrate", "--measurements", "measurements.csv", "--error-model", "link6",
+        "--tracker-mpe", "15um+6um/m", "--output", "r.json", "--quiet",
+    )
+    c = tau.calibrate(tmp_path / "measurements.csv", error_model="link6", tracker_mpe="15um+6um/m")
+    assert json.loads(c.to_json())["noise_estimate"] == json.loads((tmp_path / "r.json").read_text())["noise_estimate"]
+    assert list(c.estimate) == [p["estimate"] for p in json.loads((tmp_path / "r.json").read_text())["parameters"]]
+    with pytest.raises(tau.InputError) as e:
+        tau.calibrate(tmp_path / "measurements.csv", tracker_mpe="15mm")
+    assert "does not end in um" in str(e.value)
+
+
 def test_settings_without_effect_are_refused_with_the_clis_message(demo, cli, tmp_path):
     copy_demo(demo, tmp_path)
     m = str(tmp_path / "measurements.csv")
     cases = [
         (["--seed", "3"], dict(seed=3)),
         (["--encoder-sigma-um", "1"], dict(encoder_sigma_um=1.0)),
+        (["--tracker-mpe", "15um", "--tracker-sigma-um", "10"], dict(tracker_mpe="15um", tracker_sigma_um=10.0)),
+        (["--tracker-mpe", "15um", "--frame", "machine"], dict(tracker_mpe="15um", frame="machine")),
         (["--solver", "complex", "--outliers", "remove"], dict(solver="complex", outliers="remove")),
         (["--geometry", "true-geometry.json", "--frame", "machine", "--error-model", "thesis3"], None),
     ]

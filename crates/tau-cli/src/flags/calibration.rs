@@ -4,7 +4,7 @@ use super::parse::{error_model, non_negative, outliers, positive, residual, solv
 use super::{AngleArg, FrameArg, SummaryFormat, Units};
 use clap::Args;
 use std::path::PathBuf;
-use tau_error::{ErrorModelKind, OutlierAction, ResidualKind, SolverKind};
+use tau_error::{ErrorModelKind, OutlierAction, ResidualKind, SolverKind, TrackerMpe};
 
 pub(super) const DEMO_EXAMPLES: &str = "\
 Examples:
@@ -208,8 +208,14 @@ pub struct CalibrateArgs {
     /// deviations.
     #[arg(long, value_parser = non_negative)]
     pub tracker_sigma_um: Option<f64>,
+    /// Weight the residuals by the tracker's data-sheet error instead, `A um + B um/m`
+    /// (`15um+6um/m`: the maximum permissible error at distance d from the tracker, which
+    /// stands at the origin of its own frame; sigma = MPE / 2 per axis); not with
+    /// --tracker-sigma-um or --frame machine.
+    #[arg(long)]
+    pub tracker_mpe: Option<TrackerMpe>,
     /// Encoder noise for the weighting, micrometres (default 0); only with --tracker-sigma-um
-    /// (give --tracker-sigma-um 0 for encoder noise alone).
+    /// or --tracker-mpe (give --tracker-sigma-um 0 for encoder noise alone).
     #[arg(long, value_parser = non_negative)]
     pub encoder_sigma_um: Option<f64>,
     /// Gross measurements (a test on each pose's whitened residual, one removed at a time and

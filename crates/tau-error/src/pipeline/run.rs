@@ -14,8 +14,9 @@ use crate::measurement::Measurement;
 use crate::model::{ErrorModel, ModelError};
 use crate::predict::ParameterCovariance;
 use crate::screen::{RangeFlag, readings_out_of_range};
+use crate::simulate::TrackerNoise;
 use crate::validate::{ValidateError, ValidationReport, validate};
-use tau_kin::Machine;
+use tau_kin::{Machine, Vec3};
 use tau_opt::Bounds;
 
 /// Why a calibration run failed: the stage and its own error.
@@ -56,15 +57,28 @@ impl CalibrationRun {
     /// The calibrated geometry's file: the geometry and the covariance of the estimated
     /// parameters, when the identification has one ([`crate::geometry_file`]). The frame's
     /// parameters are left out (marginalised): they belong to the tracker set-up, not to the
-    /// machine (the frame file carries them, `--output-frame`).
+    /// machine (the frame file carries them, `--output-frame`); a distance-dependent tracker
+    /// noise is recorded with the tracker's position in the machine frame.
     pub fn geometry_json(&self) -> String {
         let frame: Vec<&String> = self
             .model
             .frame_indices()
             .map(|i| &self.model.param_names()[i])
             .collect();
-        let covariance = ParameterCovariance::from_calibration(&self.calibration)
+        let mut covariance = ParameterCovariance::from_calibration(&self.calibration)
             .and_then(|c| c.marginal(|name| !frame.iter().any(|f| *f == name)));
+        // A distance-dependent tracker noise stands where the tracker stood, in the machine
+        // frame the geometry is in (the frame's translation for a tracker at its origin).
+        let placed = self.model.frame(&self.calibration.estimate());
+        if let Some(c) = covariance.as_mut() {
+            c.noise = c.noise.map(|n| {
+                let p = match n.tracker {
+                    TrackerNoise::Distance { tracker, .. } => Vec3::from(tracker),
+                    TrackerNoise::Isotropic { .. } => Vec3::zeros(),
+                };
+                n.with_tracker_at(&placed.to_machine(&p))
+            });
+        }
         geometry_json(&self.calibrated, covariance.as_ref())
     }
 }

@@ -13,7 +13,7 @@ use crate::frame::{Frame, FrameError};
 use crate::identify::{IdentifyOptions, OutlierAction, SolverKind};
 use crate::measurement::Measurement;
 use crate::model::{ErrorModel, ErrorModelKind, ModelError, ResidualKind};
-use crate::simulate::Noise;
+use crate::simulate::{Noise, TrackerMpe};
 use crate::table::{input_name, is_stdin};
 use std::path::{Path, PathBuf};
 use tau_kin::Machine;
@@ -139,6 +139,9 @@ pub struct CalibrateSettings {
     pub bound_half_width_mm: Option<f64>,
     /// Tracker noise the residuals are weighted with, micrometres; default: estimated.
     pub tracker_sigma_um: Option<f64>,
+    /// The tracker's data-sheet error `A um + B um/m` (distance from the tracker, at the
+    /// origin of the measurements' frame), instead of `tracker_sigma_um`; default: estimated.
+    pub tracker_mpe: Option<TrackerMpe>,
     /// Encoder noise for the weighting, micrometres (default 0); only with the tracker noise.
     pub encoder_sigma_um: Option<f64>,
     /// Gross measurements; default remove (flag for complex).
@@ -159,6 +162,7 @@ impl Default for CalibrateSettings {
             bounds: None,
             bound_half_width_mm: None,
             tracker_sigma_um: None,
+            tracker_mpe: None,
             encoder_sigma_um: None,
             outliers: None,
         }
@@ -195,10 +199,20 @@ impl CalibrateSettings {
                     .to_string(),
             ));
         }
-        if self.encoder_sigma_um.is_some() && self.tracker_sigma_um.is_none() {
+        if self.tracker_mpe.is_some() && self.tracker_sigma_um.is_some() {
             return Err(refused(
-                "--encoder-sigma-um needs --tracker-sigma-um: the noise weighting is switched \
-                 on by the tracker noise (give --tracker-sigma-um 0 for encoder noise alone)"
+                "--tracker-mpe and --tracker-sigma-um both state the tracker's noise; give one"
+                    .to_string(),
+            ));
+        }
+        if self.encoder_sigma_um.is_some()
+            && self.tracker_sigma_um.is_none()
+            && self.tracker_mpe.is_none()
+        {
+            return Err(refused(
+                "--encoder-sigma-um needs --tracker-sigma-um or --tracker-mpe: the noise \
+                 weighting is switched on by the tracker noise (give --tracker-sigma-um 0 for \
+                 encoder noise alone)"
                     .to_string(),
             ));
         }
@@ -228,6 +242,16 @@ impl CalibrateSettings {
                 "--frame {} applies to the 6-link error models; thesis3's measurements must be in \
                  the machine frame (--frame machine, the default for thesis3)",
                 mode.as_str()
+            )));
+        }
+        if mode == FrameMode::Machine
+            && let Some(mpe) = &self.tracker_mpe
+        {
+            return Err(refused(format!(
+                "--tracker-mpe {mpe} grows with the distance from the tracker, which stands at the \
+                 origin of its own frame; with --frame machine the measurements are not in it and \
+                 the tracker's position is unknown (drop --frame machine, or give \
+                 --tracker-sigma-um)"
             )));
         }
         if mode == FrameMode::Machine && self.output_frame {
@@ -276,8 +300,11 @@ impl CalibrateSettings {
 
     /// The noise the residuals are weighted with, metres, if the tracker noise is set.
     pub fn noise(&self) -> Option<Noise> {
-        self.tracker_sigma_um
-            .map(|s| Noise::from_um(s, self.encoder_sigma_um.unwrap_or(0.0), 0.0))
+        let encoder = self.encoder_sigma_um.unwrap_or(0.0);
+        match (&self.tracker_mpe, self.tracker_sigma_um) {
+            (Some(mpe), _) => Some(mpe.noise(encoder)),
+            (None, s) => s.map(|s| Noise::from_um(s, encoder, 0.0)),
+        }
     }
 
     /// The identification's options (reads the bounds file).
@@ -313,12 +340,14 @@ impl CalibrateSettings {
             Some(p) => input_name(p),
             None => format!("nominal +- {} mm", self.bound_half_width_mm()),
         };
-        let noise = match self.tracker_sigma_um {
-            Some(t) => format!(
-                "given: tracker {t} um, encoder {} um",
-                self.encoder_sigma_um.unwrap_or(0.0)
+        let encoder = self.encoder_sigma_um.unwrap_or(0.0);
+        let noise = match (&self.tracker_mpe, self.tracker_sigma_um) {
+            (Some(mpe), _) => format!(
+                "given: tracker MPE {mpe} (sigma = MPE / 2 per axis, distance from the tracker at \
+                 the measurements' origin), encoder {encoder} um"
             ),
-            None => "estimated from the residuals".to_string(),
+            (None, Some(t)) => format!("given: tracker {t} um, encoder {encoder} um"),
+            (None, None) => "estimated from the residuals".to_string(),
         };
         let pairs: [(&str, String); 14] = [
             ("command", "tau calibrate".to_string()),

@@ -10,7 +10,7 @@ use crate::simulate::Noise;
 use nalgebra::DMatrix;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
-use tau_kin::Machine;
+use tau_kin::{Machine, Vec3};
 
 /// The predicted RMS TCP error of a validation set.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -65,21 +65,35 @@ pub fn predict_calibrated_validation(
     measurements: &[Measurement],
     noise: Option<&Noise>,
 ) -> Result<ValidationPrediction, PredictError> {
-    predict_calibrated_validation_in(machine, covariance, measurements, noise, Placement::Machine)
+    predict_calibrated_validation_in(
+        machine,
+        covariance,
+        measurements,
+        noise,
+        Placement::Machine,
+        None,
+    )
 }
 
-/// [`predict_calibrated_validation`] for shots whose frame comes from `placement`.
+/// [`predict_calibrated_validation`] for shots whose frame comes from `placement`; with
+/// `tracker_at`, where the tracker stood in the machine frame (the origin of the frame the
+/// shots were mapped from: `--frame`'s or `--register`'s translation), a distance-dependent
+/// tracker noise is placed there.
 pub fn predict_calibrated_validation_in(
     machine: &Machine,
     covariance: &ParameterCovariance,
     measurements: &[Measurement],
     noise: Option<&Noise>,
     placement: Placement,
+    tracker_at: Option<&Vec3>,
 ) -> Result<ValidationPrediction, PredictError> {
     let model = ErrorModel::new(covariance.error_model, machine)?;
     let x = model.nominal().to_vec();
     let block = covariance.block(&model, &x)?;
-    let noise = noise.copied().or_else(|| calibration_noise(covariance));
+    let noise = noise
+        .copied()
+        .or_else(|| calibration_noise(covariance))
+        .map(|n| tracker_at.map_or(n, |p| n.with_tracker_at(p)));
     predict_validation_in(&model, &x, &block, measurements, noise.as_ref(), placement)
 }
 

@@ -129,6 +129,7 @@ def calibrate(
     bounds: Optional[PathLike] = None,
     bound_half_width_mm: Optional[float] = None,
     tracker_sigma_um: Optional[float] = None,
+    tracker_mpe: Optional[str] = None,
     encoder_sigma_um: Optional[float] = None,
     outliers: Optional[Literal["off", "flag", "remove"]] = None,
 ) -> Calibration:
