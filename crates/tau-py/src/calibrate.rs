@@ -272,8 +272,8 @@ impl PyCalibration {
         self.run.geometry_json()
     }
 
-    /// The estimated frame's file, as `tau calibrate --output-frame` writes it (`None` when
-    /// the frame was not estimated).
+    /// The estimated frame's file, as `tau calibrate --output-frame` writes it: the identity
+    /// with its test where `--frame auto` held it there; `None` with `--frame machine`.
     fn frame_json(&self) -> Option<String> {
         self.run.frame.as_ref().map(|f| f.to_json_string())
     }

@@ -112,7 +112,8 @@ class Calibration:
     def geometry_json(self) -> str:
         """What ``tau calibrate --output-geometry`` writes."""
     def frame_json(self) -> Optional[str]:
-        """What ``tau calibrate --output-frame`` writes; None without an estimated frame."""
+        """What ``tau calibrate --output-frame`` writes (the identity, with its test, where
+        ``frame="auto"`` held it there); None with ``frame="machine"``."""
 
 def calibrate(
     measurements: Measurements,
