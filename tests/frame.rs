@@ -695,3 +695,73 @@ fn refused_frame_flags_exit_2_with_nothing_written() {
     left.sort();
     assert!(!left.iter().any(|f| f == "o.json"), "{left:?}");
 }
+
+#[test]
+fn simulate_with_a_tracker_mpe_grows_the_noise_with_the_distance_from_the_tracker() {
+    // Two seeds of the same poses seen from a tracker 6-9 m away: the TCPs differ by noise
+    // alone, of variance 2 sigma(d)^2 per axis with sigma(d) = (15 um + 6 um/m d) / 2 and d
+    // the distance from the tracker, the origin of its frame (|p| in its export).
+    let d = temp_dir();
+    let d = d.path();
+    session(d);
+    write(d, "tracker.json", &frame_json(40.0, 2.0, [-6.0, 4.0, 0.5]));
+    let sim = |seed: &str, out: &str| {
+        let r = tau(
+            d,
+            &[
+                "simulate",
+                "--geometry",
+                "true.json",
+                "--poses",
+                "poses.csv",
+                "--seed",
+                seed,
+                "--tracker-frame",
+                "tracker.json",
+                "--tracker-mpe",
+                "15um+6um/m",
+                "--output",
+                out,
+            ],
+        );
+        ok(&r);
+        assert!(r.stderr.contains("tracker MPE 15um+6um/m"), "{}", r.stderr);
+        tau_tests::csv_rows(&std::fs::read_to_string(d.join(out)).unwrap())
+    };
+    let (a, b) = (sim("3", "a.csv"), sim("4", "b.csv"));
+    let xyz = |row: &[String]| -> [f64; 3] { std::array::from_fn(|k| row[k].parse().unwrap()) };
+    let mut ratio = 0.0;
+    let mut n = 0.0;
+    for (ra, rb) in a.iter().skip(1).zip(b.iter().skip(1)) {
+        let (pa, pb) = (xyz(ra), xyz(rb));
+        let dist = pa.iter().map(|v| v * v).sum::<f64>().sqrt();
+        assert!((6.0..10.0).contains(&dist), "{dist}");
+        let sigma = 0.5 * (15e-6 + 6e-6 * dist);
+        for k in 0..3 {
+            ratio += (pa[k] - pb[k]).powi(2) / (2.0 * sigma * sigma);
+            n += 1.0;
+        }
+    }
+    // 180 components: the mean of chi-square(1) / 1 has a standard error of sqrt(2 / 180).
+    let mean = ratio / n;
+    assert!((mean - 1.0).abs() < 0.32, "{mean}");
+    // An MPE needs the tracker's position: refused without --tracker-frame, and with a
+    // --tracker-sigma-um.
+    for extra in [
+        vec!["--tracker-mpe", "15um"],
+        vec![
+            "--tracker-mpe",
+            "15um",
+            "--tracker-frame",
+            "tracker.json",
+            "--tracker-sigma-um",
+            "5",
+        ],
+    ] {
+        let mut args = vec!["simulate", "--poses", "poses.csv", "--output", "no.csv"];
+        args.extend(extra);
+        let r = tau(d, &args);
+        assert_eq!(r.code, 2, "{args:?}: {}", r.stderr);
+        assert!(!d.join("no.csv").exists());
+    }
+}

@@ -112,8 +112,10 @@ pub struct SimulateJob {
     pub poses: PoseRows,
     /// The noise, metres.
     pub noise: Noise,
-    /// The noise as given, micrometres: tracker and encoder sigma, for the message.
-    pub sigma_um: (f64, f64),
+    /// The tracker's noise as given, for the message.
+    pub tracker: String,
+    /// The encoder sigma as given, micrometres, for the message.
+    pub encoder_sigma_um: f64,
     /// Seed of the noise.
     pub seed: u64,
     /// The tracker frame the measured TCPs are written in (machine = R tracker + t), if given.
@@ -127,21 +129,35 @@ impl SimulateJob {
     pub fn new(a: &SimulateArgs) -> anyhow::Result<SimulateJob> {
         let truth = machine(a.geometry.as_deref(), a.angles)?;
         let poses = poses(&a.poses, &truth, &declared(a.units))?;
+        let tracker_frame = match &a.tracker_frame {
+            Some(p) => Some(read_frame(p)?.frame()),
+            None => None,
+        };
+        let mut noise = noise_from_um(
+            a.tracker_sigma_um,
+            a.encoder_sigma_um,
+            a.encoder_resolution_um,
+        );
+        let mut tracker = format!("tracker sigma {} um", a.tracker_sigma_um);
+        if let (Some(mpe), Some(f)) = (&a.tracker_mpe, &tracker_frame) {
+            // The tracker stands at its frame's origin: the frame's translation in the
+            // machine frame, where the poses are simulated.
+            let encoder = noise.encoder;
+            noise = mpe
+                .noise(a.encoder_sigma_um)
+                .with_tracker_at(&f.translation);
+            noise.encoder = encoder;
+            tracker = format!("tracker MPE {mpe}");
+        }
         Ok(SimulateJob {
             truth,
             truth_label: path_or(a.geometry.as_deref(), "the built-in nominal geometry"),
             poses,
-            noise: noise_from_um(
-                a.tracker_sigma_um,
-                a.encoder_sigma_um,
-                a.encoder_resolution_um,
-            ),
-            sigma_um: (a.tracker_sigma_um, a.encoder_sigma_um),
+            noise,
+            tracker,
+            encoder_sigma_um: a.encoder_sigma_um,
             seed: a.seed,
-            tracker_frame: match &a.tracker_frame {
-                Some(p) => Some(read_frame(p)?.frame()),
-                None => None,
-            },
+            tracker_frame,
             output: a.output.clone(),
         })
     }

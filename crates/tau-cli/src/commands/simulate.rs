@@ -16,11 +16,11 @@ pub fn run(job: &SimulateJob) -> anyhow::Result<ExitCode> {
     emit(job.output.as_deref(), &write_measurements(&ms))?;
     if job.output.is_some() {
         eprintln!(
-            "{} measurements of {} (tracker sigma {} um, encoder sigma {} um, seed {})",
+            "{} measurements of {} ({}, encoder sigma {} um, seed {})",
             ms.len(),
             job.truth_label,
-            job.sigma_um.0,
-            job.sigma_um.1,
+            job.tracker,
+            job.encoder_sigma_um,
             job.seed
         );
     }

@@ -130,6 +130,10 @@ pub struct SimulateArgs {
     /// Tracker noise, standard deviation per axis, micrometres.
     #[arg(long, default_value_t = 10.0, value_parser = non_negative)]
     pub tracker_sigma_um: f64,
+    /// Tracker noise from a data sheet instead, `A um + B um/m` (sigma = MPE / 2 per axis at
+    /// the distance from the tracker, which stands at the origin of --tracker-frame).
+    #[arg(long, conflicts_with = "tracker_sigma_um", requires = "tracker_frame")]
+    pub tracker_mpe: Option<TrackerMpe>,
     /// Encoder noise, standard deviation, micrometres.
     #[arg(long, default_value_t = 1.0, value_parser = non_negative)]
     pub encoder_sigma_um: f64,
