@@ -2,7 +2,7 @@
 //! calibrates and validates as the same data in the machine frame; bad frame files and
 //! refused flag combinations exit 2 with nothing written.
 
-use tau_tests::{files, merge_mm, tau, temp_dir, write};
+use tau_tests::{controller_log_mm, files, merge_mm, simulated_rows, tau, temp_dir, write};
 
 /// A frame file: heading `yaw_deg` about z after a tilt `tilt_deg` about x, translation `t`.
 fn frame_json(yaw_deg: f64, tilt_deg: f64, t: [f64; 3]) -> String {
@@ -289,12 +289,7 @@ fn a_tracker_frame_session_validates_as_the_machine_frame_session() {
 /// columns, and a controller log `<stem>E.csv` in millimetres in another (seeded, shuffled)
 /// order; then joined by `tau measurements merge` into `<stem>.csv`. Returns that name.
 fn split_and_merge(dir: &std::path::Path, simulated: &str, stem: &str) -> String {
-    let text = std::fs::read_to_string(dir.join(simulated)).unwrap();
-    let mut lines = text.lines();
-    assert_eq!(lines.next(), Some("x,y,z,q1,q2,q3,c1,c2,c3"));
-    let rows: Vec<Vec<f64>> = lines
-        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
-        .collect();
+    let rows = simulated_rows(&std::fs::read_to_string(dir.join(simulated)).unwrap());
     let n = rows.len();
     let mut tracker = String::from("id,time_s,x_mm,y_mm,z_mm,temp_c\n");
     for (k, v) in rows.iter().enumerate() {
@@ -308,20 +303,7 @@ fn split_and_merge(dir: &std::path::Path, simulated: &str, stem: &str) -> String
     }
     tracker = tracker.replace("x_mm,y_mm,z_mm", "x,y,z");
     // The controller log in the order k -> 37 k mod n (37 is prime to 40 and 60).
-    let mut log = String::from("id,q1,q2,q3,c1,c2,c3\n");
-    for j in 0..n {
-        let k = (37 * j) % n;
-        let v = &rows[k];
-        log += &format!(
-            "{stem}{k},{},{},{},{},{},{}\n",
-            v[3] * 1e3,
-            v[4] * 1e3,
-            v[5] * 1e3,
-            v[6],
-            v[7],
-            v[8]
-        );
-    }
+    let log = controller_log_mm(&rows, (0..n).map(|j| (37 * j) % n), stem);
     let (t, e, out) = (
         format!("{stem}T.csv"),
         format!("{stem}E.csv"),

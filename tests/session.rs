@@ -2,7 +2,7 @@
 //! and a controller log joined by `tau measurements merge`, and every bad input of the two
 //! (exit 2, file, line and value named, nothing written).
 
-use tau_tests::{files, merge_mm, tau, temp_dir, write};
+use tau_tests::{controller_log_mm, files, merge_mm, simulated_rows, tau, temp_dir, write};
 
 /// A simulated session of the nominal machine in millimetres, as the shop floor writes it: a
 /// tracker export with time and temperature columns, and a controller log in another order.
@@ -27,12 +27,7 @@ fn session(dir: &std::path::Path) -> (String, String, String) {
     assert_eq!(r.code, 0, "{r:?}");
     let truth = std::fs::read_to_string(dir.join("truth.csv")).unwrap();
     let mut tracker = String::from("id,time,x,y,z,temp_c\n");
-    let mut log = String::from("id,q1,q2,q3,c1,c2,c3\n");
-    let rows: Vec<Vec<f64>> = truth
-        .lines()
-        .skip(1)
-        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
-        .collect();
+    let rows = simulated_rows(&truth);
     for (k, v) in rows.iter().enumerate() {
         tracker += &format!(
             "P{k},10:00:{k:02},{},{},{},20.5\n",
@@ -41,17 +36,7 @@ fn session(dir: &std::path::Path) -> (String, String, String) {
             v[2] * 1e3
         );
     }
-    for (k, v) in rows.iter().enumerate().rev() {
-        log += &format!(
-            "P{k},{},{},{},{},{},{}\n",
-            v[3] * 1e3,
-            v[4] * 1e3,
-            v[5] * 1e3,
-            v[6],
-            v[7],
-            v[8]
-        );
-    }
+    let log = controller_log_mm(&rows, (0..rows.len()).rev(), "P");
     (
         write(dir, "T.csv", &tracker),
         write(dir, "E.csv", &log),

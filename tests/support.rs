@@ -88,6 +88,39 @@ pub fn merge_mm(dir: &Path, tracker: &str, encoders: &str, out: &str) -> Run {
     )
 }
 
+/// The rows of a measurements file as `tau simulate` writes it (`x,y,z,q1,q2,q3,c1,c2,c3`,
+/// metres; the header is checked).
+pub fn simulated_rows(text: &str) -> Vec<Vec<f64>> {
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("x,y,z,q1,q2,q3,c1,c2,c3"));
+    lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect()
+}
+
+/// A controller log in millimetres (`id,q1,q2,q3,c1,c2,c3`) of the simulated `rows`, in the
+/// order `order`, row `k` named `{stem}{k}`.
+pub fn controller_log_mm(
+    rows: &[Vec<f64>],
+    order: impl IntoIterator<Item = usize>,
+    stem: &str,
+) -> String {
+    let mut log = String::from("id,q1,q2,q3,c1,c2,c3\n");
+    for k in order {
+        let v = &rows[k];
+        log += &format!(
+            "{stem}{k},{},{},{},{},{},{}\n",
+            v[3] * 1e3,
+            v[4] * 1e3,
+            v[5] * 1e3,
+            v[6],
+            v[7],
+            v[8]
+        );
+    }
+    log
+}
+
 /// Seeded random poses and their simulated measurements in folder `dir`: `tau path random
 /// --count <count> --seed <path_seed> --output <poses>`, then `tau simulate --poses <poses>
 /// --seed <sim_seed> <simulate...> --output <out>`. Both must succeed.
