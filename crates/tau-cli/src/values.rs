@@ -20,7 +20,7 @@ use tau_error::{
     parse_geometry, read_frame, read_input_text, read_measurements_in, read_pose_rows_in,
 };
 use tau_kin::AngleReading;
-use tau_kin::{Machine, Vec3};
+use tau_kin::Machine;
 
 /// Reads a geometry file (either format) or the built-in 6-link nominal geometry. `--angles`
 /// is refused unless the geometry is a thesis geometry, the only one it applies to.
@@ -142,11 +142,7 @@ impl SimulateJob {
         if let (Some(mpe), Some(f)) = (&a.tracker_mpe, &tracker_frame) {
             // The tracker stands at its frame's origin: the frame's translation in the
             // machine frame, where the poses are simulated.
-            let encoder = noise.encoder;
-            noise = mpe
-                .noise(a.encoder_sigma_um)
-                .with_tracker_at(&f.translation);
-            noise.encoder = encoder;
+            noise.tracker = mpe.tracker_at(&f.translation);
             tracker = format!("tracker MPE {mpe}");
         }
         Ok(SimulateJob {
@@ -279,15 +275,13 @@ pub struct ValidateJob {
     /// The noise of the validation shots for the prediction, the flags'; `None`: the one the
     /// calibration recorded ([`tau_error::predict::predict_calibrated_validation`]).
     pub noise: Option<Noise>,
-    /// Where the tracker stood in the machine frame, when a frame file says (`--frame`): the
-    /// origin of the shots' frame ([`tau_error::predict::predict_calibrated_validation_in`]).
-    pub tracker_at: Option<Vec3>,
     /// The measurements (in the machine frame, or in the tracker frame with `register`).
     pub measurements: Vec<Measurement>,
     /// Fit the frame to the measurements before validating (`--register`).
     pub register: bool,
-    /// Where the measurements' frame comes from, for the prediction: the machine frame, the
-    /// session's frame file (`--frame`) or the registration (`--register`).
+    /// Where the measurements' frame comes from, for the prediction: the machine frame or the
+    /// session's frame file (`--frame`); with `register`, the registration's, made when it is
+    /// fitted.
     pub placement: Placement,
     /// Text or JSON.
     pub format: SummaryFormat,
@@ -335,15 +329,13 @@ impl ValidateJob {
             machine: file.machine,
             covariance: file.covariance,
             noise,
-            tracker_at: frame.map(|f| f.translation),
             measurements,
             register: a.register,
-            placement: if a.register {
-                Placement::Registered
-            } else if a.frame.is_some() {
-                Placement::Frame
-            } else {
-                Placement::Machine
+            placement: match frame {
+                Some(f) => Placement::Frame {
+                    tracker: f.translation,
+                },
+                None => Placement::Machine,
             },
             format: a.format,
             output: a.output.clone(),

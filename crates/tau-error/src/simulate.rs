@@ -86,15 +86,20 @@ pub struct TrackerMpe {
 pub const TRACKER_MPE_FORM: &str = "A um + B um/m, e.g. 15um+6um/m (or 15um for a constant MPE)";
 
 impl TrackerMpe {
+    /// The tracker's noise standing at `p` (metres): `sigma = MPE / 2` per axis.
+    pub fn tracker_at(&self, p: &Vec3) -> TrackerNoise {
+        TrackerNoise::Distance {
+            a: self.a_um * 0.5e-6,
+            b: self.b_um_per_m * 0.5e-6,
+            tracker: [p.x, p.y, p.z],
+        }
+    }
+
     /// The tracker's noise standing at the origin of the frame the TCPs are given in (its
-    /// own), with encoder noise `encoder_sigma_um`: `sigma = MPE / 2` per axis.
+    /// own), with encoder noise `encoder_sigma_um`.
     pub fn noise(&self, encoder_sigma_um: f64) -> Noise {
         Noise {
-            tracker: TrackerNoise::Distance {
-                a: self.a_um * 0.5e-6,
-                b: self.b_um_per_m * 0.5e-6,
-                tracker: [0.0; 3],
-            },
+            tracker: self.tracker_at(&Vec3::zeros()),
             encoder: EncoderNoise {
                 sigma: encoder_sigma_um * 1e-6,
                 resolution: 0.0,

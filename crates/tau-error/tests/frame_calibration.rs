@@ -532,8 +532,9 @@ fn a_tracker_mpe_weights_by_distance_and_travels_with_the_geometry_to_the_predic
         &cov,
         &mapped,
         None,
-        tau_error::predict::Placement::Frame,
-        Some(&est.translation),
+        tau_error::predict::Placement::Frame {
+            tracker: est.translation,
+        },
     )
     .unwrap();
     let got = p.predicted_noise_rms_um.unwrap();

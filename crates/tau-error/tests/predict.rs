@@ -549,8 +549,12 @@ fn a_registered_prediction_leaves_out_the_rigid_motion_of_the_dense_form() {
     use tau_error::predict::Placement;
     let (machine, framed, registered) = (
         at(Placement::Machine),
-        at(Placement::Frame),
-        at(Placement::Registered),
+        at(Placement::Frame {
+            tracker: Vec3::zeros(),
+        }),
+        at(Placement::Registered {
+            tracker: Vec3::zeros(),
+        }),
     );
     assert!((machine.predicted_estimation_rms_um / full - 1.0).abs() < 1e-9);
     for p in [&framed, &registered] {

@@ -133,18 +133,22 @@ pub fn validate_py<'py>(
         None => None,
     };
     let mut ms = arrays::measurements(measurements, kin, units, "measurements")?;
-    // The tracker stood at the origin of the frame the shots are mapped from.
-    let mut tracker_at = None;
+    // The shots' frame, for the prediction: the tracker stood at its origin.
+    let mut placement = Placement::Machine;
     if let Some(p) = &frame {
         let f = read_frame(p).map_err(input)?.frame();
         ms = f.map_measurements(&ms);
-        tracker_at = Some(f.translation);
+        placement = Placement::Frame {
+            tracker: f.translation,
+        };
     }
     let fit = if register {
         let fit = fit_frame(kin, &ms)
             .map_err(|e| raise(fault::frame_fault(&e), Job::Calibration, e.to_string()))?;
         ms = fit.frame.frame().map_measurements(&ms);
-        tracker_at = Some(fit.frame.frame().translation);
+        placement = Placement::Registered {
+            tracker: fit.frame.frame().translation,
+        };
         Some(fit)
     } else {
         None
@@ -155,21 +159,7 @@ pub fn validate_py<'py>(
     let prediction = match covariance {
         Some(cov) => Some(
             py.detach(|| {
-                let placement = if register {
-                    Placement::Registered
-                } else if frame.is_some() {
-                    Placement::Frame
-                } else {
-                    Placement::Machine
-                };
-                predict_calibrated_validation_in(
-                    kin,
-                    cov,
-                    &ms,
-                    noise.as_ref(),
-                    placement,
-                    tracker_at.as_ref(),
-                )
+                predict_calibrated_validation_in(kin, cov, &ms, noise.as_ref(), placement)
             })
             .map_err(|e| raise(fault::predict_fault(&e), Job::Calibration, e.to_string()))?,
         ),

@@ -6,18 +6,17 @@ use crate::values::ValidateJob;
 use serde::Serialize;
 use std::process::ExitCode;
 use tau_error::fault::{frame_fault, predict_fault};
-use tau_error::predict::predict_calibrated_validation_in;
+use tau_error::predict::{Placement, predict_calibrated_validation_in};
 use tau_error::{
     FrameFit, Measurement, ValidationPrediction, fit_frame, readings_out_of_range, validate,
 };
-use tau_kin::Vec3;
 
 /// The predicted validation RMS of the job's geometry on `measurements` (machine frame) from
 /// its covariance, if it has one.
 fn prediction(
     job: &ValidateJob,
     measurements: &[Measurement],
-    tracker_at: Option<&Vec3>,
+    placement: Placement,
 ) -> anyhow::Result<Option<ValidationPrediction>> {
     let Some(cov) = &job.covariance else {
         return Ok(None);
@@ -27,8 +26,7 @@ fn prediction(
         cov,
         measurements,
         job.noise.as_ref(),
-        job.placement,
-        tracker_at,
+        placement,
     )
     .map_err(|e| by_fault(predict_fault(&e), e))?;
     Ok(Some(p))
@@ -97,13 +95,13 @@ pub fn run(job: &ValidateJob) -> anyhow::Result<ExitCode> {
         .map(|f| f.frame.frame().map_measurements(&job.measurements));
     let measurements = mapped.as_deref().unwrap_or(&job.measurements);
     let v = validate(&job.machine, measurements).map_err(validate_failure)?;
-    // The tracker stood at the origin of the frame the shots were mapped from.
-    let registered_at = fit.as_ref().map(|f| f.frame.frame().translation);
-    let predicted = prediction(
-        job,
-        measurements,
-        registered_at.as_ref().or(job.tracker_at.as_ref()),
-    )?;
+    let placement = match &fit {
+        Some(f) => Placement::Registered {
+            tracker: f.frame.frame().translation,
+        },
+        None => job.placement,
+    };
+    let predicted = prediction(job, measurements, placement)?;
     let text = match job.format {
         SummaryFormat::Json => v.to_json_string_with(Some(&Extra {
             prediction: predicted.as_ref(),

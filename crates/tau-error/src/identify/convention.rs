@@ -123,7 +123,6 @@ pub(crate) fn identity_test(
 ) -> Option<IdentityTest> {
     let frame: Vec<usize> = model.frame_indices().collect();
     let first = *frame.first()?;
-    let std = calibration.std();
     // The identity in the frame's parameters: t = 0 and Rz Ry Rx R0 = I, the angles those of
     // R0^T (R0 the start rotation: the frame at nominal angles).
     let r0 = model.frame(model.nominal()).rotation;
@@ -136,18 +135,7 @@ pub(crate) fn identity_test(
     let d = nalgebra::DVector::from_fn(6, |k, _| {
         x[first + k] - if k < 3 { 0.0 } else { angles[k - 3] }
     });
-    let mut c = DMatrix::zeros(6, 6);
-    for a in 0..6 {
-        for b in 0..6 {
-            let (i, j) = (first + a, first + b);
-            let r = if i == j {
-                1.0
-            } else {
-                calibration.correlation[i][j]?
-            };
-            c[(a, b)] = std[i]? * std[j]? * r;
-        }
-    }
+    let c = calibration.covariance(&frame)?;
     // L: the orthonormal complement of the span of `rigid` (its projector's unit eigenvalues).
     let p = if rigid.ncols() == 0 {
         DMatrix::identity(6, 6)

@@ -391,6 +391,28 @@ impl Calibration {
         self.parameters.iter().map(|p| p.std).collect()
     }
 
+    /// The covariance of the parameters `indices` (model order): `std_i^2` on the diagonal,
+    /// `corr_ij std_i std_j` off it; `None` when one of them has no standard deviation or a
+    /// correlation is missing.
+    pub fn covariance(&self, indices: &[usize]) -> Option<nalgebra::DMatrix<f64>> {
+        let std = indices
+            .iter()
+            .map(|&i| self.parameters.get(i)?.std)
+            .collect::<Option<Vec<f64>>>()?;
+        let mut c = nalgebra::DMatrix::zeros(indices.len(), indices.len());
+        for (a, &i) in indices.iter().enumerate() {
+            for (b, &j) in indices.iter().enumerate() {
+                c[(a, b)] = if a == b {
+                    std[a] * std[a]
+                } else {
+                    let r = self.correlation.get(i)?.get(j).copied().flatten()?;
+                    r * std[a] * std[b]
+                };
+            }
+        }
+        Some(c)
+    }
+
     /// The calibrated machine: `model.apply(estimate)`.
     pub fn kinematics(&self, model: &ErrorModel) -> Result<Machine, ModelError> {
         model.apply(&self.estimate())

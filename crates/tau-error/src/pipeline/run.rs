@@ -70,14 +70,11 @@ impl CalibrationRun {
         // A distance-dependent tracker noise stands where the tracker stood, in the machine
         // frame the geometry is in (the frame's translation for a tracker at its origin).
         let placed = self.model.frame(&self.calibration.estimate());
-        if let Some(c) = covariance.as_mut() {
-            c.noise = c.noise.map(|n| {
-                let p = match n.tracker {
-                    TrackerNoise::Distance { tracker, .. } => Vec3::from(tracker),
-                    TrackerNoise::Isotropic { .. } => Vec3::zeros(),
-                };
-                n.with_tracker_at(&placed.to_machine(&p))
-            });
+        if let Some(c) = covariance.as_mut()
+            && let Some(n) = c.noise.as_mut()
+            && let TrackerNoise::Distance { tracker, .. } = n.tracker
+        {
+            *n = n.with_tracker_at(&placed.to_machine(&Vec3::from(tracker)));
         }
         geometry_json(&self.calibrated, covariance.as_ref())
     }
@@ -102,16 +99,9 @@ fn estimated_frame(model: &ErrorModel, calibration: &Calibration) -> Option<Fram
         return None;
     }
     let x = calibration.estimate();
-    let std = calibration.std();
-    let cov = (|| {
-        let mut c = [[0.0; 6]; 6];
-        for (a, &i) in idx.iter().enumerate() {
-            for (b, &j) in idx.iter().enumerate() {
-                c[a][b] = std[i]? * std[j]? * calibration.correlation[i][j]?;
-            }
-        }
-        Some(c)
-    })();
+    let cov = calibration
+        .covariance(&idx)
+        .map(|c| std::array::from_fn(|a| std::array::from_fn(|b| c[(a, b)])));
     Some(FrameFile::new(&model.frame(&x), cov))
 }
 
@@ -147,14 +137,14 @@ pub fn calibrate_in(
     validation: Option<&[Measurement]>,
     options: &IdentifyOptions,
 ) -> Result<CalibrationRun, PipelineError> {
-    let auto = mode == FrameMode::Auto && model.has_frame();
     let mut run = calibrate(model, measurements, validation, options)?;
-    if !auto {
-        return Ok(run);
-    }
+    // Without a frame there is no test.
     let Some(test) = run.calibration.identity_test.clone() else {
         return Ok(run);
     };
+    if mode != FrameMode::Auto {
+        return Ok(run);
+    }
     if !test.held {
         if let Some(f) = run.frame.as_mut() {
             f.identity_test = Some(test);

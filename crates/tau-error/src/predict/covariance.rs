@@ -64,23 +64,10 @@ impl ParameterCovariance {
         if free.is_empty() || !calibration.sigma2.is_finite() {
             return None;
         }
-        let std = |i: usize| calibration.parameters[i].std.unwrap_or(0.0);
-        let mut matrix = vec![vec![0.0; free.len()]; free.len()];
-        for (a, &i) in free.iter().enumerate() {
-            for (b, &j) in free.iter().enumerate() {
-                matrix[a][b] = if a == b {
-                    std(i) * std(i)
-                } else {
-                    let r = calibration
-                        .correlation
-                        .get(i)
-                        .and_then(|row| row.get(j))
-                        .copied()
-                        .flatten()?;
-                    r * std(i) * std(j)
-                };
-            }
-        }
+        let c = calibration.covariance(&free)?;
+        let matrix = (0..free.len())
+            .map(|a| (0..free.len()).map(|b| c[(a, b)]).collect())
+            .collect();
         Some(ParameterCovariance {
             error_model: calibration.error_model,
             parameters: free

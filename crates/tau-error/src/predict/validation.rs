@@ -37,7 +37,7 @@ pub fn calibration_noise(covariance: &ParameterCovariance) -> Option<Noise> {
 
 /// Where the frame of the validation shots comes from: it decides which part of the
 /// estimate's uncertainty reaches the validated errors (see the [module docs](super)).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Placement {
     /// The shots are in the machine frame: every direction of the covariance counts.
     Machine,
@@ -45,12 +45,30 @@ pub enum Placement {
     /// validate --frame`): an error of the machine's rigid placement is taken up by that
     /// frame, so only the part of the TCP errors that no rigid motion of the shots explains
     /// counts (the frame's own estimation noise, which the marginal covariance does not
-    /// carry, is left out).
-    Frame,
+    /// carry, is left out). `tracker` is the frame's translation, where the tracker stood in
+    /// the machine frame: a distance-dependent tracker noise is placed there.
+    Frame {
+        /// The origin of the shots' frame in the machine frame, metres.
+        tracker: Vec3,
+    },
     /// The frame is fitted to the shots themselves (`tau validate --register`): as `Frame`,
     /// and the fit's 6 degrees of freedom take their share of the shots' noise, a factor
     /// `(3M - 6) / 3M` on its mean square.
-    Registered,
+    Registered {
+        /// The origin of the shots' frame in the machine frame, metres.
+        tracker: Vec3,
+    },
+}
+
+impl Placement {
+    /// Where the tracker stood in the machine frame, when the shots were mapped from its
+    /// frame.
+    pub fn tracker(self) -> Option<Vec3> {
+        match self {
+            Placement::Machine => None,
+            Placement::Frame { tracker } | Placement::Registered { tracker } => Some(tracker),
+        }
+    }
 }
 
 /// The predicted validation RMS `tau validate` reports beside the measured one: the
@@ -65,35 +83,21 @@ pub fn predict_calibrated_validation(
     measurements: &[Measurement],
     noise: Option<&Noise>,
 ) -> Result<ValidationPrediction, PredictError> {
-    predict_calibrated_validation_in(
-        machine,
-        covariance,
-        measurements,
-        noise,
-        Placement::Machine,
-        None,
-    )
+    predict_calibrated_validation_in(machine, covariance, measurements, noise, Placement::Machine)
 }
 
-/// [`predict_calibrated_validation`] for shots whose frame comes from `placement`; with
-/// `tracker_at`, where the tracker stood in the machine frame (the origin of the frame the
-/// shots were mapped from: `--frame`'s or `--register`'s translation), a distance-dependent
-/// tracker noise is placed there.
+/// [`predict_calibrated_validation`] for shots whose frame comes from `placement`.
 pub fn predict_calibrated_validation_in(
     machine: &Machine,
     covariance: &ParameterCovariance,
     measurements: &[Measurement],
     noise: Option<&Noise>,
     placement: Placement,
-    tracker_at: Option<&Vec3>,
 ) -> Result<ValidationPrediction, PredictError> {
     let model = ErrorModel::new(covariance.error_model, machine)?;
     let x = model.nominal().to_vec();
     let block = covariance.block(&model, &x)?;
-    let noise = noise
-        .copied()
-        .or_else(|| calibration_noise(covariance))
-        .map(|n| tracker_at.map_or(n, |p| n.with_tracker_at(p)));
+    let noise = noise.copied().or_else(|| calibration_noise(covariance));
     predict_validation_in(&model, &x, &block, measurements, noise.as_ref(), placement)
 }
 
@@ -127,7 +131,8 @@ fn rigid(t: &tau_kin::Vec3) -> DMatrix<f64> {
     )
 }
 
-/// [`predict_validation`] for shots whose frame comes from `placement`.
+/// [`predict_validation`] for shots whose frame comes from `placement` (a distance-dependent
+/// tracker noise placed at its tracker).
 pub fn predict_validation_in(
     model: &ErrorModel,
     x: &[f64],
@@ -141,6 +146,8 @@ pub fn predict_validation_in(
     }
     let kin = model.apply(x)?;
     let k = block.indices.len();
+    let placed = noise.map(|n| placement.tracker().map_or(*n, |p| n.with_tracker_at(&p)));
+    let noise = placed.as_ref();
     let rigid_part = placement != Placement::Machine;
     // Per pose trace(A C A^T) and the shot's noise, summed in pose order below; per chunk
     // of poses (for a frame) the sums of B^T A and B^T B, B the rigid motion's derivative at
@@ -192,7 +199,7 @@ pub fn predict_validation_in(
             total -= (&h.transpose() * kinv * &h * &block.matrix).trace();
         }
     }
-    if placement == Placement::Registered {
+    if matches!(placement, Placement::Registered { .. }) {
         let residuals = 3.0 * count;
         noise_total *= ((residuals - 6.0) / residuals).max(0.0);
     }
