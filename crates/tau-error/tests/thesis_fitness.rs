@@ -284,8 +284,9 @@ fn least_squares_residuals_and_jacobian() {
 
 #[test]
 fn blocked_evaluation_equals_the_scalar_one_bit_for_bit() {
-    // rmse() evaluates 4 poses at a time without branches; rmse_scalar() pose by pose through
-    // the IK with early returns. Inside and outside the reachable region, both modes.
+    // rmse() evaluates LANES poses at a time without branches (through AVX2 where the CPU has
+    // it); rmse_scalar() pose by pose through the IK with early returns. Inside and outside the
+    // reachable region, both modes.
     let mut u = Uniform::new(21);
     for angles in READINGS {
         for kind in [PathKind::Line, PathKind::Circle] {

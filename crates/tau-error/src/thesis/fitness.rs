@@ -73,6 +73,30 @@ pub struct ExcludedPose {
     pub reason: KinError,
 }
 
+/// The widest instruction set this CPU has for [`ThesisFitness::rmse`], detected once: AVX2
+/// where present (pulp's `V3`), else the portable build. The evaluation is the same IEEE
+/// operations in the same order on either (Rust never fuses a multiply and an add, and the
+/// blocked IK calls no libm), so the result is the same bits (tested); AVX2 runs four poses per
+/// instruction instead of two (docs/performance.md).
+fn simd() -> pulp::Arch {
+    static ARCH: std::sync::OnceLock<pulp::Arch> = std::sync::OnceLock::new();
+    *ARCH.get_or_init(pulp::Arch::new)
+}
+
+/// [`ThesisFitness::rmse_blocks`] as an operation pulp compiles for the detected instruction set.
+struct Rmse<'a> {
+    fitness: &'a ThesisFitness,
+    lengths: &'a [f64; 3],
+}
+
+impl pulp::WithSimd for Rmse<'_> {
+    type Output = [f64; 3];
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _: S) -> [f64; 3] {
+        self.fitness.rmse_blocks(self.lengths)
+    }
+}
+
 /// [`LANES`] poses of the fitness: the poses for tau-kin's blocked IK and their measured `z`.
 #[derive(Clone, Debug, PartialEq)]
 struct Block {
@@ -238,21 +262,42 @@ impl ThesisFitness {
     /// trial cannot reach).
     #[inline]
     pub fn rmse(&self, lengths: &[f64; 3]) -> [f64; 3] {
+        simd().dispatch(Rmse {
+            fitness: self,
+            lengths,
+        })
+    }
+
+    /// [`Self::rmse`] in the instruction set of its caller: inlined into pulp's dispatch, and
+    /// called directly (the portable build) by the test that compares the two.
+    #[inline(always)]
+    fn rmse_blocks(&self, lengths: &[f64; 3]) -> [f64; 3] {
         let reach_sq = self.terms.reach_sq(lengths[2]);
         let clamp = self.sentinel == Sentinel::Thesis9e9;
         let mut s = [0.0f64; 3];
         for b in &self.blocks {
             let zhat = b.poses.q(&self.terms, lengths, reach_sq, clamp);
-            let mut d = [[0.0f64; LANES]; 3];
+            let mut sq = [[0.0f64; LANES]; 3];
             for k in 0..3 {
                 for i in 0..LANES {
-                    d[k][i] = b.measured[k][i] - zhat[k][i];
+                    let d = b.measured[k][i] - zhat[k][i];
+                    sq[k][i] = d * d;
                 }
             }
-            // Summed pose by pose, in path order, as the scalar definition.
-            for k in 0..3 {
-                for v in &d[k][..b.poses.poses()] {
-                    s[k] += v * v;
+            // Summed pose by pose, in path order, as the scalar definition; a full block with
+            // a fixed trip count, which the compiler unrolls.
+            let used = b.poses.poses();
+            if used == LANES {
+                for i in 0..LANES {
+                    for k in 0..3 {
+                        s[k] += sq[k][i];
+                    }
+                }
+            } else {
+                for k in 0..3 {
+                    for v in &sq[k][..used] {
+                        s[k] += v;
+                    }
                 }
             }
         }
@@ -305,5 +350,41 @@ mod tests {
     #[test]
     fn names_print() {
         assert_eq!(Sentinel::Thesis9e9.to_string(), "thesis-9e9");
+    }
+
+    #[test]
+    fn the_dispatched_evaluation_is_the_portable_one_bit_for_bit() {
+        // On a CPU with AVX2 and FMA the dispatch must take pulp's V3, else this compares the
+        // portable build with itself.
+        #[cfg(target_arch = "x86_64")]
+        if is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma") {
+            assert!(matches!(simd(), pulp::Arch::V3(_)), "{:?}", simd());
+        }
+        use super::super::PathKind;
+        // The line (one full block, every c above 1/2), the circle (one padded block, c below
+        // 1/2 too), and both (two blocks).
+        let line = PathKind::Line.poses();
+        let circle = PathKind::Circle.poses();
+        let both: Vec<Pose> = line.iter().chain(&circle).cloned().collect();
+        let mut state = 0x9E37_79B9_7F4A_7C15u64;
+        let mut uniform = |lo: f64, hi: f64| {
+            state = state
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            lo + (hi - lo) * ((state >> 11) as f64 / (1u64 << 53) as f64)
+        };
+        for angles in [AngleReading::Radians, AngleReading::ThesisDegrees] {
+            for poses in [&line, &circle, &both] {
+                for sentinel in [Sentinel::Thesis9e9, Sentinel::Exclude] {
+                    let f = ThesisFitness::simulated(&ThesisModel::thesis(angles), poses, sentinel)
+                        .unwrap();
+                    for _ in 0..2000 {
+                        let x = [uniform(1.0, 1.5), uniform(0.9, 1.3), uniform(1.0, 1.5)];
+                        let (a, b) = (f.rmse(&x), f.rmse_blocks(&x));
+                        assert_eq!(a.map(f64::to_bits), b.map(f64::to_bits), "{angles} {x:?}");
+                    }
+                }
+            }
+        }
     }
 }

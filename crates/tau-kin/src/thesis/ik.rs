@@ -31,8 +31,10 @@ use crate::{Config, KinError, Point, Vec3};
 /// The value the appendix code puts in place of a cart position that is not real, metres.
 pub const SENTINEL_M: f64 = 9e9;
 
-/// Poses per block of the structure-of-arrays layout ([`PoseBlock`]).
-pub const LANES: usize = 4;
+/// Poses per block of the structure-of-arrays layout ([`PoseBlock`]): two AVX2 registers, or
+/// four SSE2 ones, per step, so that two independent chains overlap (the 8-point line is one
+/// block; docs/performance.md).
+pub const LANES: usize = 8;
 
 /// `LauxXZ^2 = (L3_1^2 - L4^2) - (Y - Db.y)^2`.
 #[inline(always)]
@@ -69,6 +71,14 @@ fn beta_thesis_degrees(c: f64) -> f64 {
 #[inline(always)]
 fn rotation_thesis_degrees(c: f64) -> (f64, f64) {
     let (sin, cos) = trig::sin_cos(beta_thesis_degrees(c));
+    (cos, sin)
+}
+
+/// [`rotation_thesis_degrees`] for `c` in `(1/2, 1]`, bit for bit, through [`trig::acos`]'s one
+/// case there.
+#[inline(always)]
+fn rotation_thesis_degrees_above_half(c: f64) -> (f64, f64) {
+    let (sin, cos) = trig::sin_cos(trig::acos_above_half(c).to_degrees());
     (cos, sin)
 }
 
@@ -325,6 +335,13 @@ impl PoseBlock {
                     (cb[i], sb[i]) = rotation_radians(c[i]);
                 }
             }
+            // The lines' angles all have c > 1/2: one test per block then spares every lane
+            // the two cases of acos it does not use (the same bits, tested in `trig`).
+            AngleReading::ThesisDegrees if c.iter().all(|&c| c > 0.5) => {
+                for i in 0..LANES {
+                    (cb[i], sb[i]) = rotation_thesis_degrees_above_half(c[i]);
+                }
+            }
             AngleReading::ThesisDegrees => {
                 for i in 0..LANES {
                     (cb[i], sb[i]) = rotation_thesis_degrees(c[i]);
@@ -347,7 +364,7 @@ impl PoseBlock {
 }
 
 /// `if fail { a } else { b }` by a bit mask instead of a branch: the compiler kept the branch
-/// around a scalar square root per lane; with the mask the four lanes' roots are packed
+/// around a scalar square root per lane; with the mask the lanes' roots are packed
 /// (`sqrtpd`), about 25 ns less per 8-point evaluation. The value is `a` or `b` exactly.
 #[inline(always)]
 fn select_bits(fail: bool, a: f64, b: f64) -> f64 {

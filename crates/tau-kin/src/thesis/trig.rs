@@ -20,8 +20,9 @@
 //! freely granted, provided that this notice is preserved"; the same coefficients as musl and
 //! the Rust `libm` crate). Unlike fdlibm, `pi/2 - ...` is summed with the rounding error of the
 //! first subtraction kept (an exact two-sum) and the square root is split into `df + cc` on both
-//! sides of zero, so that `acos` is rounded once at the end; and every case is computed and
-//! selected instead of branched to.
+//! sides of zero, so that `acos` is rounded once at the end; `R`'s polynomials are evaluated in
+//! Estrin's order, not Horner's; and every case is computed and selected instead of branched
+//! to ([`acos_above_half`] is the one case a block of lanes in `(1/2, 1]` needs).
 //!
 //! Accuracy (tests below, against the platform libm, seeded): `acos` within 1 ulp over
 //! `[-1, 1]`, `sin`/`cos` within 1 ulp over `|x| <= 200` (n pi/2 is taken in three 33-bit
@@ -89,12 +90,35 @@ fn fast_two_sum(a: f64, b: f64) -> (f64, f64) {
     (s, b - (s - a))
 }
 
-/// `R(z)`, so that `asin(x) = x + x R(x^2)` for `|x| <= 1/2`.
+/// `R(z)`, so that `asin(x) = x + x R(x^2)` for `|x| <= 1/2`. The numerator and denominator
+/// are evaluated in Estrin's order (powers `z^2`, `z^4` and pairs of terms) rather than
+/// fdlibm's Horner chain: half the latency, within the same 1 ulp (tested).
 #[inline(always)]
 fn asin_ratio(z: f64) -> f64 {
-    let p = z * (PS[0] + z * (PS[1] + z * (PS[2] + z * (PS[3] + z * (PS[4] + z * PS[5])))));
-    let q = 1.0 + z * (QS[0] + z * (QS[1] + z * (QS[2] + z * QS[3])));
+    let z2 = z * z;
+    let z4 = z2 * z2;
+    let p = z * ((PS[0] + z * PS[1]) + z2 * (PS[2] + z * PS[3]) + z4 * (PS[4] + z * PS[5]));
+    let q = (1.0 + z * QS[0]) + z2 * ((QS[1] + z * QS[2]) + z2 * QS[3]);
     p / q
+}
+
+/// `sqrt(z)` rounded, and as `df + cc` with `df` its leading 21 bits (so that `df * df` is
+/// exact) and `cc` the rest, to more than double precision.
+#[inline(always)]
+fn split_sqrt(z: f64) -> (f64, f64, f64) {
+    let s = z.sqrt();
+    let df = f64::from_bits(s.to_bits() & HIGH_WORD);
+    let den = s + df;
+    let cc = (z - df * df) / if den == 0.0 { 1.0 } else { den };
+    (s, df, cc)
+}
+
+/// `acos(x)` for `x` in `(1/2, 1]` from `z = (1 - x)/2`: the third case below.
+#[inline(always)]
+fn acos_positive(z: f64) -> f64 {
+    let r = asin_ratio(z);
+    let (s, df, cc) = split_sqrt(z);
+    2.0 * (df + (r * s + cc))
 }
 
 /// `acos(x)` in radians for `x` in `[-1, 1]`, within 1 ulp of libm (NaN or garbage outside:
@@ -105,16 +129,12 @@ pub(super) fn acos(x: f64) -> f64 {
     let big = ax > 0.5;
     let z = if big { (1.0 - ax) * 0.5 } else { x * x };
     let r = asin_ratio(z);
-    // sqrt(z) = df + cc with df exact to 21 bits, so that df * df is exact.
-    let s = z.sqrt();
-    let df = f64::from_bits(s.to_bits() & HIGH_WORD);
-    let den = s + df;
-    let cc = (z - df * df) / if den == 0.0 { 1.0 } else { den };
+    let (s, df, cc) = split_sqrt(z);
     let (u, e) = fast_two_sum(PIO2_HI, -x);
     let small = u + ((e + PIO2_LO) - x * r);
     let (u, e) = fast_two_sum(PIO2_HI, -df);
     let negative = 2.0 * (u + (((e + PIO2_LO) - cc) - r * s));
-    let positive = 2.0 * (df + (r * s + cc));
+    let positive = acos_positive(z);
     if !big {
         small
     } else if x < 0.0 {
@@ -122,6 +142,13 @@ pub(super) fn acos(x: f64) -> f64 {
     } else {
         positive
     }
+}
+
+/// [`acos`] for `x` in `(1/2, 1]`, bit for bit: its third case alone, for blocks whose lanes
+/// all lie there (the thesis's line path).
+#[inline(always)]
+pub(super) fn acos_above_half(x: f64) -> f64 {
+    acos_positive((1.0 - x) * 0.5)
 }
 
 /// `sin(r0 + r1)` for `|r0| <= pi/4`, `|r1|` below half an ulp of `r0`.
@@ -261,6 +288,19 @@ mod tests {
         assert_eq!(acos(-1.0), std::f64::consts::PI);
         assert_eq!(acos(0.0), std::f64::consts::FRAC_PI_2);
         assert!(acos(f64::NAN).is_nan());
+    }
+
+    #[test]
+    fn acos_above_half_is_acos_bit_for_bit() {
+        let xs = points(23, 1_000_000, 0.5, 1.0, &[0.5, 0.75, 1.0]);
+        let mut checked = 0;
+        for x in xs.into_iter().filter(|&x| x > 0.5) {
+            assert_eq!(acos_above_half(x).to_bits(), acos(x).to_bits(), "{x:e}");
+            checked += 1;
+        }
+        assert!(checked > 999_000, "{checked}");
+        // Above 1 (a lane the IK selects away) both are NaN.
+        assert!(acos_above_half(1.0 + 1e-12).is_nan() && acos(1.0 + 1e-12).is_nan());
     }
 
     #[test]
