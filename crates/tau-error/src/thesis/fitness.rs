@@ -366,20 +366,18 @@ mod tests {
         let line = PathKind::Line.poses();
         let circle = PathKind::Circle.poses();
         let both: Vec<Pose> = line.iter().chain(&circle).cloned().collect();
-        let mut state = 0x9E37_79B9_7F4A_7C15u64;
-        let mut uniform = |lo: f64, hi: f64| {
-            state = state
-                .wrapping_mul(6_364_136_223_846_793_005)
-                .wrapping_add(1_442_695_040_888_963_407);
-            lo + (hi - lo) * ((state >> 11) as f64 / (1u64 << 53) as f64)
-        };
+        let mut u = tau_opt::Stream::splitmix(17);
         for angles in [AngleReading::Radians, AngleReading::ThesisDegrees] {
             for poses in [&line, &circle, &both] {
                 for sentinel in [Sentinel::Thesis9e9, Sentinel::Exclude] {
                     let f = ThesisFitness::simulated(&ThesisModel::thesis(angles), poses, sentinel)
                         .unwrap();
                     for _ in 0..2000 {
-                        let x = [uniform(1.0, 1.5), uniform(0.9, 1.3), uniform(1.0, 1.5)];
+                        let x = [
+                            u.uniform_in(1.0, 1.5),
+                            u.uniform_in(0.9, 1.3),
+                            u.uniform_in(1.0, 1.5),
+                        ];
                         let (a, b) = (f.rmse(&x), f.rmse_blocks(&x));
                         assert_eq!(a.map(f64::to_bits), b.map(f64::to_bits), "{angles} {x:?}");
                     }

@@ -113,11 +113,10 @@ fn split_sqrt(z: f64) -> (f64, f64, f64) {
     (s, df, cc)
 }
 
-/// `acos(x)` for `x` in `(1/2, 1]` from `z = (1 - x)/2`: the third case below.
+/// `acos(x)` for `x` in `(1/2, 1]` from `R(z)` and `sqrt(z) = s = df + cc`, `z = (1 - x)/2`:
+/// the third case below.
 #[inline(always)]
-fn acos_positive(z: f64) -> f64 {
-    let r = asin_ratio(z);
-    let (s, df, cc) = split_sqrt(z);
+fn acos_positive(r: f64, s: f64, df: f64, cc: f64) -> f64 {
     2.0 * (df + (r * s + cc))
 }
 
@@ -134,7 +133,7 @@ pub(super) fn acos(x: f64) -> f64 {
     let small = u + ((e + PIO2_LO) - x * r);
     let (u, e) = fast_two_sum(PIO2_HI, -df);
     let negative = 2.0 * (u + (((e + PIO2_LO) - cc) - r * s));
-    let positive = acos_positive(z);
+    let positive = acos_positive(r, s, df, cc);
     if !big {
         small
     } else if x < 0.0 {
@@ -148,7 +147,9 @@ pub(super) fn acos(x: f64) -> f64 {
 /// all lie there (the thesis's line path).
 #[inline(always)]
 pub(super) fn acos_above_half(x: f64) -> f64 {
-    acos_positive((1.0 - x) * 0.5)
+    let z = (1.0 - x) * 0.5;
+    let (s, df, cc) = split_sqrt(z);
+    acos_positive(asin_ratio(z), s, df, cc)
 }
 
 /// `sin(r0 + r1)` for `|r0| <= pi/4`, `|r1|` below half an ulp of `r0`.
