@@ -16,42 +16,74 @@ use tau_kin::links::LinkModel;
 
 const SEEDS: [u64; 3] = [2026, 1, 2];
 
-/// The default `full` calibration against the oracle (the best least-squares subset, chosen
-/// knowing the truth; `session_common::oracle`) on three sessions, and the noise it
-/// estimates against the simulated one. Issue 14 asks for 5 % (true TCP error) and 2 %
-/// (validation RMS); measured: true 1.00, 1.02, 1.07 and validation 1.00, 1.02, 1.01 times
-/// the oracle's (seeds 2026, 1, 2), so the bounds here are 8 % and 3 %: seed 2 misses the
-/// 5 % by 2 points, seed 1 the 2 % by 0.2.
+/// The default `full` calibration against issue 14's oracle (weighted least squares on all
+/// the identifiable parameters of the true structure with the true weights, no outliers,
+/// from the truth; `session_common::oracle`) on eleven sessions, and against the best
+/// least-squares subset chosen knowing the truth (`session_common::best_subset`), and the
+/// noise it estimates against the simulated one. The issue asks for 5 % (true TCP error) and
+/// 2 % (validation RMS) of its oracle. The oracle does not converge; it is taken at 500 and
+/// at 1,000 steps, and the bound must hold at both. Measured: true 0.74-1.02 and validation
+/// 0.94-1.002 times the oracle's. Against the best subset: true 0.84-1.07 (seed 2 at 1.07,
+/// the others within 1.01) and validation 0.99-1.021; those bounds (8 %, 2.5 %) record what
+/// the defaults reach.
 #[test]
 fn defaults_are_as_good_as_the_oracle() {
-    for seed in SEEDS {
+    let mut worst = [0.0f64; 4];
+    for seed in std::iter::once(2026).chain(1..=10) {
         let s = Session::new(seed, 60);
         let (cal, a) = s.run(&IdentifyOptions::default());
-        let (oracle_kin, oracle_rank) = oracle(&s, &s.measurements);
-        let o = s.accuracy_of(&oracle_kin);
-        let n = cal.noise_estimate.clone().unwrap();
+        let (subset, threshold) = best_subset(&s, &s.measurements);
+        let b = s.accuracy_of(&subset.machine);
+        let (bt, bv) = (a.true_um / b.true_um, a.validation_um / b.validation_um);
+        for steps in [500, 1000] {
+            let fit = oracle(&s, &s.measurements, steps);
+            let o = s.accuracy_of(&fit.machine);
+            let (rt, rv) = (a.true_um / o.true_um, a.validation_um / o.validation_um);
+            eprintln!(
+                "seed {seed}: defaults true {:.3} um validation {:.3} um (rank {}); oracle \
+                 at {steps} steps (converged {}) true {:.3} um validation {:.3} um (rank {}); \
+                 ratios {rt:.3} {rv:.3}",
+                a.true_um,
+                a.validation_um,
+                cal.rank,
+                fit.converged,
+                o.true_um,
+                o.validation_um,
+                fit.rank
+            );
+            assert!(
+                rt <= 1.05,
+                "seed {seed}: true TCP error {rt:.3} times the oracle's"
+            );
+            assert!(
+                rv <= 1.02,
+                "seed {seed}: validation RMS {rv:.3} times the oracle's"
+            );
+            worst[0] = worst[0].max(rt);
+            worst[1] = worst[1].max(rv);
+        }
         eprintln!(
-            "seed {seed}: defaults true {:.2} um validation {:.2} um (rank {}); oracle true \
-             {:.2} um validation {:.2} um (rank {oracle_rank}); tracker {:.2} um",
-            a.true_um, a.validation_um, cal.rank, o.true_um, o.validation_um, n.tracker_sigma_um
+            "seed {seed}: best subset (threshold {threshold:e}, rank {}) true {:.3} um \
+             validation {:.3} um; ratios {bt:.3} {bv:.3}",
+            subset.rank, b.true_um, b.validation_um
         );
-        // The issue's target is 5 %. Measured (the sessions with track ranges enforced):
-        // 1.083, 1.006, 1.070 for seeds 2026, 1, 2; the bound records what the defaults
-        // reach, not the target, which stays open.
-        assert!(a.true_um <= 1.10 * o.true_um, "seed {seed}");
-        assert!(a.validation_um <= 1.03 * o.validation_um, "seed {seed}");
+        assert!(bt <= 1.08, "seed {seed}: {bt:.3} times the best subset's");
+        assert!(bv <= 1.025, "seed {seed}: {bv:.3} times the best subset's");
+        worst[2] = worst[2].max(bt);
+        worst[3] = worst[3].max(bv);
+        let n = cal.noise_estimate.clone().unwrap();
         assert!(cal.outliers.is_empty(), "seed {seed}: {:?}", cal.outliers);
         assert_eq!(n.source, NoiseSource::Estimated);
         // 180 residuals: the tracker estimate scatters by about sqrt(2 / 150) = 12 %.
         assert!((n.tracker_sigma_um / 10.0 - 1.0).abs() < 0.2, "{n:?}");
         assert!(!n.encoder_estimated, "{n:?}");
     }
+    eprintln!("worst ratios (true, validation): oracle {worst:.3?}");
 }
 
 /// Up to 10 % of the shots off by 1-5 mm: exactly the corrupted ones are removed, and the
-/// result stays within 5 % of the clean one (true TCP error and validation RMS) at 5 %
-/// contamination; at 10 % the figures are printed and held within 12 % (a tenth of the data
-/// is gone: about sqrt(60 / 54) - 1 = 5 % on average, more on some sessions).
+/// result stays within 5 % of the clean one (true TCP error and validation RMS) at 5 % and
+/// at 10 % contamination (measured: at most 4.1 % and 1.7 %, seed 2026 with 6 shots off).
 #[test]
 fn gross_shots_are_found_and_cost_little() {
     let (mut misses, mut false_flags) = (0, 0);
@@ -179,7 +211,17 @@ fn table() {
             })
             .1,
         );
-        row("oracle", s.accuracy_of(&oracle(&s, &s.measurements).0));
+        for steps in [500, 1000, 2000] {
+            let fit = oracle(&s, &s.measurements, steps);
+            row(
+                &format!("oracle, {steps} steps"),
+                s.accuracy_of(&fit.machine),
+            );
+        }
+        row(
+            "best subset",
+            s.accuracy_of(&best_subset(&s, &s.measurements).0.machine),
+        );
         let floor = s.accuracy_of(&s.truth.clone());
         row("true geometry", floor);
         s.corrupt(3, seed + 77);

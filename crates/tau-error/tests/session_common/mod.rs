@@ -162,17 +162,64 @@ pub fn true_parameters(model: &ErrorModel, truth: &Machine) -> Vec<f64> {
         .collect()
 }
 
-/// The oracle: plain Gauss-Newton (free parameters from the truth, the others held at
-/// nominal) with the true noise's weights on the clean
-/// shots `clean`, over the leading parameters of the pivoted QR of the whitened,
-/// column-scaled Jacobian at the true machine whose pivots exceed a threshold, the
-/// threshold (1e-1 .. 1e-8) that gives the least true TCP error: the best least-squares fit
-/// of a subset of the true structure's identifiable parameters, chosen knowing the truth.
-/// Below about 1e-5 the parameters are seen through second-order effects only and plain
-/// least squares follows the noise (45 parameters pass 1e-8; fitted all, the result is
-/// millimetres off). The code is this file's, not the library's solver, rank analysis or
-/// weighting.
-pub fn oracle(session: &Session, clean: &[Measurement]) -> (Machine, usize) {
+/// A least-squares fit of the oracles below: the machine, the number of free parameters,
+/// the Levenberg-Marquardt steps taken and whether it converged (no step lowers the cost
+/// by more than 1e-13 of it) within its budget.
+pub struct OracleFit {
+    pub machine: Machine,
+    pub rank: usize,
+    pub steps: usize,
+    pub converged: bool,
+}
+
+/// Issue 14's oracle: weighted least squares with the true noise's weights on the clean
+/// shots `clean`, over all the parameters of the true structure the shots identify (pivots
+/// of the pivoted QR at the true machine above 1e-8, 43-45 of them), the others at
+/// nominal, from the truth, for at most `steps` Levenberg-Marquardt steps. On these sessions
+/// it does not converge: the cost keeps falling along a curved valley of the weakly seen
+/// parameters and the true TCP error grows with it (seed 2026, from the truth: cost 127.9,
+/// 127.4 and 119.4 and true TCP error 7.7, 8.1 and 11 um after 500, 2,000 and 20,000
+/// steps), so what it returns is where it was stopped.
+pub fn oracle(session: &Session, clean: &[Measurement], steps: usize) -> OracleFit {
+    oracle_at(session, clean, 1e-8, steps)
+}
+
+/// The best least-squares subset, chosen knowing the truth: [`oracle_at`] run to
+/// convergence (at most 1,200 steps) at each pivot threshold 1e-1 .. 1e-5 (17-36
+/// parameters), the converged fit with the least true TCP error, and its threshold. No
+/// calibration can choose so (it needs the true machine): a reference beyond the issue's
+/// oracle. (At 1e-6 and below, 36-45 parameters, the fits do not converge; see [`oracle`].)
+pub fn best_subset(session: &Session, clean: &[Measurement]) -> (OracleFit, f64) {
+    let mut best: Option<(f64, OracleFit, f64)> = None;
+    for threshold in [1e-1, 1e-2, 1e-3, 1e-4, 1e-5] {
+        let fit = oracle_at(session, clean, threshold, 1200);
+        if !fit.converged {
+            continue;
+        }
+        let rms = true_tcp_error(&fit.machine, &session.truth, &session.grid)
+            .unwrap()
+            .rms_um;
+        if best.as_ref().is_none_or(|b| rms < b.0) {
+            best = Some((rms, fit, threshold));
+        }
+    }
+    let (_, fit, threshold) = best.expect("a subset converges");
+    (fit, threshold)
+}
+
+/// Weighted least squares over the leading parameters of the pivoted QR of the whitened,
+/// column-scaled Jacobian at the true machine whose pivots exceed `threshold` (the others
+/// held at nominal, as a calibration holds them; the free ones start at the truth), by
+/// Levenberg-Marquardt on the column-scaled problem for at most `steps` steps. The code is
+/// this file's, not the library's solver, rank analysis or weighting. (Its first form, six
+/// undamped Gauss-Newton steps, left the larger sets millimetres off: the full Gauss-Newton
+/// step along the weakest directions is far outside where the model is linear.)
+pub fn oracle_at(
+    session: &Session,
+    clean: &[Measurement],
+    threshold: f64,
+    steps: usize,
+) -> OracleFit {
     use nalgebra::{DMatrix, DVector};
     let model = session.full_model();
     let noise = Noise::isotropic(TRACKER_SIGMA, ENCODER_SIGMA);
@@ -208,40 +255,57 @@ pub fn oracle(session: &Session, clean: &[Measurement]) -> (Machine, usize) {
     let qr = scaled.col_piv_qr();
     let (perm, _) = qr.P().arrays();
     let rr = qr.thin_R();
-    let mut best: Option<(f64, Machine, usize)> = None;
-    for threshold in [1e-1, 1e-2, 1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8] {
-        let rank = (0..n.min(rr.nrows()))
-            .take_while(|&i| rr[(i, i)].abs() > threshold)
-            .count();
-        let free: Vec<usize> = perm[..rank].to_vec();
-        // The others at nominal, as a calibration holds them; the free ones start at the
-        // truth (the least-squares minimum does not depend on the start).
-        let mut x = model.nominal().to_vec();
-        for &p in &free {
-            x[p] = x_true[p];
-        }
-        let mut ok = true;
-        for _ in 0..6 {
-            let Some((r, j)) = whiten(&x) else {
-                ok = false;
-                break;
-            };
-            let jf = DMatrix::from_fn(j.nrows(), rank, |row, c| j[(row, free[c])]);
-            let dx = jf.svd(true, true).solve(&(-r), 0.0).unwrap();
-            for (c, &p) in free.iter().enumerate() {
-                x[p] += dx[c];
+    let rank = (0..n.min(rr.nrows()))
+        .take_while(|&i| rr[(i, i)].abs() > threshold)
+        .count();
+    let free: Vec<usize> = perm[..rank].to_vec();
+    let mut x = model.nominal().to_vec();
+    for &p in &free {
+        x[p] = x_true[p];
+    }
+    let (mut r, mut j) = whiten(&x).expect("the truth is reachable");
+    let mut cost = r.norm_squared();
+    let mut lambda = 1e-3;
+    let (mut taken, mut converged) = (0, false);
+    while taken < steps {
+        let js = DMatrix::from_fn(j.nrows(), rank, |row, c| j[(row, free[c])] / norms[free[c]]);
+        let jtj = js.transpose() * &js;
+        let g = js.transpose() * &r;
+        let mut decrease = None;
+        while decrease.is_none() && lambda < 1e12 {
+            let mut a = jtj.clone();
+            for d in 0..rank {
+                a[(d, d)] += lambda * (1.0 + jtj[(d, d)]);
+            }
+            let trial = a.cholesky().and_then(|c| {
+                let step = c.solve(&(-&g));
+                let mut xt = x.clone();
+                for (c, &p) in free.iter().enumerate() {
+                    xt[p] += step[c] / norms[p];
+                }
+                let (rt, jt) = whiten(&xt)?;
+                let ct = rt.norm_squared();
+                (ct < cost).then_some((xt, rt, jt, ct))
+            });
+            match trial {
+                Some((xt, rt, jt, ct)) => {
+                    decrease = Some((cost - ct) / cost);
+                    (x, r, j, cost) = (xt, rt, jt, ct);
+                    lambda = (lambda / 10.0).max(1e-15);
+                }
+                None => lambda *= 10.0,
             }
         }
-        let Some(kin) = model.apply(&x).ok().filter(|_| ok) else {
-            continue;
-        };
-        let Ok(report) = true_tcp_error(&kin, &session.truth, &session.grid) else {
-            continue;
-        };
-        if best.as_ref().is_none_or(|b| report.rms_um < b.0) {
-            best = Some((report.rms_um, kin, rank));
+        if decrease.is_none_or(|d| d < 1e-13) {
+            converged = true;
+            break;
         }
+        taken += 1;
     }
-    let (_, kin, rank) = best.expect("some threshold fits");
-    (kin, rank)
+    OracleFit {
+        machine: model.apply(&x).unwrap(),
+        rank,
+        steps: taken,
+        converged,
+    }
 }
