@@ -179,7 +179,8 @@ pub struct OracleFit {
 /// it does not converge: the cost keeps falling along a curved valley of the weakly seen
 /// parameters and the true TCP error grows with it (seed 2026, from the truth: cost 127.9,
 /// 127.4 and 119.4 and true TCP error 7.7, 8.1 and 11 um after 500, 2,000 and 20,000
-/// steps), so what it returns is where it was stopped.
+/// steps), so what it returns is where it was stopped. (A few steps from the truth, before
+/// it has fitted the data, it is better still on some sessions: the start is the answer.)
 pub fn oracle(session: &Session, clean: &[Measurement], steps: usize) -> OracleFit {
     oracle_at(session, clean, 1e-8, steps)
 }
