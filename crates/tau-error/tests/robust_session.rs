@@ -41,11 +41,12 @@ fn defaults_are_as_good_as_the_oracle() {
             let (rt, rv) = (a.true_um / o.true_um, a.validation_um / o.validation_um);
             eprintln!(
                 "seed {seed}: defaults true {:.3} um validation {:.3} um (rank {}); oracle \
-                 at {steps} steps (converged {}) true {:.3} um validation {:.3} um (rank {}); \
+                 after {} steps (converged {}) true {:.3} um validation {:.3} um (rank {}); \
                  ratios {rt:.3} {rv:.3}",
                 a.true_um,
                 a.validation_um,
                 cal.rank,
+                fit.steps,
                 fit.converged,
                 o.true_um,
                 o.validation_um,
@@ -78,7 +79,11 @@ fn defaults_are_as_good_as_the_oracle() {
         assert!((n.tracker_sigma_um / 10.0 - 1.0).abs() < 0.2, "{n:?}");
         assert!(!n.encoder_estimated, "{n:?}");
     }
-    eprintln!("worst ratios (true, validation): oracle {worst:.3?}");
+    eprintln!(
+        "worst ratios, true and validation: against the oracle {:.3} {:.3}, against the best \
+         subset {:.3} {:.3}",
+        worst[0], worst[1], worst[2], worst[3]
+    );
 }
 
 /// Up to 10 % of the shots off by 1-5 mm: exactly the corrupted ones are removed, and the
