@@ -2,14 +2,14 @@
 
 use crate::flags::{AngleArg, FkArgs, Format, IkArgs, ModelArgs, ModelKind};
 use crate::output::{JobFailed, emit, kin_error_is_input, num};
-use crate::values::declared;
+use crate::values::{self, declared};
 use anyhow::Context;
 use rayon::prelude::*;
 use serde_json::{Value, json};
 use std::process::ExitCode;
 use tau_error::{
-    Column, LengthUnit, Origin, PoseRows, PoseSpec, Table, check_pose_units, check_reading_units,
-    geometry_text, input_name, read_input_text, typed_readings, typed_tcp,
+    Column, LengthUnit, Origin, Table, check_reading_units, geometry_text, input_name,
+    read_input_text, typed_readings, typed_tcp,
 };
 use tau_kin::links::{LinkGeometry, LinkModel};
 use tau_kin::{
@@ -222,7 +222,6 @@ pub fn ik(a: &IkArgs) -> anyhow::Result<ExitCode> {
     let machine = load_machine(&a.model)?;
     let format = a.format.unwrap_or(Format::Text);
     let units = declared(a.units);
-    let unit: LengthUnit = units.unit;
     let ik = |t: &Vec3, config| machine.ik_tool_joints(t, config).map(Printed::from);
     let rows = match &a.input {
         None => {
@@ -241,51 +240,18 @@ pub fn ik(a: &IkArgs) -> anyhow::Result<ExitCode> {
             }]
         }
         Some(path) => {
-            const COLUMNS: [Column; 6] = [
-                Column::required("x"),
-                Column::required("y"),
-                Column::required("z"),
-                Column::optional("c1"),
-                Column::optional("c2"),
-                Column::optional("c3"),
-            ];
-            let table = Table::read(path, &COLUMNS)?;
-            table.require_rows(1, "")?;
-            // Rows are independent: solved in parallel, in file order, the first bad row's
-            // error reported as when read one by one.
-            let rows: Vec<anyhow::Result<Solved>> = table
-                .rows()
+            let located = values::poses(path, &machine, &units)?;
+            // Rows are independent: solved in parallel, in file order.
+            located
+                .poses
                 .par_iter()
-                .map(|row| {
-                    let t = Vec3::new(
-                        unit.to_metres(table.number(row, "x", None)?),
-                        unit.to_metres(table.number(row, "y", None)?),
-                        unit.to_metres(table.number(row, "z", None)?),
-                    );
-                    let config = Config::new([
-                        table.bit(row, "c1", 1)?,
-                        table.bit(row, "c2", 1)?,
-                        table.bit(row, "c3", 1)?,
-                    ])?;
-                    Ok(Solved {
-                        input: t,
-                        config,
-                        result: ik(&t, config),
-                        distance: None,
-                    })
+                .map(|p| Solved {
+                    input: p.tcp,
+                    config: p.config,
+                    result: ik(&p.tcp, p.config),
+                    distance: None,
                 })
-                .collect();
-            let rows: Vec<Solved> = rows.into_iter().collect::<anyhow::Result<_>>()?;
-            let located = PoseRows {
-                file: table.file().to_string(),
-                poses: rows
-                    .iter()
-                    .map(|r| PoseSpec::new(r.input, r.config))
-                    .collect(),
-                lines: table.rows().iter().map(|r| r.line()).collect(),
-            };
-            check_pose_units(&machine, &located, &units)?;
-            rows
+                .collect()
         }
     };
     let layout = Layout {
