@@ -39,9 +39,27 @@ pub fn solve6<const C: usize>(
     b: &SMatrix<f64, 6, C>,
     max_condition: f64,
 ) -> Result<SMatrix<f64, 6, C>, f64> {
+    let lu = factor6(a, max_condition)?;
+    solve_factored6(a, &lu, b)
+}
+
+/// [`solve6`] for two right-hand sides, with one factorisation of `a` (the same bits as two
+/// calls); the condition number of `a` when either fails.
+pub fn solve6_both<const C: usize, const D: usize>(
+    a: &Matrix6<f64>,
+    b: &SMatrix<f64, 6, C>,
+    c: &SMatrix<f64, 6, D>,
+    max_condition: f64,
+) -> Result<(SMatrix<f64, 6, C>, SMatrix<f64, 6, D>), f64> {
+    let lu = factor6(a, max_condition)?;
+    Ok((solve_factored6(a, &lu, b)?, solve_factored6(a, &lu, c)?))
+}
+
+/// The LU factors of `a`, or its condition number when `a` is singular or the condition
+/// number reaches `max_condition`.
+fn factor6(a: &Matrix6<f64>, max_condition: f64) -> Result<Lu6, f64> {
     let lu = a.lu();
-    let u = lu.u();
-    let d = u.diagonal().abs();
+    let d = lu.u().diagonal().abs();
     // The pivot ratio under-estimates the condition number; only when it is large is the
     // SVD (ten times the cost of the LU) worth computing.
     let (pmax, pmin) = (d.max(), d.min());
@@ -51,11 +69,23 @@ pub fn solve6<const C: usize>(
             return Err(c);
         }
     }
+    Ok(lu)
+}
+
+/// `a x = b` from the factors of `a`; the condition number of `a` when `x` is not finite.
+fn solve_factored6<const C: usize>(
+    a: &Matrix6<f64>,
+    lu: &Lu6,
+    b: &SMatrix<f64, 6, C>,
+) -> Result<SMatrix<f64, 6, C>, f64> {
     match lu.solve(b) {
         Some(x) if x.iter().all(|v| v.is_finite()) => Ok(x),
         _ => Err(condition6(a)),
     }
 }
+
+/// The LU factors of a 6x6 matrix.
+type Lu6 = nalgebra::LU<f64, nalgebra::U6, nalgebra::U6>;
 
 /// Solves `a x = b` for a 3x3 `a` by LU. Fails with the condition number of `a` when `a` is
 /// singular or the solution is not finite.
@@ -91,6 +121,17 @@ mod tests {
         let mut s = a;
         s[(5, 5)] = 0.0;
         assert_eq!(solve6(&s, &b, f64::INFINITY), Err(f64::INFINITY));
+
+        // Two right-hand sides on one factorisation: the bits of two solves, the same errors.
+        let dense =
+            Matrix6::from_fn(|r, c| 1.0 / (1.0 + r as f64 + c as f64) + (r == c) as u8 as f64);
+        let b2 = SMatrix::<f64, 6, 2>::from_fn(|r, c| r as f64 - 2.5 * c as f64 + 0.3);
+        let (x1, x2) = solve6_both(&dense, &b, &b2, f64::INFINITY).unwrap();
+        assert_eq!(x1, solve6(&dense, &b, f64::INFINITY).unwrap());
+        assert_eq!(x2, solve6(&dense, &b2, f64::INFINITY).unwrap());
+        assert!((dense * x2 - b2).norm() < 1e-12);
+        assert_eq!(solve6_both(&a, &b, &b2, 31.0), Err(kappa));
+        assert_eq!(solve6_both(&s, &b, &b2, f64::INFINITY), Err(f64::INFINITY));
 
         let m = Mat3::from_diagonal(&Vec3::new(2.0, 4.0, 8.0));
         assert_eq!(solve3(&m, &Mat3::identity()).unwrap()[(2, 2)], 0.125);

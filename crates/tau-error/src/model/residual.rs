@@ -35,7 +35,7 @@ use nalgebra::{Matrix6, SMatrix};
 use serde::{Deserialize, Serialize};
 use std::fmt;
 use std::str::FromStr;
-use tau_kin::linalg::{solve3, solve6};
+use tau_kin::linalg::{solve3, solve6_both};
 use tau_kin::links::{N_PARAMS, TRACK_PARAMS_START};
 use tau_kin::{KinError, Machine, Mat3, Point, Vec3};
 
@@ -162,11 +162,9 @@ pub(crate) fn residual_jacobian(
             a.fixed_view_mut::<6, 3>(0, 0).copy_from(&cj.q);
             a.fixed_view_mut::<6, 3>(0, 3)
                 .copy_from(&cj.pose.fixed_view::<6, 3>(0, 3));
-            let xp = solve6(&a, &cj.params, f64::INFINITY)
-                .map_err(singular("joint-space residual", &m.tcp))?;
             let jt: SMatrix<f64, 6, 3> = cj.pose.fixed_view::<6, 3>(0, 0).into_owned();
-            let xt =
-                solve6(&a, &jt, f64::INFINITY).map_err(singular("joint-space residual", &m.tcp))?;
+            let (xp, xt) = solve6_both(&a, &cj.params, &jt, f64::INFINITY)
+                .map_err(singular("joint-space residual", &m.tcp))?;
             // dq/dp = -xp[0..3]; r = q_m - e - q  =>  dr/dp = xp[0..3].
             let mut raw: SMatrix<f64, 3, N_PARAMS> = xp.fixed_rows::<3>(0).into_owned();
             for arm in 0..3 {
@@ -184,9 +182,7 @@ pub(crate) fn residual_jacobian(
             let q = model.geometry().positions_from_readings(&m.q);
             let pose = model.fk(&q, m.config, Some(&m.tcp))?;
             let cj = model.jacobians(&pose, &q);
-            let xp = solve6(&cj.pose, &cj.params, f64::INFINITY)
-                .map_err(singular("Cartesian residual", &pose.t))?;
-            let xq = solve6(&cj.pose, &cj.q, f64::INFINITY)
+            let (xp, xq) = solve6_both(&cj.pose, &cj.params, &cj.q, f64::INFINITY)
                 .map_err(singular("Cartesian residual", &pose.t))?;
             // dt/dp = -xp[0..3] and r = t_m - t  =>  dr/dp = xp[0..3];
             // dt/dq = -xq[0..3] and dr/de = dt/dq.
