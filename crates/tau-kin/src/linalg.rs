@@ -6,7 +6,8 @@
 //! smallest singular value, dimensionless), infinite when `sigma_min = 0`.
 
 use crate::{Mat3, Point, Vec3};
-use nalgebra::{Matrix6, SMatrix};
+use nalgebra::allocator::Allocator;
+use nalgebra::{DefaultAllocator, Dim, Matrix6, OMatrix, SMatrix, U6};
 
 impl From<&Vec3> for Point {
     /// The point of a 3-vector, for messages.
@@ -43,14 +44,19 @@ pub fn solve6<const C: usize>(
     solve_factored6(a, &lu, b)
 }
 
-/// [`solve6`] for two right-hand sides, with one factorisation of `a` (the same bits as two
-/// calls); the condition number of `a` when either fails.
-pub fn solve6_both<const C: usize, const D: usize>(
+/// [`solve6`] for two right-hand sides of any number of columns, with one factorisation of
+/// `a`; the condition number of `a` when either fails. The LU solve treats each column on
+/// its own, so a column's solution is the same bits whatever columns stand beside it, and the
+/// same as from two [`solve6`] calls.
+pub fn solve6_both<C: Dim, D: Dim>(
     a: &Matrix6<f64>,
-    b: &SMatrix<f64, 6, C>,
-    c: &SMatrix<f64, 6, D>,
+    b: &Rhs6<C>,
+    c: &Rhs6<D>,
     max_condition: f64,
-) -> Result<(SMatrix<f64, 6, C>, SMatrix<f64, 6, D>), f64> {
+) -> Result<(Rhs6<C>, Rhs6<D>), f64>
+where
+    DefaultAllocator: Allocator<U6, C> + Allocator<U6, D>,
+{
     let lu = factor6(a, max_condition)?;
     Ok((solve_factored6(a, &lu, b)?, solve_factored6(a, &lu, c)?))
 }
@@ -73,19 +79,21 @@ fn factor6(a: &Matrix6<f64>, max_condition: f64) -> Result<Lu6, f64> {
 }
 
 /// `a x = b` from the factors of `a`; the condition number of `a` when `x` is not finite.
-fn solve_factored6<const C: usize>(
-    a: &Matrix6<f64>,
-    lu: &Lu6,
-    b: &SMatrix<f64, 6, C>,
-) -> Result<SMatrix<f64, 6, C>, f64> {
+fn solve_factored6<C: Dim>(a: &Matrix6<f64>, lu: &Lu6, b: &Rhs6<C>) -> Result<Rhs6<C>, f64>
+where
+    DefaultAllocator: Allocator<U6, C>,
+{
     match lu.solve(b) {
         Some(x) if x.iter().all(|v| v.is_finite()) => Ok(x),
         _ => Err(condition6(a)),
     }
 }
 
+/// Right-hand sides (and solutions) of a 6x6 system, `C` columns.
+pub type Rhs6<C> = OMatrix<f64, U6, C>;
+
 /// The LU factors of a 6x6 matrix.
-type Lu6 = nalgebra::LU<f64, nalgebra::U6, nalgebra::U6>;
+type Lu6 = nalgebra::LU<f64, U6, U6>;
 
 /// Solves `a x = b` for a 3x3 `a` by LU. Fails with the condition number of `a` when `a` is
 /// singular or the solution is not finite.
@@ -130,6 +138,10 @@ mod tests {
         assert_eq!(x1, solve6(&dense, &b, f64::INFINITY).unwrap());
         assert_eq!(x2, solve6(&dense, &b2, f64::INFINITY).unwrap());
         assert!((dense * x2 - b2).norm() < 1e-12);
+        // A column's solution does not depend on the columns beside it.
+        let one = nalgebra::Matrix6xX::from_fn(1, |r, _| b2[(r, 1)]);
+        let (y, _) = solve6_both(&dense, &one, &b, f64::INFINITY).unwrap();
+        assert_eq!(y.column(0), x2.column(1));
         assert_eq!(solve6_both(&a, &b, &b2, 31.0), Err(kappa));
         assert_eq!(solve6_both(&s, &b, &b2, f64::INFINITY), Err(f64::INFINITY));
 

@@ -53,7 +53,7 @@ use nalgebra::DMatrix;
 use serde::{Deserialize, Serialize};
 use std::fmt;
 use std::str::FromStr;
-use tau_kin::links::{LinkGeometry, LinkModel, N_ARMS, N_LINKS, TRACK_PARAMS_START};
+use tau_kin::links::{LinkGeometry, LinkModel, N_ARMS, N_LINKS, N_PARAMS, TRACK_PARAMS_START};
 use tau_kin::{Family, KinError, Machine, Mat3, Vec3};
 
 /// Why an error model cannot be built or applied.
@@ -632,6 +632,25 @@ impl ErrorModel {
         }
     }
 
+    /// The raw 6-link parameters (indices into
+    /// [`LinkGeometry::param_names`](tau_kin::links::LinkGeometry::param_names)) the model's
+    /// parameters move, ascending: the columns of the raw Jacobian [`Self::residual_jacobian`]
+    /// needs.
+    fn raw_columns(&self) -> Vec<usize> {
+        let mut used = [false; N_PARAMS];
+        for map in &self.maps {
+            match map {
+                ParamMap::Shift(ks) => ks.iter().for_each(|&k| used[k] = true),
+                ParamMap::Direction { arm, .. } => {
+                    let k = TRACK_PARAMS_START + 7 * arm + 3;
+                    used[k..k + 3].iter_mut().for_each(|u| *u = true);
+                }
+                ParamMap::Thesis(_) | ParamMap::Frame(_) => {}
+            }
+        }
+        (0..N_PARAMS).filter(|&k| used[k]).collect()
+    }
+
     /// The residual of `m` under `kin`, which must be `self.apply(x)`, and its Jacobian with
     /// respect to the model parameters (see [`residual`](mod@residual) for the equations).
     ///
@@ -646,9 +665,10 @@ impl ErrorModel {
         kind: ResidualKind,
     ) -> Result<PoseJacobian, KinError> {
         let framed = self.frame_corrections(x);
+        let columns = self.raw_columns();
         let rj = match framed {
-            Some(_) => residual_jacobian(kin, &self.to_machine(x, m), kind)?,
-            None => residual_jacobian(kin, m, kind)?,
+            Some(_) => residual_jacobian(kin, &self.to_machine(x, m), kind, &columns)?,
+            None => residual_jacobian(kin, m, kind, &columns)?,
         };
         let n = self.len();
         let mut jac = DMatrix::zeros(3, n);

@@ -31,7 +31,7 @@
 //! `dr/d(t noise) = I`, `dr/d(encoder noise) = -dt/dq`.
 
 use crate::measurement::Measurement;
-use nalgebra::{Matrix6, SMatrix};
+use nalgebra::{Matrix6, Matrix6xX, SMatrix};
 use serde::{Deserialize, Serialize};
 use std::fmt;
 use std::str::FromStr;
@@ -118,6 +118,22 @@ pub(crate) struct ResidualJacobian {
     pub d_encoder: Mat3,
 }
 
+/// The columns `columns` of the constraint Jacobian `params`, side by side.
+fn gather(params: &SMatrix<f64, 6, N_PARAMS>, columns: &[usize]) -> Matrix6xX<f64> {
+    Matrix6xX::from_fn(columns.len(), |r, c| params[(r, columns[c])])
+}
+
+/// The first three rows of the solved columns `x`, each in its raw column `columns[c]`, the
+/// other columns zero.
+fn scatter(x: &Matrix6xX<f64>, columns: &[usize]) -> SMatrix<f64, 3, N_PARAMS> {
+    let mut raw = SMatrix::<f64, 3, N_PARAMS>::zeros();
+    for (c, &k) in columns.iter().enumerate() {
+        raw.fixed_view_mut::<3, 1>(0, k)
+            .copy_from(&x.fixed_view::<3, 1>(0, c));
+    }
+    raw
+}
+
 /// The `Singular` error of a failed solve at `at`, naming `solver`.
 fn singular(solver: &'static str, at: &Vec3) -> impl FnOnce(f64) -> KinError {
     let at = Point::from(at);
@@ -128,11 +144,16 @@ fn singular(solver: &'static str, at: &Vec3) -> impl FnOnce(f64) -> KinError {
     }
 }
 
-/// The residual of `m` and its derivatives (see the module docs).
+/// The residual of `m` and its derivatives (see the module docs). Of a 6-link machine's raw
+/// Jacobian only the columns `columns` (ascending) are computed, the others left zero: a model
+/// that moves 6 of the 63 raw parameters solves for 6 columns, not 63 (each column's solution
+/// is the same bits either way, [`solve6_both`]); the encoder offsets' columns are always
+/// filled.
 pub(crate) fn residual_jacobian(
     kin: &Machine,
     m: &Measurement,
     kind: ResidualKind,
+    columns: &[usize],
 ) -> Result<ResidualJacobian, KinError> {
     match (kin, kind) {
         (Machine::Thesis(model), ResidualKind::Joint) => {
@@ -163,10 +184,10 @@ pub(crate) fn residual_jacobian(
             a.fixed_view_mut::<6, 3>(0, 3)
                 .copy_from(&cj.pose.fixed_view::<6, 3>(0, 3));
             let jt: SMatrix<f64, 6, 3> = cj.pose.fixed_view::<6, 3>(0, 0).into_owned();
-            let (xp, xt) = solve6_both(&a, &cj.params, &jt, f64::INFINITY)
+            let (xp, xt) = solve6_both(&a, &gather(&cj.params, columns), &jt, f64::INFINITY)
                 .map_err(singular("joint-space residual", &m.tcp))?;
             // dq/dp = -xp[0..3]; r = q_m - e - q  =>  dr/dp = xp[0..3].
-            let mut raw: SMatrix<f64, 3, N_PARAMS> = xp.fixed_rows::<3>(0).into_owned();
+            let mut raw = scatter(&xp, columns);
             for arm in 0..3 {
                 raw[(arm, TRACK_PARAMS_START + 7 * arm + 6)] = -1.0;
             }
@@ -182,11 +203,12 @@ pub(crate) fn residual_jacobian(
             let q = model.geometry().positions_from_readings(&m.q);
             let pose = model.fk(&q, m.config, Some(&m.tcp))?;
             let cj = model.jacobians(&pose, &q);
-            let (xp, xq) = solve6_both(&cj.pose, &cj.params, &cj.q, f64::INFINITY)
-                .map_err(singular("Cartesian residual", &pose.t))?;
+            let (xp, xq) =
+                solve6_both(&cj.pose, &gather(&cj.params, columns), &cj.q, f64::INFINITY)
+                    .map_err(singular("Cartesian residual", &pose.t))?;
             // dt/dp = -xp[0..3] and r = t_m - t  =>  dr/dp = xp[0..3];
             // dt/dq = -xq[0..3] and dr/de = dt/dq.
-            let mut raw: SMatrix<f64, 3, N_PARAMS> = xp.fixed_rows::<3>(0).into_owned();
+            let mut raw = scatter(&xp, columns);
             let dt_dq: Mat3 = -xq.fixed_rows::<3>(0).into_owned();
             for arm in 0..3 {
                 raw.set_column(TRACK_PARAMS_START + 7 * arm + 6, &dt_dq.column(arm));
