@@ -35,8 +35,7 @@ fn defaults_are_as_good_as_the_oracle() {
         let (subset, threshold) = best_subset(&s, &s.measurements);
         let b = s.accuracy_of(&subset.machine);
         let (bt, bv) = (a.true_um / b.true_um, a.validation_um / b.validation_um);
-        for steps in [500, 1000] {
-            let fit = oracle(&s, &s.measurements, steps);
+        for fit in oracle(&s, &s.measurements, &[500, 1000]) {
             let o = s.accuracy_of(&fit.machine);
             let (rt, rv) = (a.true_um / o.true_um, a.validation_um / o.validation_um);
             eprintln!(
@@ -216,12 +215,9 @@ fn table() {
             })
             .1,
         );
-        for steps in [500, 1000, 2000] {
-            let fit = oracle(&s, &s.measurements, steps);
-            row(
-                &format!("oracle, {steps} steps"),
-                s.accuracy_of(&fit.machine),
-            );
+        for fit in oracle(&s, &s.measurements, &[500, 1000, 2000]) {
+            let name = format!("oracle, {} steps", fit.steps);
+            row(&name, s.accuracy_of(&fit.machine));
         }
         row(
             "best subset",

@@ -175,14 +175,15 @@ pub struct OracleFit {
 /// Issue 14's oracle: weighted least squares with the true noise's weights on the clean
 /// shots `clean`, over all the parameters of the true structure the shots identify (pivots
 /// of the pivoted QR at the true machine above 1e-8, 43-45 of them), the others at
-/// nominal, from the truth, for at most `steps` Levenberg-Marquardt steps. On these sessions
+/// nominal, from the truth, after each number of Levenberg-Marquardt steps in `checkpoints`
+/// (ascending; one run serves them all). On these sessions
 /// it does not converge: the cost keeps falling along a curved valley of the weakly seen
 /// parameters and the true TCP error grows with it (seed 2026, from the truth: cost 127.9,
 /// 127.4 and 119.4 and true TCP error 7.7, 8.1 and 11 um after 500, 2,000 and 20,000
 /// steps), so what it returns is where it was stopped. (A few steps from the truth, before
 /// it has fitted the data, it is better still on some sessions: the start is the answer.)
-pub fn oracle(session: &Session, clean: &[Measurement], steps: usize) -> OracleFit {
-    oracle_at(session, clean, 1e-8, steps)
+pub fn oracle(session: &Session, clean: &[Measurement], checkpoints: &[usize]) -> Vec<OracleFit> {
+    oracle_at(session, clean, 1e-8, checkpoints)
 }
 
 /// The best least-squares subset, chosen knowing the truth: [`oracle_at`] run to
@@ -193,7 +194,7 @@ pub fn oracle(session: &Session, clean: &[Measurement], steps: usize) -> OracleF
 pub fn best_subset(session: &Session, clean: &[Measurement]) -> (OracleFit, f64) {
     let mut best: Option<(f64, OracleFit, f64)> = None;
     for threshold in [1e-1, 1e-2, 1e-3, 1e-4, 1e-5] {
-        let fit = oracle_at(session, clean, threshold, 1200);
+        let fit = oracle_at(session, clean, threshold, &[1200]).remove(0);
         if !fit.converged {
             continue;
         }
@@ -211,7 +212,8 @@ pub fn best_subset(session: &Session, clean: &[Measurement]) -> (OracleFit, f64)
 /// Weighted least squares over the leading parameters of the pivoted QR of the whitened,
 /// column-scaled Jacobian at the true machine whose pivots exceed `threshold` (the others
 /// held at nominal, as a calibration holds them; the free ones start at the truth), by
-/// Levenberg-Marquardt on the column-scaled problem for at most `steps` steps. The code is
+/// Levenberg-Marquardt on the column-scaled problem, its state after each number of steps in
+/// `checkpoints` (ascending; once converged, the converged state for the rest). The code is
 /// this file's, not the library's solver, rank analysis or weighting. (Its first form, six
 /// undamped Gauss-Newton steps, left the larger sets millimetres off: the full Gauss-Newton
 /// step along the weakest directions is far outside where the model is linear.)
@@ -219,8 +221,9 @@ pub fn oracle_at(
     session: &Session,
     clean: &[Measurement],
     threshold: f64,
-    steps: usize,
-) -> OracleFit {
+    checkpoints: &[usize],
+) -> Vec<OracleFit> {
+    assert!(checkpoints.is_sorted(), "{checkpoints:?}");
     use nalgebra::{DMatrix, DVector};
     let model = session.full_model();
     let noise = Noise::isotropic(TRACKER_SIGMA, ENCODER_SIGMA);
@@ -267,8 +270,19 @@ pub fn oracle_at(
     let (mut r, mut j) = whiten(&x).expect("the truth is reachable");
     let mut cost = r.norm_squared();
     let mut lambda = 1e-3;
-    let (mut taken, mut converged) = (0, false);
-    while taken < steps {
+    let fit = |x: &[f64], steps, converged| OracleFit {
+        machine: model.apply(x).unwrap(),
+        rank,
+        steps,
+        converged,
+    };
+    let mut fits = Vec::with_capacity(checkpoints.len());
+    let mut taken = 0;
+    while let Some(&next) = checkpoints.get(fits.len()) {
+        if taken == next {
+            fits.push(fit(&x, taken, false));
+            continue;
+        }
         let js = DMatrix::from_fn(j.nrows(), rank, |row, c| j[(row, free[c])] / norms[free[c]]);
         let jtj = js.transpose() * &js;
         let g = js.transpose() * &r;
@@ -298,15 +312,12 @@ pub fn oracle_at(
             }
         }
         if decrease.is_none_or(|d| d < 1e-13) {
-            converged = true;
+            while fits.len() < checkpoints.len() {
+                fits.push(fit(&x, taken, true));
+            }
             break;
         }
         taken += 1;
     }
-    OracleFit {
-        machine: model.apply(&x).unwrap(),
-        rank,
-        steps: taken,
-        converged,
-    }
+    fits
 }
