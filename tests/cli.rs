@@ -1,6 +1,6 @@
 //! End-to-end tests of `tau ik` and `tau fk`: the real binary on real files.
 
-use tau_tests::{csv_rows, files, tau, temp_dir, write};
+use tau_tests::{csv_rows, files, tau, temp_dir, thesis_geometry_json, write};
 
 /// Appendix `op.enc`, rows 6 and 9, and `op.C` row 9 (printed to 4 decimals).
 const ROW6_Q: [f64; 3] = [0.4357, 0.2118, 0.8090];
@@ -284,7 +284,7 @@ fn bad_flags_and_files_exit_2() {
     let bad = write(
         d.path(),
         "g.json",
-        &tau_kin_thesis_json().replace("\"L1\": 1.25", "\"L1\": -1"),
+        &thesis_geometry_json().replace("\"L1\": 1.25", "\"L1\": -1"),
     );
     let r = tau(
         d.path(),
@@ -306,14 +306,6 @@ fn bad_flags_and_files_exit_2() {
         r.stderr
     );
     assert_eq!(files(d.path()), ["g.json"]);
-}
-
-fn tau_kin_thesis_json() -> String {
-    std::fs::read_to_string(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../data/thesis-geometry.json"
-    ))
-    .unwrap()
 }
 
 /// A perturbed 6-link geometry: every link 1 mm longer and link 3 another 1.5 mm, track 2

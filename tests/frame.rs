@@ -2,7 +2,9 @@
 //! calibrates and validates as the same data in the machine frame; bad frame files and
 //! refused flag combinations exit 2 with nothing written.
 
-use tau_tests::{controller_log_mm, files, merge_mm, simulated_rows, tau, temp_dir, write};
+use tau_tests::{
+    controller_log_mm, files, merge_mm, simulated_rows, tau, temp_dir, thesis_geometry_json, write,
+};
 
 /// A frame file: heading `yaw_deg` about z after a tilt `tilt_deg` about x, translation `t`.
 fn frame_json(yaw_deg: f64, tilt_deg: f64, t: [f64; 3]) -> String {
@@ -577,10 +579,6 @@ fn refused_frame_flags_exit_2_with_nothing_written() {
         "x,y,z,q1,q2,q3\n1.4,0.15,1.15,0.6,0.7,0.8\n",
     );
     write(d.path(), "f.json", FRAME_OK);
-    let thesis = std::fs::read_to_string(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../data/thesis-geometry.json"
-    ));
     let cases: Vec<(Vec<&str>, &str)> = vec![
         (
             vec![
@@ -651,28 +649,26 @@ fn refused_frame_flags_exit_2_with_nothing_written() {
         assert_eq!(r.code, 2, "{args:?}: {}", r.stderr);
         assert!(r.stderr.contains(want), "{}", r.stderr);
     }
-    if let Ok(t) = thesis {
-        write(d.path(), "thesis.json", &t);
-        let r = tau(
-            d.path(),
-            &[
-                "calibrate",
-                "--measurements",
-                "m.csv",
-                "--geometry",
-                "thesis.json",
-                "--frame",
-                "estimate",
-            ],
-        );
-        assert_eq!(r.code, 2, "{}", r.stderr);
-        assert!(
-            r.stderr
-                .contains("--frame estimate applies to the 6-link error models"),
-            "{}",
-            r.stderr
-        );
-    }
+    write(d.path(), "thesis.json", &thesis_geometry_json());
+    let r = tau(
+        d.path(),
+        &[
+            "calibrate",
+            "--measurements",
+            "m.csv",
+            "--geometry",
+            "thesis.json",
+            "--frame",
+            "estimate",
+        ],
+    );
+    assert_eq!(r.code, 2, "{}", r.stderr);
+    assert!(
+        r.stderr
+            .contains("--frame estimate applies to the 6-link error models"),
+        "{}",
+        r.stderr
+    );
     let mut left = files(d.path());
     left.sort();
     assert!(!left.iter().any(|f| f == "o.json"), "{left:?}");

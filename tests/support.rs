@@ -202,6 +202,15 @@ pub fn tau_umask(dir: &Path, umask: &str, args: &[&str]) -> Run {
     }
 }
 
+/// The repository's thesis geometry file, `data/thesis-geometry.json`.
+pub fn thesis_geometry_json() -> String {
+    std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../data/thesis-geometry.json"
+    ))
+    .expect("data/thesis-geometry.json")
+}
+
 /// A fresh temporary folder, removed when dropped.
 pub fn temp_dir() -> tempfile::TempDir {
     tempfile::tempdir().expect("temporary folder")
