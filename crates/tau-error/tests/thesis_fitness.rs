@@ -2,7 +2,7 @@
 //! `ThesisModel::ik`, its sentinel semantics on the circle path, and its least-squares form.
 
 use tau_error::thesis::{
-    NOMINAL_LENGTHS, PathKind, SIMULATIONS, Sentinel, ThesisFitness, ThesisLeastSquares,
+    NOMINAL_LENGTHS, PathKind, Pose, SIMULATIONS, Sentinel, ThesisFitness, ThesisLeastSquares,
 };
 use tau_kin::thesis::{SENTINEL_M, thesis_invkin};
 use tau_kin::{AngleReading, Config, KinError, ThesisModel, Vec3};
@@ -275,6 +275,39 @@ fn least_squares_residuals_and_jacobian() {
                     assert!(
                         (a - b).abs() <= 1e-5 * scale.max(1.0),
                         "{angles} {kind}: {a} vs {b}"
+                    );
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn blocked_evaluation_equals_the_scalar_one_bit_for_bit_at_every_path_length() {
+    // 1 to 20 poses: one partial block, one full block, a full block and a partial one, and
+    // more; means over a power of two (1, 2, 4, 8, 16, a multiplication) and over other counts
+    // (a division). The poses mix the line's and the circle's.
+    let mixed: Vec<Pose> = PathKind::Line
+        .poses()
+        .into_iter()
+        .chain(PathKind::Circle.poses())
+        .chain(PathKind::Line.poses())
+        .collect();
+    let mut u = Uniform::new(23);
+    for angles in READINGS {
+        let model = ThesisModel::thesis(angles);
+        for n in 1..=mixed.len() {
+            for sentinel in [Sentinel::Thesis9e9, Sentinel::Exclude] {
+                let Ok(f) = ThesisFitness::simulated(&model, &mixed[..n], sentinel) else {
+                    panic!("{angles}: {n} poses refused");
+                };
+                for _ in 0..200 {
+                    let x = u.in_box([1.0, 0.9, 1.0], [1.5, 1.3, 1.5]);
+                    let (a, b) = (f.rmse(&x), f.rmse_scalar(&x));
+                    assert_eq!(
+                        a.map(f64::to_bits),
+                        b.map(f64::to_bits),
+                        "{angles} {n} {x:?}"
                     );
                 }
             }

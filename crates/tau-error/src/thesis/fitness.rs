@@ -97,12 +97,71 @@ impl pulp::WithSimd for Rmse<'_> {
     }
 }
 
+/// How a sum of `n` squares becomes their mean, fixed when the fitness is built.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Mean {
+    /// `v * (1 / n)`, where `1 / n` is exact (`n` a power of two): the same rounding of the
+    /// same number as `v / n`, with a multiplication in place of a division.
+    Times(f64),
+    /// `v / n`.
+    Over(f64),
+}
+
+impl Mean {
+    fn of(n: usize) -> Mean {
+        if n.is_power_of_two() {
+            Mean::Times(1.0 / n as f64)
+        } else {
+            Mean::Over(n as f64)
+        }
+    }
+}
+
 /// [`LANES`] poses of the fitness: the poses for tau-kin's blocked IK and their measured `z`.
 #[derive(Clone, Debug, PartialEq)]
 struct Block {
     poses: PoseBlock,
     /// Measured `z[arm][lane]`, padded as the poses are.
     measured: [[f64; LANES]; 3],
+}
+
+impl Block {
+    /// `s[arm]` plus the squared residuals of the block's poses, added pose by pose in path
+    /// order, as the scalar definition adds them.
+    #[inline(always)]
+    fn add_squares(
+        &self,
+        terms: &ModelTerms,
+        lengths: &[f64; 3],
+        reach_sq: f64,
+        clamp: bool,
+        mut s: [f64; 3],
+    ) -> [f64; 3] {
+        let zhat = self.poses.q(terms, lengths, reach_sq, clamp);
+        let mut sq = [[0.0f64; LANES]; 3];
+        for k in 0..3 {
+            for i in 0..LANES {
+                let d = self.measured[k][i] - zhat[k][i];
+                sq[k][i] = d * d;
+            }
+        }
+        // A full block with a fixed trip count, which the compiler unrolls.
+        let used = self.poses.poses();
+        if used == LANES {
+            for i in 0..LANES {
+                for k in 0..3 {
+                    s[k] += sq[k][i];
+                }
+            }
+        } else {
+            for k in 0..3 {
+                for v in &sq[k][..used] {
+                    s[k] += v;
+                }
+            }
+        }
+        s
+    }
 }
 
 /// The appendix `fitness_function` on a path, minimised as `f = E_1 + E_2 + E_3` (metres).
@@ -115,6 +174,8 @@ pub struct ThesisFitness {
     pub(super) poses: Vec<PoseTerms>,
     /// The same poses in blocks of [`LANES`], structure of arrays, for [`Self::rmse`].
     blocks: Vec<Block>,
+    /// The mean of the kept poses' squares.
+    mean: Mean,
     /// Indices (in the path) of the poses used.
     pub(super) kept: Vec<usize>,
     /// Measured `z`, one row per kept pose (`9e9` in not-real cells with `Thesis9e9`).
@@ -144,6 +205,7 @@ impl ThesisFitness {
             sentinel,
             poses: Vec::new(),
             blocks: Vec::new(),
+            mean: Mean::Over(1.0),
             kept: Vec::new(),
             measured: Vec::new(),
             excluded: Vec::new(),
@@ -193,6 +255,7 @@ impl ThesisFitness {
             .zip(lanes(&out.measured))
             .map(|(poses, measured)| Block { poses, measured })
             .collect();
+        out.mean = Mean::of(out.poses.len());
         if out.poses.is_empty() {
             return Err(ThesisError::NoReachablePose {
                 poses: poses.len(),
@@ -274,35 +337,21 @@ impl ThesisFitness {
     fn rmse_blocks(&self, lengths: &[f64; 3]) -> [f64; 3] {
         let reach_sq = self.terms.reach_sq(lengths[2]);
         let clamp = self.sentinel == Sentinel::Thesis9e9;
-        let mut s = [0.0f64; 3];
-        for b in &self.blocks {
-            let zhat = b.poses.q(&self.terms, lengths, reach_sq, clamp);
-            let mut sq = [[0.0f64; LANES]; 3];
-            for k in 0..3 {
-                for i in 0..LANES {
-                    let d = b.measured[k][i] - zhat[k][i];
-                    sq[k][i] = d * d;
-                }
-            }
-            // Summed pose by pose, in path order, as the scalar definition; a full block with
-            // a fixed trip count, which the compiler unrolls.
-            let used = b.poses.poses();
-            if used == LANES {
-                for i in 0..LANES {
-                    for k in 0..3 {
-                        s[k] += sq[k][i];
-                    }
-                }
-            } else {
-                for k in 0..3 {
-                    for v in &sq[k][..used] {
-                        s[k] += v;
-                    }
-                }
-            }
+        // The first block apart, from -0.0: `-0.0 + v` is `v` for every `v` (and `0.0 + v` is
+        // too for the squares here, never -0.0), so the compiler drops the first addition.
+        let mut blocks = self.blocks.iter();
+        let mut s = [-0.0; 3];
+        if let Some(first) = blocks.next() {
+            s = first.add_squares(&self.terms, lengths, reach_sq, clamp, s);
         }
-        let n = self.poses.len() as f64;
-        s.map(|v| (v / n).sqrt())
+        for b in blocks {
+            s = b.add_squares(&self.terms, lengths, reach_sq, clamp, s);
+        }
+        let mean = match self.mean {
+            Mean::Times(inv_n) => s.map(|v| v * inv_n),
+            Mean::Over(n) => s.map(|v| v / n),
+        };
+        mean.map(f64::sqrt)
     }
 
     /// [`Self::rmse`] pose by pose through the scalar IK (the reference for the blocked form).

@@ -36,6 +36,9 @@ pub const SENTINEL_M: f64 = 9e9;
 /// block; docs/performance.md).
 pub const LANES: usize = 8;
 
+/// The sign bit of a double.
+const SIGN_BIT: u64 = 1 << 63;
+
 /// `LauxXZ^2 = (L3_1^2 - L4^2) - (Y - Db.y)^2`.
 #[inline(always)]
 fn laux_sq(reach_sq: f64, aux_dy_sq: f64) -> f64 {
@@ -78,7 +81,7 @@ fn rotation_thesis_degrees(c: f64) -> (f64, f64) {
 /// case there.
 #[inline(always)]
 fn rotation_thesis_degrees_above_half(c: f64) -> (f64, f64) {
-    let (sin, cos) = trig::sin_cos(trig::acos_above_half(c).to_degrees());
+    let (sin, cos) = trig::sin_cos(trig::acos_above_half_degrees(c));
     (cos, sin)
 }
 
@@ -262,7 +265,9 @@ pub struct PoseBlock {
     tx: [f64; LANES],
     tz: [f64; LANES],
     dy_sq: [[f64; LANES]; 3],
-    sign: [[f64; LANES]; 3],
+    /// The sign bit of `-1` or `+1` per arm and lane: `s * root` is `root` with this bit
+    /// flipped, exactly, for the roots `>= +0` the IK takes.
+    sign_bit: [[u64; LANES]; 3],
 }
 
 /// Three values per pose (one per arm), in blocks of [`LANES`] poses, `[arm][lane]`, padded as
@@ -290,7 +295,7 @@ impl PoseBlock {
                     tx: std::array::from_fn(|l| p[at(l)].tcp[0]),
                     tz: std::array::from_fn(|l| p[at(l)].tcp[2]),
                     dy_sq,
-                    sign,
+                    sign_bit: sign.map(|a| a.map(|v| v.to_bits() & SIGN_BIT)),
                 }
             })
             .collect()
@@ -312,19 +317,21 @@ impl PoseBlock {
         reach_sq: f64,
         clamp_laux: bool,
     ) -> [[f64; LANES]; 3] {
-        let mut bad = [false; LANES];
+        // Where a lane is not real, as a mask of all-ones bits: one comparison each instead of
+        // a NaN test and an order test packed into booleans and back.
+        let mut bad = [0u64; LANES];
         let mut c = [0.0f64; LANES];
         for i in 0..LANES {
             let a = laux_sq(reach_sq, self.aux_dy_sq[i]);
             // sqrt(max(a, 0)) is sqrt(a) where a >= 0 and the listing's real part 0 elsewhere.
             let laux = a.max(0.0).sqrt();
             bad[i] = if clamp_laux {
-                a.is_nan()
+                mask(a.is_nan())
             } else {
-                a.is_nan() || a < 0.0
+                negative_or_nan(a)
             };
             c[i] = cos_beta(self.aux_dz[i], laux, m.l5);
-            bad[i] |= angle_not_real(c[i]);
+            bad[i] |= outside_unit_or_nan(c[i]);
         }
         let mut cb = [0.0f64; LANES];
         let mut sb = [0.0f64; LANES];
@@ -354,8 +361,9 @@ impl PoseBlock {
             for i in 0..LANES {
                 let (x, z) = pin_xz(cb[i], sb[i], m.pin_xz[k], self.tx[i], self.tz[i]);
                 let (_, r) = arm(lk, self.dy_sq[k][i], m.cart_z[k], z);
-                let qi = x + self.sign[k][i] * r.max(0.0).sqrt();
-                let fail = bad[i] | r.is_nan() | (r < 0.0);
+                let root = r.max(0.0).sqrt();
+                let qi = x + f64::from_bits(root.to_bits() ^ self.sign_bit[k][i]);
+                let fail = bad[i] | negative_or_nan(r);
                 q[k][i] = select_bits(fail, SENTINEL_M, qi);
             }
         }
@@ -363,13 +371,32 @@ impl PoseBlock {
     }
 }
 
-/// `if fail { a } else { b }` by a bit mask instead of a branch: the compiler kept the branch
-/// around a scalar square root per lane; with the mask the lanes' roots are packed
-/// (`sqrtpd`), about 25 ns less per 8-point evaluation. The value is `a` or `b` exactly.
+/// All-ones bits for `true`, zeros for `false`.
 #[inline(always)]
-fn select_bits(fail: bool, a: f64, b: f64) -> f64 {
-    let mask = 0u64.wrapping_sub(u64::from(fail));
-    f64::from_bits((b.to_bits() & !mask) | (a.to_bits() & mask))
+fn mask(b: bool) -> u64 {
+    0u64.wrapping_sub(u64::from(b))
+}
+
+/// All-ones where `v < 0` or `v` is NaN (`a.is_nan() || a < 0`), in one comparison.
+#[inline(always)]
+#[allow(clippy::neg_cmp_op_on_partial_ord)] // the negation is the point: NaN fails `v >= 0`
+fn negative_or_nan(v: f64) -> u64 {
+    mask(!(v >= 0.0))
+}
+
+/// All-ones where `|c| > 1` or `c` is NaN ([`angle_not_real`]), in one comparison.
+#[inline(always)]
+#[allow(clippy::neg_cmp_op_on_partial_ord)] // the negation is the point: NaN fails `|c| <= 1`
+fn outside_unit_or_nan(c: f64) -> u64 {
+    mask(!(c.abs() <= 1.0))
+}
+
+/// `a` where `fail` is all-ones, `b` where it is zeros: a bit mask instead of a branch. The
+/// compiler kept a branch around a scalar square root per lane; with the mask the lanes' roots
+/// are packed (`sqrtpd`). The value is `a` or `b` exactly.
+#[inline(always)]
+fn select_bits(fail: u64, a: f64, b: f64) -> f64 {
+    f64::from_bits((b.to_bits() & !fail) | (a.to_bits() & fail))
 }
 
 /// The appendix `invkin` with its sentinel: cart positions of `model` at `tcp` in `config`,
@@ -484,7 +511,37 @@ impl ThesisModel {
 
 #[cfg(test)]
 mod tests {
-    use super::select_bits;
+    use super::{mask, negative_or_nan, outside_unit_or_nan, select_bits};
+
+    #[test]
+    fn the_masks_are_the_tests_of_the_one_pose_form() {
+        // One comparison each in the blocked form, a NaN test and an order test in pose_q.
+        let values = [
+            0.0,
+            -0.0,
+            0.5,
+            -0.5,
+            1.0,
+            -1.0,
+            1.0 + f64::EPSILON,
+            -1.0 - f64::EPSILON,
+            f64::MIN_POSITIVE / 4.0,
+            -f64::MIN_POSITIVE / 4.0,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+        ];
+        for v in values {
+            assert_eq!(negative_or_nan(v), mask(v.is_nan() || v < 0.0), "{v}");
+            assert_eq!(
+                outside_unit_or_nan(v),
+                mask(super::angle_not_real(v)),
+                "{v}"
+            );
+        }
+        assert_eq!(mask(true), u64::MAX);
+        assert_eq!(mask(false), 0);
+    }
 
     #[test]
     fn the_mask_select_is_the_branch_bit_for_bit() {
@@ -502,7 +559,7 @@ mod tests {
             for b in values {
                 for fail in [false, true] {
                     let want = if fail { a } else { b };
-                    assert_eq!(select_bits(fail, a, b).to_bits(), want.to_bits());
+                    assert_eq!(select_bits(mask(fail), a, b).to_bits(), want.to_bits());
                 }
             }
         }

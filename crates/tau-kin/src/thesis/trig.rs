@@ -22,7 +22,7 @@
 //! first subtraction kept (an exact two-sum) and the square root is split into `df + cc` on both
 //! sides of zero, so that `acos` is rounded once at the end; `R`'s polynomials are evaluated in
 //! Estrin's order, not Horner's; and every case is computed and selected instead of branched
-//! to ([`acos_above_half`] is the one case a block of lanes in `(1/2, 1]` needs).
+//! to ([`acos_above_half_degrees`] is the one case a block of lanes in `(1/2, 1]` needs).
 //!
 //! Accuracy (tests below, against the platform libm, seeded): `acos` within 1 ulp over
 //! `[-1, 1]`, `sin`/`cos` within 1 ulp over `|x| <= 200` (n pi/2 is taken in three 33-bit
@@ -68,6 +68,8 @@ const COS: [f64; 6] = [
     f64::from_bits(0x3E21_EE9E_BDB4_B1C4),
     f64::from_bits(0xBDA8_FAE9_BE88_38D4),
 ];
+/// `2 * (180/pi)`, twice the factor of `f64::to_degrees` (exact).
+const TWO_DEGREES_PER_RADIAN: f64 = 2.0 * (180.0f64 / std::f64::consts::PI);
 /// 2/pi rounded to double.
 const FRAC_2_PI: f64 = f64::from_bits(0x3FE4_5F30_6DC9_C883);
 /// 1.5 * 2^52: `x + TOINT - TOINT` rounds `x` to an integer, whose low bits are then those of
@@ -108,8 +110,11 @@ fn asin_ratio(z: f64) -> f64 {
 fn split_sqrt(z: f64) -> (f64, f64, f64) {
     let s = z.sqrt();
     let df = f64::from_bits(s.to_bits() & HIGH_WORD);
-    let den = s + df;
-    let cc = (z - df * df) / if den == 0.0 { 1.0 } else { den };
+    // den is 0 only where z is (then z - df * df is 0 too, and so is cc); the least normal
+    // double in its place is the same guard with one instruction instead of a compare and a
+    // select.
+    let den = (s + df).max(f64::MIN_POSITIVE);
+    let cc = (z - df * df) / den;
     (s, df, cc)
 }
 
@@ -143,13 +148,26 @@ pub(super) fn acos(x: f64) -> f64 {
     }
 }
 
-/// [`acos`] for `x` in `(1/2, 1]`, bit for bit: its third case alone, for blocks whose lanes
-/// all lie there (the thesis's line path).
-#[inline(always)]
-pub(super) fn acos_above_half(x: f64) -> f64 {
+/// [`acos`] for `x` in `(1/2, 1]`, bit for bit: its third case alone (the reference for
+/// [`acos_above_half_degrees`]).
+#[cfg(test)]
+fn acos_above_half(x: f64) -> f64 {
     let z = (1.0 - x) * 0.5;
     let (s, df, cc) = split_sqrt(z);
     acos_positive(asin_ratio(z), s, df, cc)
+}
+
+/// `acos(x).to_degrees()` for `x` in `(1/2, 1]`, bit for bit, through [`acos`]'s third case
+/// alone, for blocks whose lanes all lie there (the thesis's line path), and with one
+/// multiplication fewer: `acos` there
+/// is `2 y` and `to_degrees` multiplies by `K = 180/pi`; `2 y` and `2 K` are exact, so
+/// `(2 y) K` and `y (2 K)` are the same real number, rounded once.
+#[inline(always)]
+pub(super) fn acos_above_half_degrees(x: f64) -> f64 {
+    let z = (1.0 - x) * 0.5;
+    let (s, df, cc) = split_sqrt(z);
+    let r = asin_ratio(z);
+    (df + (r * s + cc)) * TWO_DEGREES_PER_RADIAN
 }
 
 /// `sin(r0 + r1)` for `|r0| <= pi/4`, `|r1|` below half an ulp of `r0`.
@@ -302,6 +320,28 @@ mod tests {
         assert!(checked > 999_000, "{checked}");
         // Above 1 (a lane the IK selects away) both are NaN.
         assert!(acos_above_half(1.0 + 1e-12).is_nan() && acos(1.0 + 1e-12).is_nan());
+    }
+
+    #[test]
+    fn acos_above_half_degrees_is_acos_to_degrees_bit_for_bit() {
+        let xs = points(31, 1_000_000, 0.5, 1.0, &[0.5, 0.75, 1.0]);
+        let mut checked = 0;
+        for x in xs.into_iter().filter(|&x| x > 0.5) {
+            let want = acos(x).to_degrees();
+            assert_eq!(
+                acos_above_half_degrees(x).to_bits(),
+                want.to_bits(),
+                "{x:e}"
+            );
+            assert_eq!(
+                acos_above_half(x).to_degrees().to_bits(),
+                want.to_bits(),
+                "{x:e}"
+            );
+            checked += 1;
+        }
+        assert!(checked > 999_000, "{checked}");
+        assert_eq!(acos_above_half_degrees(1.0), 0.0);
     }
 
     #[test]
