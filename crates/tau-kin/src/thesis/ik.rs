@@ -318,7 +318,7 @@ impl PoseBlock {
         clamp_laux: bool,
     ) -> [[f64; LANES]; 3] {
         // Where a lane is not real, as a mask of all-ones bits: one comparison each instead of
-        // a NaN test and an order test packed into booleans and back.
+        // a NaN test and an order test on booleans.
         let mut bad = [0u64; LANES];
         let mut c = [0.0f64; LANES];
         for i in 0..LANES {
