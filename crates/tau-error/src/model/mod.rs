@@ -278,12 +278,33 @@ pub struct ErrorModel {
     names: Vec<String>,
     nominal: Vec<f64>,
     maps: Vec<ParamMap>,
+    /// [`raw_columns`] of `maps`, found once: every pose's Jacobian needs them.
+    raw_columns: Vec<usize>,
     /// The nominal raw 6-link parameters (empty for the thesis model).
     raw_nominal: Vec<f64>,
     dirs: Vec<(usize, DirFrame)>,
     /// The measurement frame's start (its rotation is `R0`, see [`crate::frame`]) and the
     /// index of `frame.x`, when the frame is estimated.
     frame: Option<(Frame, usize)>,
+}
+
+/// The raw 6-link parameters (indices into
+/// [`LinkGeometry::param_names`](tau_kin::links::LinkGeometry::param_names)) that `maps` move,
+/// ascending: the columns of the raw Jacobian [`ErrorModel::residual_jacobian`] needs. Frame
+/// parameters move none, so adding or removing the frame leaves them as they are.
+fn raw_columns(maps: &[ParamMap]) -> Vec<usize> {
+    let mut used = [false; N_PARAMS];
+    for map in maps {
+        match map {
+            ParamMap::Shift(ks) => ks.iter().for_each(|&k| used[k] = true),
+            ParamMap::Direction { arm, .. } => {
+                let k = TRACK_PARAMS_START + 7 * arm + 3;
+                used[k..k + 3].iter_mut().for_each(|u| *u = true);
+            }
+            ParamMap::Thesis(_) | ParamMap::Frame(_) => {}
+        }
+    }
+    (0..N_PARAMS).filter(|&k| used[k]).collect()
 }
 
 /// The `link6` names: `L{arm}` or `L{arm}_{k}`.
@@ -412,6 +433,7 @@ impl ErrorModel {
             nominal_kin: nominal.clone(),
             names,
             nominal: nom,
+            raw_columns: raw_columns(&maps),
             maps,
             raw_nominal,
             dirs,
@@ -632,25 +654,6 @@ impl ErrorModel {
         }
     }
 
-    /// The raw 6-link parameters (indices into
-    /// [`LinkGeometry::param_names`](tau_kin::links::LinkGeometry::param_names)) the model's
-    /// parameters move, ascending: the columns of the raw Jacobian [`Self::residual_jacobian`]
-    /// needs.
-    fn raw_columns(&self) -> Vec<usize> {
-        let mut used = [false; N_PARAMS];
-        for map in &self.maps {
-            match map {
-                ParamMap::Shift(ks) => ks.iter().for_each(|&k| used[k] = true),
-                ParamMap::Direction { arm, .. } => {
-                    let k = TRACK_PARAMS_START + 7 * arm + 3;
-                    used[k..k + 3].iter_mut().for_each(|u| *u = true);
-                }
-                ParamMap::Thesis(_) | ParamMap::Frame(_) => {}
-            }
-        }
-        (0..N_PARAMS).filter(|&k| used[k]).collect()
-    }
-
     /// The residual of `m` under `kin`, which must be `self.apply(x)`, and its Jacobian with
     /// respect to the model parameters (see [`residual`](mod@residual) for the equations).
     ///
@@ -665,10 +668,10 @@ impl ErrorModel {
         kind: ResidualKind,
     ) -> Result<PoseJacobian, KinError> {
         let framed = self.frame_corrections(x);
-        let columns = self.raw_columns();
+        let columns = &self.raw_columns;
         let rj = match framed {
-            Some(_) => residual_jacobian(kin, &self.to_machine(x, m), kind, &columns)?,
-            None => residual_jacobian(kin, m, kind, &columns)?,
+            Some(_) => residual_jacobian(kin, &self.to_machine(x, m), kind, columns)?,
+            None => residual_jacobian(kin, m, kind, columns)?,
         };
         let n = self.len();
         let mut jac = DMatrix::zeros(3, n);
