@@ -118,11 +118,11 @@ fn split_sqrt(z: f64) -> (f64, f64, f64) {
     (s, df, cc)
 }
 
-/// `acos(x)` for `x` in `(1/2, 1]` from `R(z)` and `sqrt(z) = s = df + cc`, `z = (1 - x)/2`:
-/// the third case below.
+/// `acos(x) / 2` for `x` in `(1/2, 1]` from `R(z)` and `sqrt(z) = s = df + cc`,
+/// `z = (1 - x)/2`: the third case below, before its exact doubling.
 #[inline(always)]
-fn acos_positive(r: f64, s: f64, df: f64, cc: f64) -> f64 {
-    2.0 * (df + (r * s + cc))
+fn half_acos_positive(r: f64, s: f64, df: f64, cc: f64) -> f64 {
+    df + (r * s + cc)
 }
 
 /// `acos(x)` in radians for `x` in `[-1, 1]`, within 1 ulp of libm (NaN or garbage outside:
@@ -138,7 +138,7 @@ pub(super) fn acos(x: f64) -> f64 {
     let small = u + ((e + PIO2_LO) - x * r);
     let (u, e) = fast_two_sum(PIO2_HI, -df);
     let negative = 2.0 * (u + (((e + PIO2_LO) - cc) - r * s));
-    let positive = acos_positive(r, s, df, cc);
+    let positive = 2.0 * half_acos_positive(r, s, df, cc);
     if !big {
         small
     } else if x < 0.0 {
@@ -148,26 +148,16 @@ pub(super) fn acos(x: f64) -> f64 {
     }
 }
 
-/// [`acos`] for `x` in `(1/2, 1]`, bit for bit: its third case alone (the reference for
-/// [`acos_above_half_degrees`]).
-#[cfg(test)]
-fn acos_above_half(x: f64) -> f64 {
-    let z = (1.0 - x) * 0.5;
-    let (s, df, cc) = split_sqrt(z);
-    acos_positive(asin_ratio(z), s, df, cc)
-}
-
 /// `acos(x).to_degrees()` for `x` in `(1/2, 1]`, bit for bit, through [`acos`]'s third case
 /// alone, for blocks whose lanes all lie there (the thesis's line path), and with one
-/// multiplication fewer: `acos` there
-/// is `2 y` and `to_degrees` multiplies by `K = 180/pi`; `2 y` and `2 K` are exact, so
-/// `(2 y) K` and `y (2 K)` are the same real number, rounded once.
+/// multiplication fewer: `acos` there is `2 y` and `to_degrees` multiplies by `K = 180/pi`;
+/// `2 y` and `2 K` are exact, so `(2 y) K` and `y (2 K)` are the same real number, rounded
+/// once.
 #[inline(always)]
 pub(super) fn acos_above_half_degrees(x: f64) -> f64 {
     let z = (1.0 - x) * 0.5;
     let (s, df, cc) = split_sqrt(z);
-    let r = asin_ratio(z);
-    (df + (r * s + cc)) * TWO_DEGREES_PER_RADIAN
+    half_acos_positive(asin_ratio(z), s, df, cc) * TWO_DEGREES_PER_RADIAN
 }
 
 /// `sin(r0 + r1)` for `|r0| <= pi/4`, `|r1|` below half an ulp of `r0`.
@@ -310,19 +300,6 @@ mod tests {
     }
 
     #[test]
-    fn acos_above_half_is_acos_bit_for_bit() {
-        let xs = points(23, 1_000_000, 0.5, 1.0, &[0.5, 0.75, 1.0]);
-        let mut checked = 0;
-        for x in xs.into_iter().filter(|&x| x > 0.5) {
-            assert_eq!(acos_above_half(x).to_bits(), acos(x).to_bits(), "{x:e}");
-            checked += 1;
-        }
-        assert!(checked > 999_000, "{checked}");
-        // Above 1 (a lane the IK selects away) both are NaN.
-        assert!(acos_above_half(1.0 + 1e-12).is_nan() && acos(1.0 + 1e-12).is_nan());
-    }
-
-    #[test]
     fn acos_above_half_degrees_is_acos_to_degrees_bit_for_bit() {
         let xs = points(31, 1_000_000, 0.5, 1.0, &[0.5, 0.75, 1.0]);
         let mut checked = 0;
@@ -333,15 +310,12 @@ mod tests {
                 want.to_bits(),
                 "{x:e}"
             );
-            assert_eq!(
-                acos_above_half(x).to_degrees().to_bits(),
-                want.to_bits(),
-                "{x:e}"
-            );
             checked += 1;
         }
         assert!(checked > 999_000, "{checked}");
         assert_eq!(acos_above_half_degrees(1.0), 0.0);
+        // Above 1 (a lane the IK selects away) both are NaN.
+        assert!(acos_above_half_degrees(1.0 + 1e-12).is_nan() && acos(1.0 + 1e-12).is_nan());
     }
 
     #[test]
