@@ -5,7 +5,7 @@
 //! 10 um, encoder 1 um) on the perturbed machine of `tau demo --seed 7` (so the calibrations
 //! have real errors to find), and times:
 //!
-//! - **read**: `tau_error::read_measurements` of the measurements file in this process (the
+//! - **read**: `tau_data::read_measurements` of the measurements file in this process (the
 //!   library call every command that takes measurements makes), best of 3;
 //! - **simulate**, **validate** (with the true geometry), **calibrate link6** and **calibrate
 //!   full** (nominal geometry, `--output result.json`): one run each of the release `tau`
@@ -234,7 +234,7 @@ fn bench_size(tau: &Path, root: &Path, truth: &Path, rows: usize, t: Duration) -
     let mut read_s = f64::INFINITY;
     for _ in 0..3 {
         let start = Instant::now();
-        let ms = tau_error::read_measurements(&path)?;
+        let ms = tau_data::read_measurements(&path)?;
         read_s = read_s.min(start.elapsed().as_secs_f64());
         if ms.len() != rows {
             bail!("{}: {} rows, expected {rows}", path.display(), ms.len());
@@ -399,7 +399,7 @@ fn render(sizes: &[Size], tau: &Path, root: &Path, timeout: Duration, load: [&st
         o,
         "Inputs: `tau path random --count N --seed 1` measured by `tau simulate --seed 3` \
          (tracker 10 um, encoder 1 um) on the perturbed machine of `tau demo --seed 7`. \
-         Read: `tau_error::read_measurements` in the xtask process (release), best of 3. The \
+         Read: `tau_data::read_measurements` in the xtask process (release), best of 3. The \
          rest: one run of the binary each, wall time{}.\n",
         if gnu {
             " and, in brackets, user + system CPU time (both cores count); peak resident memory \

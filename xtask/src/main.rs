@@ -31,11 +31,11 @@ fn workspace_root() -> PathBuf {
         .to_path_buf()
 }
 
-/// Writes `bytes` to `path` atomically ([`tau_error::write_atomic`]), creating its folder first.
+/// Writes `bytes` to `path` atomically ([`tau_data::write_atomic`]), creating its folder first.
 fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     let dir = path.parent().context("output path has a directory")?;
     std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-    Ok(tau_error::write_atomic(path, bytes)?)
+    Ok(tau_data::write_atomic(path, bytes)?)
 }
 
 struct Args {

@@ -6,10 +6,6 @@ use rayon::prelude::*;
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::time::Instant;
-use tau_error::thesis::{
-    NOMINAL_LENGTHS, PathKind, Printed, SIMULATIONS, Sentinel, Simulation, ThesisFitness,
-    circle_table, line_table,
-};
 use tau_kin::thesis::{
     LINE_POINTS_PRINTED, PRINTED_CIRCLE_CONFIG, PRINTED_CIRCLE_TRACKER, PRINTED_LINE_CONFIG,
     PRINTED_LINE_ENC, PRINTED_LINE_TRACKER, PathRow, optimalpath_row, thesis_invkin,
@@ -19,6 +15,10 @@ use tau_opt::{
     ComplexOptions, ComplexRfOptions, GlobalMethod, LmOptions, LmResult, OptError, Population,
     RestartsResult, SolverResult, Stream, best_index, complex, complex_rf, global_then_local,
     levenberg_marquardt, par_indexed, restarts, run_seed,
+};
+use xtask::thesis::{
+    NOMINAL_LENGTHS, PathKind, Printed, SIMULATIONS, Sentinel, Simulation, ThesisFitness,
+    circle_table, line_table,
 };
 
 use crate::stats::{Cluster, clusters, median, percentile};
@@ -480,7 +480,7 @@ fn lm_options() -> LmOptions {
 /// An LM run from `x0` on the honest least-squares problem, after `extra_evaluations` of an
 /// earlier stage; an infeasible start is a failed run.
 fn lm_summary(
-    ls: &tau_error::thesis::ThesisLeastSquares,
+    ls: &xtask::thesis::ThesisLeastSquares,
     x0: [f64; 3],
     lm: Result<LmResult, OptError>,
     extra_evaluations: usize,

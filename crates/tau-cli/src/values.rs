@@ -11,16 +11,21 @@ use crate::output::JobFailed;
 use crate::output::report::{compare_files, report_files};
 use anyhow::Context;
 use std::path::{Path, PathBuf};
-use tau_error::fault::{self, Fault};
-use tau_error::predict::Placement;
+use tau_data::{
+    Declared, Frame, Measurement, PoseRows, check_measurement_units, check_pose_units, input_name,
+    is_stdin, read_frame, read_input_text, read_measurements_in, read_pose_rows_in,
+};
 use tau_error::{
-    CalibrateSettings, Declared, ErrorModel, ErrorModelKind, Frame, FrameMode, GeometryFile,
-    IdentifyOptions, Measurement, Noise, ParameterCovariance, PoseRows, ResultFile, Source,
-    Sources, check_measurement_units, check_pose_units, default_error_model, input_name, is_stdin,
-    parse_geometry, read_frame, read_input_text, read_measurements_in, read_pose_rows_in,
+    ErrorModel, ErrorModelKind, GeometryFile, IdentifyOptions, Noise, ParameterCovariance,
+    parse_geometry,
 };
 use tau_kin::AngleReading;
 use tau_kin::Machine;
+use tau_pipeline::fault::{self, Fault};
+use tau_pipeline::{
+    CalibrateSettings, FrameMode, FramedModel, ResultFile, Source, Sources, default_error_model,
+};
+use tau_plan::Placement;
 
 /// Reads a geometry file (either format) or the built-in 6-link nominal geometry. `--angles`
 /// is refused unless the geometry is a thesis geometry, the only one it applies to.
@@ -162,10 +167,9 @@ impl SimulateJob {
 /// `tau calibrate`: the error model on its nominal machine, the options, the measurements and
 /// the outputs.
 pub struct CalibrateJob {
-    /// The error model (it holds the nominal machine).
-    pub model: ErrorModel,
-    /// The frame of the measured TCPs (`--frame`).
-    pub frame: FrameMode,
+    /// The error model (it holds the nominal machine) with the frame of the measured TCPs
+    /// (`--frame`).
+    pub model: FramedModel,
     /// The identification's options.
     pub options: IdentifyOptions,
     /// The calibration measurements.
@@ -204,23 +208,22 @@ impl CalibrateJob {
             Some(p) => Some(self::measurements(p, model.nominal_kinematics(), &units)?),
             None => None,
         };
-        let model = CalibrateSettings::framed_model(frame, model, &measurements).map_err(|e| {
+        let framed = FramedModel::new(model, frame, &measurements).map_err(|e| {
             let message = format!("{}: {e}", input_name(&a.measurements));
             match fault::frame_fault(&e) {
                 Fault::Job => anyhow::Error::new(JobFailed(message)),
                 Fault::Input => anyhow::anyhow!(message),
             }
         })?;
-        let options = settings.identify_options(&model)?;
+        let options = settings.identify_options(framed.model())?;
         let sources = Sources {
             measurements: Source::File(&a.measurements),
             geometry: a.geometry.as_deref().map(Source::File),
             validation: a.validation.as_deref().map(Source::File),
         };
-        let inputs = settings.inputs(&sources, &model, frame);
+        let inputs = settings.inputs(&sources, framed.model(), frame);
         Ok(CalibrateJob {
-            model,
-            frame,
+            model: framed,
             options,
             measurements,
             validation,
@@ -260,9 +263,9 @@ fn calibrate_settings(a: &CalibrateArgs) -> CalibrateSettings {
 }
 
 /// `LABEL sha256` and the SHA-256 of each file given (not standard input), for the inputs of
-/// a result ([`tau_error::pipeline::settings::checksums`]).
+/// a result ([`tau_pipeline::checksums`]).
 pub fn checksums(files: &[(&str, Option<&Path>)]) -> Vec<(String, String)> {
-    tau_error::pipeline::settings::checksums(files)
+    tau_pipeline::checksums(files)
 }
 
 /// `tau validate`: the machine, the measurements and where the figures go.
@@ -273,7 +276,7 @@ pub struct ValidateJob {
     /// is then predicted beside the measured one.
     pub covariance: Option<ParameterCovariance>,
     /// The noise of the validation shots for the prediction, the flags'; `None`: the one the
-    /// calibration recorded ([`tau_error::predict::predict_calibrated_validation`]).
+    /// calibration recorded ([`tau_plan::predict_calibrated_validation`]).
     pub noise: Option<Noise>,
     /// The measurements (in the machine frame, or in the tracker frame with `register`).
     pub measurements: Vec<Measurement>,
@@ -675,7 +678,10 @@ pub(crate) fn files(command: &Command) -> Files {
             .output("--output", a.output.as_deref())
             .output(
                 "--output (its per-pose residuals file)",
-                a.output.as_deref().map(tau_error::per_pose_path).as_deref(),
+                a.output
+                    .as_deref()
+                    .map(tau_pipeline::per_pose_path)
+                    .as_deref(),
             )
             .output("--output-geometry", a.output_geometry.as_deref())
             .output("--output-frame", a.output_frame.as_deref())

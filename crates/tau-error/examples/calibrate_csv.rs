@@ -5,7 +5,8 @@
 //! errors, 10 um tracker and 1 um encoder noise).
 
 use std::path::PathBuf;
-use tau_error::{ErrorModel, ErrorModelKind, IdentifyOptions, identify, read_measurements};
+use tau_data::read_measurements;
+use tau_error::{ErrorModel, ErrorModelKind, IdentifyOptions, identify};
 use tau_kin::Machine;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {

@@ -4,7 +4,7 @@
 //! ignore it; `tau validate` predicts the TCP error from it. A file without it reads exactly
 //! as tau-kin reads it.
 
-use crate::predict::{CovarianceError, ParameterCovariance};
+use crate::covariance::{CovarianceError, ParameterCovariance};
 use serde_json::Value;
 use std::borrow::Cow;
 use tau_kin::{AngleReading, KinError, Machine};

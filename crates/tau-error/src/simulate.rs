@@ -17,9 +17,9 @@
 //! other and the kinematics run in parallel, so the result does not depend on the number of
 //! threads.
 
-use crate::measurement::{Measurement, PoseSpec};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
+use tau_data::{Measurement, PoseSpec};
 use tau_kin::{KinError, Machine, Point, Vec3};
 use tau_opt::Stream;
 

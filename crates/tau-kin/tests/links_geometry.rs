@@ -1,8 +1,6 @@
 //! The 6-link geometry file: the nominal values, round trips, the flat parameter vector, and a
 //! typed error naming the field for every kind of malformed file.
 
-mod common;
-
 use tau_kin::KinError;
 use tau_kin::Vec3;
 use tau_kin::links::{LinkGeometry, N_PARAMS, NOMINAL_LINKS_JSON};
@@ -128,7 +126,7 @@ fn to_json_string_round_trips_exactly() {
 /// about 4 % of such numbers came back one ulp off).
 #[test]
 fn perturbed_geometries_round_trip_to_the_bit() {
-    let mut rng = common::Rng(20261217);
+    let mut rng = crate::common::Rng(20261217);
     for _ in 0..500 {
         let mut g = LinkGeometry::nominal();
         for l in g.links.iter_mut() {

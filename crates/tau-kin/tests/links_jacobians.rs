@@ -5,9 +5,7 @@
 use tau_kin::links::{LinkGeometry, LinkModel, N_PARAMS, Pose};
 use tau_kin::{Config, KinError, Vec3};
 
-mod common;
-
-use common::Rng;
+use crate::common::Rng;
 
 /// Lengths perturbed by up to 2 mm, joints by up to 1 mm; tracks shifted, slightly skewed and
 /// of non-unit direction, with encoder offsets, so that every parameter column is exercised.

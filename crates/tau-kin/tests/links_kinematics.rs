@@ -6,9 +6,7 @@ use nalgebra::Rotation3;
 use tau_kin::links::{ClusterModel, LinkGeometry, LinkModel, Pose};
 use tau_kin::{Config, KinError, Vec3};
 
-mod common;
-
-use common::Rng;
+use crate::common::Rng;
 
 /// Every length perturbed by up to 2 mm and every joint coordinate by up to 1 mm.
 fn perturbed(rng: &mut Rng) -> LinkGeometry {

@@ -4,6 +4,7 @@ pub mod compare;
 pub mod html;
 pub mod maps;
 pub mod plots;
+pub mod policy;
 
 use serde::{Deserialize, Serialize};
 

@@ -6,14 +6,17 @@ use crate::output::summary::summary_text;
 use crate::output::{emit, outlier_warnings, pipeline_failure, spinner};
 use crate::values::CalibrateJob;
 use std::process::ExitCode;
-use tau_error::assess::accuracy;
-use tau_error::{ResultFile, calibrate_in, per_pose_path, write_atomic};
+use tau_data::write_atomic;
+use tau_pipeline::accuracy;
+use tau_pipeline::{ResultFile, calibrate, per_pose_path};
 
 /// `tau calibrate`.
 pub fn run(job: CalibrateJob) -> anyhow::Result<ExitCode> {
-    let bar = spinner(job.quiet, &format!("calibrating {}", job.model.name()));
-    let run = calibrate_in(
-        job.frame,
+    let bar = spinner(
+        job.quiet,
+        &format!("calibrating {}", job.model.model().name()),
+    );
+    let run = calibrate(
         job.model,
         &job.measurements,
         job.validation.as_deref(),

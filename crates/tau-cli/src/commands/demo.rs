@@ -15,18 +15,23 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::IsTerminal;
 use std::path::Path;
 use std::process::ExitCode;
-use tau_error::assess::accuracy;
-use tau_error::plan::{self, Region};
-use tau_error::{
-    Declared, ErrorModel, ErrorModelKind, Frame, FrameFile, FrameMode, IdentifyOptions, LengthUnit,
-    Measurement, Perturbation, ResidualKind, ResultFile, SessionFile, calibrate_in, merge_files,
-    perturbed_machine, read_measurements, simulate, start_frame, write_atomic,
-    write_controller_log, write_measurements, write_poses, write_tracker_export,
+use tau_data::{
+    Declared, Frame, FrameFile, LengthUnit, Measurement, SessionFile, merge_files,
+    read_measurements, write_atomic, write_controller_log, write_measurements, write_poses,
+    write_tracker_export,
 };
+use tau_error::Region;
+use tau_error::simulate;
+use tau_error::workspace;
+use tau_error::{ErrorModel, ErrorModelKind, IdentifyOptions, ResidualKind};
+use tau_error::{Perturbation, perturbed_machine};
 use tau_kin::Machine;
 use tau_kin::links::LinkModel;
 use tau_kin::{Config, Vec3};
 use tau_opt::{Stream, splitmix64};
+use tau_pipeline::accuracy;
+use tau_pipeline::{FrameMode, FramedModel, ResultFile, calibrate};
+use tau_plan as plan;
 
 /// Poses whose kinematic condition number exceeds this are not measured.
 const MAX_CONDITION: f64 = 50.0;
@@ -131,7 +136,7 @@ pub fn run(job: &DemoJob) -> anyhow::Result<ExitCode> {
         ResidualKind::Joint,
     )?;
     let poses = selection.pose_specs();
-    let vposes = plan::random(
+    let vposes = workspace::random(
         &nominal,
         &region,
         job.validation_poses,
@@ -185,9 +190,8 @@ pub fn run(job: &DemoJob) -> anyhow::Result<ExitCode> {
     let mut runs = Vec::new();
     for kind in [ErrorModelKind::Link6, ErrorModelKind::Full] {
         bar.set_message(format!("calibrating {}", kind.as_str()));
-        let model = start_frame(ErrorModel::new(kind, &nominal)?, &ms)?;
-        let run = calibrate_in(FrameMode::Auto, model, &ms, Some(&vs), &opts)
-            .map_err(pipeline_failure)?;
+        let framed = FramedModel::new(ErrorModel::new(kind, &nominal)?, FrameMode::Auto, &ms)?;
+        let run = calibrate(framed, &ms, Some(&vs), &opts).map_err(pipeline_failure)?;
         if let Some(frame) = &run.frame {
             write_text(
                 dir,

@@ -7,10 +7,11 @@ use anyhow::Context;
 use rayon::prelude::*;
 use serde_json::{Value, json};
 use std::process::ExitCode;
-use tau_error::{
-    Column, LengthUnit, Origin, Table, check_reading_units, geometry_text, input_name,
-    read_input_text, typed_readings, typed_tcp,
+use tau_data::{
+    Column, LengthUnit, Origin, Table, check_reading_units, input_name, read_input_text,
+    typed_readings, typed_tcp,
 };
+use tau_error::geometry_text;
 use tau_kin::links::{LinkGeometry, LinkModel};
 use tau_kin::{
     Config, KinError, Machine, MachineJoints, MachinePose, ThesisGeometry, ThesisModel, Vec3,

@@ -3,7 +3,7 @@
 use crate::output::emit;
 use crate::values::MergeJob;
 use std::process::ExitCode;
-use tau_error::{SessionFile, input_name, merge_files, write_measurements};
+use tau_data::{SessionFile, input_name, merge_files, write_measurements};
 
 /// `tau measurements merge`: the measurements of a session, joined by id, written whole or not
 /// at all.

@@ -1,22 +1,25 @@
 //! `tau path`, `tau plan`, `tau observability`.
 
 use crate::flags::{ObservabilityArgs, PathArgs, PathKind, PlanArgs, SummaryFormat};
-use crate::output::{JobFailed, emit, spinner};
+use crate::output::{JobFailed, by_fault, emit, spinner};
 use crate::values;
 use anyhow::Context;
 use std::process::ExitCode;
-use tau_error::plan::{self, Observability, PlanError, Region};
-use tau_error::{ErrorModel, write_poses};
+use tau_data::write_poses;
+use tau_error::ErrorModel;
+use tau_error::workspace;
+use tau_error::{PathError, Region};
 use tau_kin::{AngleReading, Machine, ThesisModel, Vec3};
+use tau_pipeline::fault::{path_fault, plan_fault};
+use tau_plan as plan;
+use tau_plan::{Observability, PlanError};
 
 fn plan_failure(e: PlanError) -> anyhow::Error {
-    match e {
-        PlanError::TooFewValid { .. }
-        | PlanError::Pose { .. }
-        | PlanError::NoValidGridPoint { .. }
-        | PlanError::TargetUnreachable { .. } => anyhow::Error::new(JobFailed(e.to_string())),
-        other => anyhow::Error::new(other),
-    }
+    by_fault(plan_fault(&e), e)
+}
+
+fn path_failure(e: PathError) -> anyhow::Error {
+    by_fault(path_fault(&e), e)
 }
 
 /// Refuses a region whose corners can only be millimetres (exit 2, `--min` / `--max`).
@@ -51,16 +54,16 @@ pub fn path_cmd(a: &PathArgs) -> anyhow::Result<ExitCode> {
     }
     let config = a.config.unwrap_or_default();
     let poses = match &a.kind {
-        PathKind::Line { from, to, count } => plan::line(v3(*from), v3(*to), *count, config),
+        PathKind::Line { from, to, count } => workspace::line(v3(*from), v3(*to), *count, config),
         PathKind::Circle {
             center,
             radius,
             normal,
             count,
-        } => plan::circle(v3(*center), *radius, v3(*normal), *count, config),
+        } => workspace::circle(v3(*center), *radius, v3(*normal), *count, config),
         PathKind::Grid { min, max, counts } => {
-            let region = Region::new(*min, *max).map_err(plan_failure)?;
-            plan::grid(&region, *counts, config)
+            let region = Region::new(*min, *max).map_err(path_failure)?;
+            workspace::grid(&region, *counts, config)
         }
         PathKind::Random {
             min,
@@ -71,17 +74,17 @@ pub fn path_cmd(a: &PathArgs) -> anyhow::Result<ExitCode> {
             geometry,
         } => {
             let kin = values::machine(geometry.as_deref(), None)?;
-            let region = Region::new(*min, *max).map_err(plan_failure)?;
+            let region = Region::new(*min, *max).map_err(path_failure)?;
             plausible_region(&kin, &region)?;
-            plan::random(&kin, &region, *count, config, *max_condition, *seed)
+            workspace::random(&kin, &region, *count, config, *max_condition, *seed)
         }
         PathKind::ThesisLine { count, angles } => {
             let reading: AngleReading = (*angles).into();
-            plan::thesis_line(&ThesisModel::thesis(reading), *count)
+            workspace::thesis_line(&ThesisModel::thesis(reading), *count)
         }
-        PathKind::ThesisCircle => Ok(plan::thesis_circle()),
+        PathKind::ThesisCircle => Ok(workspace::thesis_circle()),
     }
-    .map_err(plan_failure)?;
+    .map_err(path_failure)?;
     emit(a.output.as_deref(), &write_poses(&poses))?;
     Ok(ExitCode::SUCCESS)
 }
@@ -160,7 +163,7 @@ fn plan_target(
 pub fn plan_cmd(a: &PlanArgs) -> anyhow::Result<ExitCode> {
     let kin = values::machine(a.geometry.as_deref(), None)?;
     let model = values::error_model(a.error_model, &kin)?;
-    let region = Region::new(a.min, a.max).map_err(plan_failure)?;
+    let region = Region::new(a.min, a.max).map_err(path_failure)?;
     plausible_region(&kin, &region)?;
     if let Some(target_um) = a.target_um {
         return plan_target(a, &model, &region, target_um);
@@ -195,7 +198,7 @@ pub fn observability_cmd(a: &ObservabilityArgs) -> anyhow::Result<ExitCode> {
     let model = values::error_model(a.error_model, &kin)?;
     let rows = values::poses(&a.poses, &kin, &values::declared(a.units))?;
     let o = plan::observability(&model, &rows.poses, a.residual).map_err(|e| match e {
-        PlanError::Pose { index, .. } => {
+        PlanError::Path(PathError::Pose { index, .. }) => {
             anyhow::Error::new(JobFailed(format!("{}: {e}", rows.origin(index - 1))))
         }
         other => plan_failure(other),

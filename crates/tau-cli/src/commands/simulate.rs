@@ -3,7 +3,8 @@
 use crate::output::{emit, simulate_failure};
 use crate::values::SimulateJob;
 use std::process::ExitCode;
-use tau_error::{simulate, write_measurements};
+use tau_data::write_measurements;
+use tau_error::simulate;
 
 /// `tau simulate`.
 pub fn run(job: &SimulateJob) -> anyhow::Result<ExitCode> {

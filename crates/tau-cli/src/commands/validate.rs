@@ -5,11 +5,12 @@ use crate::output::{by_fault, emit, outlier_warnings, validate_failure};
 use crate::values::ValidateJob;
 use serde::Serialize;
 use std::process::ExitCode;
-use tau_error::fault::{frame_fault, predict_fault};
-use tau_error::predict::{Placement, predict_calibrated_validation_in};
-use tau_error::{
-    FrameFit, Measurement, ValidationPrediction, fit_frame, readings_out_of_range, validate,
-};
+use tau_data::{Measurement, readings_out_of_range};
+use tau_error::{FrameFit, fit_frame};
+use tau_pipeline::fault::{frame_fault, predict_fault};
+use tau_plan::ValidationPrediction;
+use tau_plan::validate;
+use tau_plan::{Placement, predict_calibrated_validation_in};
 
 /// The predicted validation RMS of the job's geometry on `measurements` (machine frame) from
 /// its covariance, if it has one.

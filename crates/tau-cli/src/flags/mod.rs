@@ -88,11 +88,11 @@ pub enum Units {
     Mm,
 }
 
-impl From<Units> for tau_error::LengthUnit {
+impl From<Units> for tau_data::LengthUnit {
     fn from(u: Units) -> Self {
         match u {
-            Units::M => tau_error::LengthUnit::Metre,
-            Units::Mm => tau_error::LengthUnit::Millimetre,
+            Units::M => tau_data::LengthUnit::Metre,
+            Units::Mm => tau_data::LengthUnit::Millimetre,
         }
     }
 }

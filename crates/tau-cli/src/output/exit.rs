@@ -1,9 +1,12 @@
 //! Exit codes: 1 where the job could not be done although the input was usable, 2 for
 //! unusable input or flags; and which library errors are which.
 
-use tau_error::fault::{Fault, identify_fault, kin_fault, validate_fault};
-use tau_error::{IdentifyError, PipelineError, PoseRows, SimulateError, ValidateError};
+use tau_data::PoseRows;
+use tau_error::{IdentifyError, SimulateError};
 use tau_kin::KinError;
+use tau_pipeline::PipelineError;
+use tau_pipeline::fault::{Fault, identify_fault, kin_fault, validate_fault};
+use tau_plan::ValidateError;
 
 /// The job could not be done although the input was usable (exit code 1).
 #[derive(Debug, thiserror::Error)]

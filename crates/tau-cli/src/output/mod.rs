@@ -13,7 +13,8 @@ pub use exit::{
 use anyhow::Context;
 use std::io::Write;
 use std::path::Path;
-use tau_error::{ValidationReport, write_atomic};
+use tau_data::write_atomic;
+use tau_plan::ValidationReport;
 
 /// A number with enough digits to round-trip (Rust's shortest exact representation).
 pub fn num(v: f64) -> String {

@@ -1,15 +1,17 @@
 //! A calibration result drawn as an HTML page with SVG plots (`tau report`, `--report DIR`,
-//! `tau demo`): the result document's numbers, its verdict and advice ([`tau_error::assess`])
+//! `tau demo`): the result document's numbers, its verdict and advice ([`tau_report::policy`])
 //! as tau-report's data, and the files; and the page comparing two results
 //! (`tau report --compare`).
 
 use anyhow::Context;
 use std::path::{Path, PathBuf};
-use tau_error::assess::{
+use tau_data::write_atomic;
+use tau_pipeline::NoiseSource;
+use tau_pipeline::ResultFile;
+use tau_report::compare::{ChangeRow, CompareData, CrossRow, compare_page};
+use tau_report::policy::{
     self, Evidence, IdentificationOutlier, fixed_in_plain_words, identification_outliers,
 };
-use tau_error::{ResultFile, write_atomic};
-use tau_report::compare::{ChangeRow, CompareData, CrossRow, compare_page};
 use tau_report::{
     AccuracyFigures, AdviceRow, FixedRow, MapData, OutlierRow, ParameterRow, ReportData,
     VerdictData, html,
@@ -93,8 +95,8 @@ pub fn report_data(r: &ResultFile, outliers: Vec<IdentificationOutlier>) -> Repo
         summary.push(("warning".to_string(), w.clone()));
     }
     let evidence = Evidence::from_result(r, outliers.clone());
-    let verdict = assess::verdict(&evidence);
-    let advice = assess::advise(&evidence);
+    let verdict = policy::verdict(&evidence);
+    let advice = policy::advise(&evidence);
     let acc = r.accuracy.as_ref();
     let prediction = acc.and_then(|a| a.predicted_validation.as_ref());
     let after = r.validation_after.as_ref();
@@ -113,8 +115,8 @@ pub fn report_data(r: &ResultFile, outliers: Vec<IdentificationOutlier>) -> Repo
         predicted_estimation_um: prediction.map(|p| p.predicted_estimation_rms_um),
         noise_floor_um: evidence.noise_floor_um,
         noise_source: match acc.map(|a| a.noise_source) {
-            Some(assess::NoiseSource::Given) => "from the given noise".to_string(),
-            Some(assess::NoiseSource::Residuals) => "estimated from the residuals".to_string(),
+            Some(NoiseSource::Given) => "from the given noise".to_string(),
+            Some(NoiseSource::Residuals) => "estimated from the residuals".to_string(),
             None => String::new(),
         },
     };
@@ -273,12 +275,12 @@ pub fn write_report(
 
 /// The comparison page's data of `a` and `b`, named `names`.
 pub fn compare_data(a: &ResultFile, b: &ResultFile, names: [&str; 2]) -> CompareData {
-    let c = assess::compare(a, b, names);
+    let c = policy::compare(a, b, names);
     CompareData {
         title: format!("Two calibrations compared: {} and {}", names[0], names[1]),
         names: [names[0].to_string(), names[1].to_string()],
         error_models: c.error_models.clone(),
-        sigmas: assess::compare::SIGNIFICANT_SIGMAS,
+        sigmas: policy::compare::SIGNIFICANT_SIGMAS,
         rows: c
             .parameters
             .iter()

@@ -1,6 +1,6 @@
 //! The human summary of a calibration run, as `tau calibrate` and `tau demo` print it.
 
-use tau_error::CalibrationRun;
+use tau_pipeline::CalibrationRun;
 
 /// Gross measurements listed one per line; the rest are counted (all are in the result file).
 const LISTED_OUTLIERS: usize = 20;

@@ -30,11 +30,11 @@
 
 use super::Calibration;
 use super::rank::base_set;
-use crate::frame::{Frame, IdentityTest};
 use crate::model::ErrorModel;
 #[cfg(doc)]
 use crate::model::FRAME_CONVENTION;
 use nalgebra::DMatrix;
+use tau_data::{Frame, IdentityTest};
 
 /// The reason of a parameter held at nominal by the convention.
 pub const CONVENTION_REASON: &str = "defines the machine frame: with the measurement frame \

@@ -279,12 +279,12 @@ mod tests {
     use crate::identify::solve::solve;
     use crate::identify::{IdentifyOptions, check_options};
     use crate::model::{ErrorModel, ErrorModelKind, ResidualKind};
-    use crate::plan::{DEFAULT_MAX_CONDITION, Region, random};
     use crate::simulate::{Noise, simulate};
+    use crate::workspace::{DEFAULT_MAX_CONDITION, Region, random};
     use tau_kin::{Config, Machine};
 
     /// `link6` measurements of a machine whose lengths are off by up to 2 mm, 10 um noise.
-    fn problem_parts(seed: u64, n: usize) -> (ErrorModel, Vec<crate::Measurement>) {
+    fn problem_parts(seed: u64, n: usize) -> (ErrorModel, Vec<tau_data::Measurement>) {
         let nominal = Machine::links_nominal();
         let model = ErrorModel::new(ErrorModelKind::Link6, &nominal).unwrap();
         let mut x = model.nominal().to_vec();

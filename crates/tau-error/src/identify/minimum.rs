@@ -13,18 +13,18 @@
 //! M measurements show at most `3M` identifiable parameters, so the base set of a set that is
 //! too small cannot give `P`. `P` is instead the rank at nominal of a reference set: the
 //! larger of [`MIN_REFERENCE_POSES`] and the model's number of parameters, seeded random
-//! valid poses ([`crate::plan::random`], seed 0, configuration 1,1,1, condition number at most
-//! [`crate::plan::DEFAULT_MAX_CONDITION`]) in the box of half-widths 0.5, 0.25, 0.25 m about
+//! valid poses ([`crate::workspace::random`], seed 0, configuration 1,1,1, condition number at most
+//! [`crate::workspace::DEFAULT_MAX_CONDITION`]) in the box of half-widths 0.5, 0.25, 0.25 m about
 //! the machine's default forward-kinematics start (for the built-in 6-link machine the
 //! planning's default box); where that box has too few valid poses, the box of half-width
 //! 0.05 m about the first measurement's TCP in its configuration. For `full` on the nominal
 //! 6-link machine `P = 27` and `M_min = 10`.
 
 use super::rank::base_set;
-use crate::measurement::{Measurement, PoseSpec};
 use crate::model::{ErrorModel, ResidualKind};
-use crate::plan::observability::scaled_jacobian;
-use crate::plan::{DEFAULT_MAX_CONDITION, Region, random};
+use crate::sensitivity::scaled_jacobian;
+use crate::workspace::{DEFAULT_MAX_CONDITION, Region, random};
+use tau_data::{Measurement, PoseSpec};
 use tau_kin::{Config, Vec3};
 
 /// The fewest poses of the reference set.

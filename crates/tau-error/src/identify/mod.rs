@@ -57,14 +57,14 @@ pub mod minimum;
 pub mod noise;
 pub mod prior;
 mod problem;
-pub mod rank;
+use crate::rank;
 pub mod robust;
 mod run;
 mod solve;
 pub mod stats;
 
+pub use crate::rank::FixedParameter;
 pub use noise::{NoiseEstimate, NoiseSource};
-pub use rank::FixedParameter;
 pub use robust::{GrossMeasurement, OutlierAction};
 pub use run::identify;
 
@@ -373,11 +373,11 @@ pub struct Calibration {
     /// Things the user should know (rank deficiency, poor conditioning, ...).
     pub warnings: Vec<String>,
     /// The test of the estimated measurement frame against the identity
-    /// ([`crate::frame::IdentityTest`], modulo the frame changes the machine's own parameters
+    /// ([`tau_data::IdentityTest`], modulo the frame changes the machine's own parameters
     /// can make), when the model has a frame and some frame change is not one of those; left
     /// out otherwise.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub identity_test: Option<crate::frame::IdentityTest>,
+    pub identity_test: Option<tau_data::IdentityTest>,
 }
 
 impl Calibration {
@@ -430,11 +430,11 @@ pub(crate) fn summary(rs: &[Vec3]) -> (f64, f64, [f64; 3]) {
 
 /// The residual weights `W_i` and the residuals of `ms` under `kin = model.apply(x)` (see
 /// the module docs and [`noise::weights`]); `noise` `None`: the file's weights alone.
-pub(crate) fn weights(
+pub fn weights(
     model: &ErrorModel,
     kin: &Machine,
     x: &[f64],
-    ms: &[crate::measurement::Measurement],
+    ms: &[tau_data::Measurement],
     kind: ResidualKind,
     noise: Option<&Noise>,
 ) -> Result<(Vec<tau_kin::Mat3>, Vec<Vec3>), IdentifyError> {

@@ -32,11 +32,11 @@
 //! encoders hold about 1 % of the variance and are not estimable; the ratio kept is the
 //! start's, [`ENCODER_TO_TRACKER`].
 
-use crate::measurement::Measurement;
 use crate::model::{ErrorModel, ResidualKind};
 use crate::simulate::Noise;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
+use tau_data::Measurement;
 use tau_kin::{Machine, Mat3, Vec3};
 
 use super::IdentifyError;

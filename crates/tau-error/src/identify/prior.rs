@@ -13,7 +13,7 @@
 //! | measurement frame | `frame.x`, ..., `frame.rz` | none (`1 / s_j = 0`) |
 //!
 //! The measurement frame has no prior: the tracker stands wherever it was set up, and its
-//! start (the closed-form registration, [`crate::frame`]) is no belief about where that is,
+//! start (the closed-form registration, [`tau_data::Frame`]) is no belief about where that is,
 //! only a point to start from. Its parameters are free as in least squares; the frame
 //! convention ([`super::convention`]) still holds the machine-side parameters that would
 //! move with it at nominal, so the machine frame stays defined.

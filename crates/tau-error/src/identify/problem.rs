@@ -3,10 +3,10 @@
 
 use super::linear::Linearization;
 use super::prior::Prior;
-use crate::measurement::Measurement;
 use crate::model::{ErrorModel, ResidualKind};
 use nalgebra::DMatrix;
 use rayon::prelude::*;
+use tau_data::Measurement;
 use tau_kin::{Machine, Mat3, Vec3};
 use tau_opt::{EvalError, LeastSquares, Objective};
 

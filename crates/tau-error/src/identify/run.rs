@@ -13,10 +13,10 @@ use super::{
     Calibration, FixedParameter, IdentifyError, IdentifyOptions, MAX_RANK_ROUNDS,
     ParameterEstimate, SolverKind, check_options, convention, minimum, rank, stats, summary,
 };
-use crate::measurement::Measurement;
 use crate::model::{ErrorModel, ErrorModelKind};
 use crate::simulate::Noise;
 use nalgebra::DMatrix;
+use tau_data::Measurement;
 use tau_kin::{Mat3, Vec3};
 use tau_opt::{Bounds, LmOptions, StopReason};
 

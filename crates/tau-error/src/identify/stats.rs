@@ -30,7 +30,7 @@ pub(crate) struct Stats {
 }
 
 /// Singular values (largest first) of `a`, or `None` when the SVD fails.
-pub(crate) fn singular_values(a: &DMatrix<f64>) -> Option<Vec<f64>> {
+pub fn singular_values(a: &DMatrix<f64>) -> Option<Vec<f64>> {
     let (m, n) = a.shape();
     if m == 0 || n == 0 {
         return Some(Vec::new());

@@ -40,19 +40,19 @@
 //!
 //! [`ErrorModel::with_frame`] appends `frame.x`, `frame.y`, `frame.z` (metres) and
 //! `frame.rx`, `frame.ry`, `frame.rz` (radians), the rigid transform from the tracker's frame
-//! to the machine's ([`crate::frame`]): they move no geometry (`apply(x)` ignores them) and map
+//! to the machine's ([`tau_data::Frame`]): they move no geometry (`apply(x)` ignores them) and map
 //! each measured TCP into the machine frame before its residual is taken.
 
 pub mod residual;
 pub(crate) use residual::{RawJacobian, residual_jacobian};
 pub use residual::{ResidualKind, residual};
 
-use crate::frame::Frame;
-use crate::measurement::Measurement;
 use nalgebra::DMatrix;
 use serde::{Deserialize, Serialize};
 use std::fmt;
 use std::str::FromStr;
+use tau_data::Frame;
+use tau_data::Measurement;
 use tau_kin::links::{LinkGeometry, LinkModel, N_ARMS, N_LINKS, N_PARAMS, TRACK_PARAMS_START};
 use tau_kin::{Family, KinError, Machine, Mat3, Vec3};
 
@@ -283,7 +283,7 @@ pub struct ErrorModel {
     /// The nominal raw 6-link parameters (empty for the thesis model).
     raw_nominal: Vec<f64>,
     dirs: Vec<(usize, DirFrame)>,
-    /// The measurement frame's start (its rotation is `R0`, see [`crate::frame`]) and the
+    /// The measurement frame's start (its rotation is `R0`, see [`tau_data::Frame`]) and the
     /// index of `frame.x`, when the frame is estimated.
     frame: Option<(Frame, usize)>,
 }
@@ -443,7 +443,7 @@ impl ErrorModel {
 
     /// The model with the measurement frame's six parameters appended (`frame.x`, `frame.y`,
     /// `frame.z` in metres, `frame.rx`, `frame.ry`, `frame.rz` in radians; see
-    /// [`crate::frame`]): nominal translation `start.translation`, nominal angles 0 about the
+    /// [`tau_data::Frame`]): nominal translation `start.translation`, nominal angles 0 about the
     /// rotation `start.rotation`. The measured TCPs are then in the tracker's frame and
     /// [`ErrorModel::frame`] maps them into the machine's. A model that has a frame keeps it
     /// and takes the new start.

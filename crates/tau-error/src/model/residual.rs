@@ -30,11 +30,11 @@
 //! joint space `dr/d(t noise) = -dq/dt`, `dr/d(encoder noise) = I`; Cartesian space
 //! `dr/d(t noise) = I`, `dr/d(encoder noise) = -dt/dq`.
 
-use crate::measurement::Measurement;
 use nalgebra::{Matrix6, Matrix6xX, SMatrix};
 use serde::{Deserialize, Serialize};
 use std::fmt;
 use std::str::FromStr;
+use tau_data::Measurement;
 use tau_kin::linalg::{solve3, solve6_both};
 use tau_kin::links::{N_PARAMS, TRACK_PARAMS_START};
 use tau_kin::{KinError, Machine, Mat3, Point, Vec3};

@@ -1,0 +1,303 @@
+//! The facts of a calibration that the verdict and the advice are drawn from, as plain data
+//! (so that each rule is tested on facts made up for it).
+
+use serde::{Deserialize, Serialize};
+use tau_pipeline::{ResultFile, WorkspaceMap};
+
+/// A validation pose flagged as a gross error.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct FlaggedPose {
+    /// How messages name it: `v.csv:4: measurement 3 (id P7)`.
+    pub label: String,
+    /// Its error, micrometres.
+    pub error_um: f64,
+    /// The threshold it exceeds, micrometres.
+    pub threshold_um: f64,
+}
+
+/// An outlier of the identification, as a result file lists it (`outliers`, when the
+/// identification tests for them).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct IdentificationOutlier {
+    /// The measurement (its id or number).
+    pub id: String,
+    /// Its residual, micrometres, if given.
+    pub residual_um: Option<f64>,
+    /// The test value, if given.
+    pub test: Option<f64>,
+    /// What was done with it (`removed`, `down-weighted`, `kept`).
+    pub action: String,
+}
+
+/// The predicted error of one slice of the workspace map where it exceeds a target.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ThinRegion {
+    /// The slice's height, metres.
+    pub z_m: f64,
+    /// The box of the points above the target: x from, to; y from, to (metres).
+    pub x_m: [f64; 2],
+    /// y from, to (metres).
+    pub y_m: [f64; 2],
+    /// The largest predicted error there, micrometres.
+    pub max_um: f64,
+    /// Where it is largest: x, y (metres).
+    pub worst_m: [f64; 2],
+    /// The share of the slice's reached points above the target (0 to 1).
+    pub share: f64,
+}
+
+/// The facts of a calibration the verdict and the advice use.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Evidence {
+    /// The error model's name.
+    pub error_model: String,
+    /// Calibration measurements.
+    pub calibration_poses: usize,
+    /// Validation poses (0: no validation set).
+    pub validation_poses: usize,
+    /// Validation RMS with the nominal geometry, micrometres.
+    pub before_rms_um: Option<f64>,
+    /// Validation max with the nominal geometry, micrometres.
+    pub before_max_um: Option<f64>,
+    /// Validation RMS with the calibrated geometry, micrometres.
+    pub after_rms_um: Option<f64>,
+    /// Validation max with the calibrated geometry, micrometres.
+    pub after_max_um: Option<f64>,
+    /// The predicted validation RMS, micrometres.
+    pub predicted_rms_um: Option<f64>,
+    /// The noise floor of the validation shots, micrometres.
+    pub noise_floor_um: Option<f64>,
+    /// Whether the floor was estimated from the residuals (not given).
+    pub noise_floor_estimated: bool,
+    /// Validation poses flagged as gross errors.
+    pub validation_outliers: Vec<FlaggedPose>,
+    /// The identification's outliers.
+    pub identification_outliers: Vec<IdentificationOutlier>,
+    /// Condition number of the identification Jacobian.
+    pub condition_number: f64,
+    /// Calibration measurements outside the track ranges: their messages.
+    pub out_of_range: Vec<String>,
+    /// The slices of the workspace map where the predicted error exceeds the region target
+    /// (see [`thin_regions`]), with that target.
+    pub thin_regions: Vec<ThinRegion>,
+    /// The target of `thin_regions`, micrometres.
+    pub region_target_um: Option<f64>,
+}
+
+/// The identification outliers of a result document, read leniently from its `outliers`
+/// list (objects with `id`, `residual_um` or `residual`, `test`, `action`); none when it has
+/// no such list.
+pub fn identification_outliers(document: &serde_json::Value) -> Vec<IdentificationOutlier> {
+    let Some(list) = document.get("outliers").and_then(|v| v.as_array()) else {
+        return Vec::new();
+    };
+    let text = |v: Option<&serde_json::Value>| match v {
+        Some(serde_json::Value::String(s)) => Some(s.clone()),
+        Some(serde_json::Value::Null) | None => None,
+        Some(other) => Some(other.to_string()),
+    };
+    list.iter()
+        .map(|o| IdentificationOutlier {
+            id: text(o.get("id"))
+                .or_else(|| text(o.get("measurement")))
+                .unwrap_or_else(|| "?".to_string()),
+            residual_um: o
+                .get("residual_um")
+                .and_then(|v| v.as_f64())
+                .or_else(|| o.get("residual").and_then(|v| v.as_f64()).map(|r| r * 1e6)),
+            test: o
+                .get("test")
+                .or_else(|| o.get("test_value"))
+                .and_then(|v| v.as_f64()),
+            action: text(o.get("action")).unwrap_or_else(|| "flagged".to_string()),
+        })
+        .collect()
+}
+
+impl Evidence {
+    /// The evidence of a result file, with the identification outliers found in its
+    /// document ([`identification_outliers`]).
+    pub fn from_result(r: &ResultFile, outliers: Vec<IdentificationOutlier>) -> Evidence {
+        let c = &r.calibration;
+        let acc = r.accuracy.as_ref();
+        let after = r.validation_after.as_ref();
+        let floor = acc.and_then(|a| a.noise_floor_um);
+        let target = floor.map(|f| f * REGION_TARGET_OF_FLOOR);
+        let thin_regions = match (acc.and_then(|a| a.workspace.as_ref()), target) {
+            (Some(map), Some(t)) => thin_regions(map, t),
+            _ => Vec::new(),
+        };
+        Evidence {
+            error_model: c.error_model.as_str().to_string(),
+            calibration_poses: c.measurements,
+            validation_poses: after.map_or(0, |v| v.poses),
+            before_rms_um: r.validation_before.as_ref().map(|v| v.rms_um),
+            before_max_um: r.validation_before.as_ref().map(|v| v.max_um),
+            after_rms_um: after.map(|v| v.rms_um),
+            after_max_um: after.map(|v| v.max_um),
+            predicted_rms_um: acc
+                .and_then(|a| a.predicted_validation.as_ref())
+                .and_then(|p| p.predicted_rms_um),
+            noise_floor_um: floor,
+            noise_floor_estimated: acc
+                .is_some_and(|a| a.noise_source == tau_pipeline::NoiseSource::Residuals),
+            validation_outliers: after
+                .map(|v| {
+                    v.outliers
+                        .iter()
+                        .map(|o| FlaggedPose {
+                            label: o.label.clone(),
+                            error_um: o.error_um,
+                            threshold_um: o.threshold_um,
+                        })
+                        .collect()
+                })
+                .unwrap_or_default(),
+            identification_outliers: outliers,
+            condition_number: c.condition_number,
+            out_of_range: r
+                .measurements_out_of_range
+                .iter()
+                .map(|f| f.message.clone())
+                .collect(),
+            thin_regions,
+            region_target_um: target,
+        }
+    }
+}
+
+/// Names of a fixed parameter's reason shown at most.
+const PLAIN_NAMES: usize = 3;
+
+/// A fixed parameter's reason ([`tau_error::rank`](mod@tau_error::rank)) in
+/// plain words: "cannot be told apart from: a, b, c and 5 more" with at most three names; a
+/// reason of another form is returned as it is.
+pub fn fixed_in_plain_words(reason: &str) -> String {
+    let Some(start) = reason.find("combination of ") else {
+        return reason.to_string();
+    };
+    let list = &reason[start + "combination of ".len()..];
+    let list = list.split(" (distance").next().unwrap_or(list);
+    let (shown, more) = match list.rfind(" and ") {
+        Some(k) => {
+            let n = list[k + 5..]
+                .split(' ')
+                .next()
+                .and_then(|n| n.parse::<usize>().ok())
+                .unwrap_or(0);
+            (&list[..k], n)
+        }
+        None => (list, 0),
+    };
+    let names: Vec<&str> = shown
+        .split(", ")
+        .map(|item| item.split(" (").next().unwrap_or(item).trim())
+        .filter(|n| !n.is_empty())
+        .collect();
+    let total = names.len() + more;
+    let mut s = String::from("cannot be told apart from ");
+    s += &names
+        .iter()
+        .take(PLAIN_NAMES)
+        .copied()
+        .collect::<Vec<_>>()
+        .join(", ");
+    if total > PLAIN_NAMES.min(names.len()) {
+        s += &format!(" and {} more", total - PLAIN_NAMES.min(names.len()));
+    }
+    if reason.contains("standard deviation") {
+        s = format!("too poorly determined: {s}");
+    }
+    s
+}
+
+/// The target of the predicted workspace error, as a fraction of the noise floor.
+pub const REGION_TARGET_OF_FLOOR: f64 = 1.0;
+
+/// The slices of `map` where the predicted error exceeds `target_um`: per slice the box of
+/// the points above it and their largest value.
+pub fn thin_regions(map: &WorkspaceMap, target_um: f64) -> Vec<ThinRegion> {
+    let mut out = Vec::new();
+    for (s, slice) in map.std_um.iter().enumerate() {
+        let mut x = [f64::INFINITY, f64::NEG_INFINITY];
+        let mut y = [f64::INFINITY, f64::NEG_INFINITY];
+        let mut max_um = 0.0f64;
+        let mut worst_m = [0.0; 2];
+        let (mut above, mut reached) = (0usize, 0usize);
+        for (r, row) in slice.iter().enumerate() {
+            for (c, v) in row.iter().enumerate() {
+                reached += usize::from(v.is_some());
+                if let Some(v) = v.filter(|v| *v > target_um) {
+                    above += 1;
+                    x = [x[0].min(map.x_m[c]), x[1].max(map.x_m[c])];
+                    y = [y[0].min(map.y_m[r]), y[1].max(map.y_m[r])];
+                    if v > max_um {
+                        max_um = v;
+                        worst_m = [map.x_m[c], map.y_m[r]];
+                    }
+                }
+            }
+        }
+        if above > 0 {
+            out.push(ThinRegion {
+                z_m: map.z_m[s],
+                x_m: x,
+                y_m: y,
+                max_um,
+                worst_m,
+                share: above as f64 / reached as f64,
+            });
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn reasons_in_plain_words_name_at_most_three() {
+        let r = "linear combination of link1.base.y (+0.7276), link3.base.x (+0.4), \
+                 link2.platform.x (+0.4), link4.base.x (+0.39), link6.base.y (-0.4503), \
+                 track3.origin.x (-0.13) and 2 more (distance 1.4e-16 from their span)";
+        // 6 shown + 2 more = 8 names; 3 named, 5 more.
+        assert_eq!(
+            fixed_in_plain_words(r),
+            "cannot be told apart from link1.base.y, link3.base.x, link2.platform.x and 5 more"
+        );
+        assert_eq!(
+            fixed_in_plain_words(
+                "linear combination of link1.platform.z (-1) (distance 1.4e-16 from their span)"
+            ),
+            "cannot be told apart from link1.platform.z"
+        );
+        let p = "predicted standard deviation 2.0e-2 exceeds 1e-3 (nearly a linear combination \
+                 of link2.platform.x (+0.8003), track2.origin.x (+0.4712) and 16 more; distance \
+                 8.6e-5 from their span)";
+        assert_eq!(
+            fixed_in_plain_words(p),
+            "too poorly determined: cannot be told apart from link2.platform.x, track2.origin.x \
+             and 16 more"
+        );
+        assert_eq!(fixed_in_plain_words("no effect"), "no effect");
+    }
+
+    #[test]
+    fn outliers_are_read_leniently_and_absent_lists_give_none() {
+        let doc = serde_json::json!({"outliers": [
+            {"id": "P3", "residual": 4.0e-4, "test": 9.5, "action": "removed"},
+            {"measurement": 7, "residual_um": 250.0}
+        ]});
+        let o = identification_outliers(&doc);
+        assert_eq!(o.len(), 2);
+        assert_eq!(o[0].id, "P3");
+        assert!((o[0].residual_um.unwrap() - 400.0).abs() < 1e-9);
+        assert_eq!(o[0].test, Some(9.5));
+        assert_eq!(o[0].action, "removed");
+        assert_eq!(o[1].id, "7");
+        assert_eq!(o[1].residual_um, Some(250.0));
+        assert_eq!(o[1].action, "flagged");
+        assert!(identification_outliers(&serde_json::json!({"rank": 3})).is_empty());
+    }
+}

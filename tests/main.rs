@@ -1,0 +1,19 @@
+//! End-to-end tests of the `tau` binary on real files: one test binary, a module per area (each
+//! extra binary would be linked on its own).
+
+mod bad_input;
+mod calibration;
+mod cli;
+mod demo;
+mod determinism;
+mod flags;
+mod frame;
+mod large;
+mod layers;
+mod outliers;
+mod planning;
+mod predict;
+mod ranges;
+mod report;
+mod safety;
+mod session;
