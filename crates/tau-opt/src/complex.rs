@@ -34,10 +34,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::common::{
-    Population, Tracker, check_positive, check_problem, check_target, sample_uniform,
-    start_population,
-};
+use crate::common::{Population, check_positive, sample_uniform};
+use crate::complex_family::{self, Method, Points, Shared};
 use crate::error::OptError;
 use crate::problem::{Bounds, Objective, clamp1};
 use crate::random::Stream;
@@ -118,119 +116,137 @@ pub fn complex_with_uniforms(
     obj: &impl Objective,
     bounds: &Bounds,
     opts: &ComplexOptions,
-    mut uniform: impl FnMut() -> f64,
+    uniform: impl FnMut() -> f64,
 ) -> Result<SolverResult, OptError> {
-    let n = obj.dim();
-    check_problem(n, bounds)?;
-    check_positive("alpha", opts.alpha)?;
-    check_positive("n_r", opts.n_r)?;
-    check_target(opts.target)?;
-    let (mut pop, n_pop) = start_population(
-        opts.initial_population.as_deref(),
-        opts.population,
-        n,
-        bounds,
-        opts.max_evaluations,
-        |size| sample_uniform(size, bounds, &mut uniform),
-    )?;
-
-    let mut tr = Tracker::new(obj, n, opts.max_evaluations, opts.record_trace, opts.target);
-    let (lo, hi) = (bounds.lower(), bounds.upper());
-    let finish = |tr: Tracker<'_, _>, x: Vec<f64>, value: f64, iterations, stop| SolverResult {
-        x,
-        value,
-        evaluations: tr.counter.evaluations,
-        iterations,
-        stop,
-        trace: tr.counter.trace,
-        covariance: None,
+    let shared = Shared {
+        max_evaluations: opts.max_evaluations,
+        alpha: opts.alpha,
+        population: opts.population,
+        initial_population: opts.initial_population.as_deref(),
+        target: opts.target,
+        record_trace: opts.record_trace,
     };
+    complex_family::run(obj, bounds, &shared, &mut Listing::new(opts), uniform)
+}
 
-    // for i=1:n_pop  fit_pop(i) = f(x_pop(i,:)); gen = gen+1; end
-    let mut f_pop = Vec::with_capacity(n_pop);
-    for i in 0..n_pop {
-        f_pop.push(tr.eval(&pop[i * n..(i + 1) * n]));
-        if tr.target_reached() {
-            let (x, v) = (tr.best_x.clone(), tr.best_value);
-            return Ok(finish(tr, x, v, 0, StopReason::TargetReached));
+/// The listing's own part of a run: one reflection and its retractions per iteration.
+///
+/// The listing counts `gen` from 1 and evaluates while `gen < gen_max`, `gen_max =
+/// max_evaluations + 1`: that is the skeleton's `evaluations < max_evaluations`.
+struct Listing {
+    alpha: f64,
+    n_r: f64,
+    centroid: Vec<f64>,
+    x_best: Vec<f64>,
+    x_new: Vec<f64>,
+    /// epsilon depends only on k_r, so each value is computed once (powf is the costliest
+    /// operation of a retraction).
+    epsilons: Vec<f64>,
+}
+
+impl Listing {
+    fn new(opts: &ComplexOptions) -> Self {
+        Self {
+            alpha: opts.alpha,
+            n_r: opts.n_r,
+            centroid: Vec::new(),
+            x_best: Vec::new(),
+            x_new: Vec::new(),
+            epsilons: Vec::new(),
         }
     }
-    let gen_max = opts.max_evaluations + 1;
-    let mut generation = 1 + n_pop;
+}
 
-    let mut centroid = vec![0.0; n];
-    let mut x_best = vec![0.0; n];
-    let mut x_new = vec![0.0; n];
-    let mut iterations = 0;
-    // epsilon depends only on k_r, so each value is computed once (powf is the costliest
-    // operation of a retraction).
-    let mut epsilons: Vec<f64> = Vec::new();
-    while generation < gen_max {
-        iterations += 1;
-        let (idx_best, idx_worst) = best_and_worst(&f_pop);
-        let f_worst = f_pop[idx_worst];
-        x_best.copy_from_slice(&pop[idx_best * n..(idx_best + 1) * n]);
+impl Method for Listing {
+    // The listing checks the target after every evaluation, the start complex's included.
+    const STOPS_IN_START: bool = true;
+
+    fn check(&self) -> Result<(), OptError> {
+        check_positive("n_r", self.n_r)
+    }
+
+    fn draw(&self, size: usize, bounds: &Bounds, uniform: &mut impl FnMut() -> f64) -> Vec<f64> {
+        sample_uniform(size, bounds, uniform)
+    }
+
+    fn start<O: Objective + ?Sized>(&mut self, c: &Points<'_, O>) {
+        self.centroid = vec![0.0; c.n];
+        self.x_best = vec![0.0; c.n];
+        self.x_new = vec![0.0; c.n];
+    }
+
+    fn converged<O: Objective + ?Sized>(
+        &mut self,
+        _: &Points<'_, O>,
+        _: &Bounds,
+    ) -> Option<StopReason> {
+        None
+    }
+
+    fn iterate<O: Objective + ?Sized>(
+        &mut self,
+        c: &mut Points<'_, O>,
+        bounds: &Bounds,
+        uniform: &mut impl FnMut() -> f64,
+    ) -> Option<StopReason> {
+        let (n, n_pop) = (c.n, c.k);
+        let (lo, hi) = (bounds.lower(), bounds.upper());
+        let (centroid, x_best, x_new) = (&mut self.centroid, &mut self.x_best, &mut self.x_new);
+        let (idx_best, idx_worst) = best_and_worst(&c.f);
+        let f_worst = c.f[idx_worst];
+        x_best.copy_from_slice(c.point(idx_best));
         // x_centroid = (sum(x_pop) - x_worst) / (n_pop - 1), summed row by row as MATLAB does.
         centroid.fill(0.0);
-        for row in pop.chunks_exact(n) {
-            for (c, &v) in centroid.iter_mut().zip(row) {
-                *c += v;
+        for row in c.pop.chunks_exact(n) {
+            for (s, &v) in centroid.iter_mut().zip(row) {
+                *s += v;
             }
         }
         for j in 0..n {
-            centroid[j] = (centroid[j] - pop[idx_worst * n + j]) / (n_pop - 1) as f64;
+            centroid[j] = (centroid[j] - c.pop[idx_worst * n + j]) / (n_pop - 1) as f64;
         }
         // x_new = x_centroid + alpha (x_centroid - x_worst), clamped.
         for j in 0..n {
-            let c = centroid[j];
-            x_new[j] = clamp1(c + opts.alpha * (c - pop[idx_worst * n + j]), lo[j], hi[j]);
+            let m = centroid[j];
+            x_new[j] = clamp1(
+                m + self.alpha * (m - c.pop[idx_worst * n + j]),
+                lo[j],
+                hi[j],
+            );
         }
-        let mut f_new = tr.eval(&x_new);
-        generation += 1;
-        if tr.target_reached() {
-            return Ok(finish(
-                tr,
-                x_new,
-                f_new,
-                iterations,
-                StopReason::TargetReached,
-            ));
+        let mut f_new = c.tr.eval(x_new);
+        if c.tr.target_reached() {
+            return Some(StopReason::TargetReached);
         }
         // fit_new < fit_worst  <=>  f_new > f_worst: still the worst point.
         let mut k_r = 1;
-        while f_new > f_worst && generation < gen_max {
-            if epsilons.len() < k_r {
-                epsilons.push(retraction_epsilon(opts.n_r, k_r));
+        while f_new > f_worst && c.budget_left() {
+            if self.epsilons.len() < k_r {
+                self.epsilons.push(retraction_epsilon(self.n_r, k_r));
             }
-            let epsilon = epsilons[k_r - 1];
+            let epsilon = self.epsilons[k_r - 1];
             k_r += 1;
             let r = uniform();
             for j in 0..n {
-                let (c, b) = (centroid[j], x_best[j]);
-                let v = (x_new[j] + epsilon * c + (1.0 - epsilon) * b) / 2.0
-                    + (c - b) * (1.0 - epsilon) * (2.0 * r - 1.0);
+                let (m, b) = (centroid[j], x_best[j]);
+                let v = (x_new[j] + epsilon * m + (1.0 - epsilon) * b) / 2.0
+                    + (m - b) * (1.0 - epsilon) * (2.0 * r - 1.0);
                 x_new[j] = clamp1(v, lo[j], hi[j]);
             }
-            f_new = tr.eval(&x_new);
-            generation += 1;
-            if tr.target_reached() {
-                return Ok(finish(
-                    tr,
-                    x_new,
-                    f_new,
-                    iterations,
-                    StopReason::TargetReached,
-                ));
+            f_new = c.tr.eval(x_new);
+            if c.tr.target_reached() {
+                return Some(StopReason::TargetReached);
             }
         }
-        pop[idx_worst * n..(idx_worst + 1) * n].copy_from_slice(&x_new);
-        f_pop[idx_worst] = f_new;
+        c.replace(idx_worst, x_new, f_new);
+        None
     }
-    // [fit_best idx_best] = max(fit_pop): the first point of smallest f.
-    let (idx_best, _) = best_and_worst(&f_pop);
-    let x = pop[idx_best * n..(idx_best + 1) * n].to_vec();
-    let v = f_pop[idx_best];
-    Ok(finish(tr, x, v, iterations, StopReason::MaxEvaluations))
+
+    /// `[fit_best idx_best] = max(fit_pop)`: the first point of smallest f in the final complex.
+    fn answer<O: Objective + ?Sized>(&self, c: &Points<'_, O>) -> (Vec<f64>, f64) {
+        let (idx_best, _) = best_and_worst(&c.f);
+        (c.point(idx_best).to_vec(), c.f[idx_best])
+    }
 }
 
 /// Index of the first smallest and of the first largest value, as MATLAB's `max(fitness)` and

@@ -43,10 +43,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::common::{
-    Population, Sampling, Tracker, check_positive, check_problem, check_target,
-    sample_latin_hypercube, sample_uniform, start_population,
-};
+use crate::common::{Population, Sampling, sample_latin_hypercube, sample_uniform};
+use crate::complex_family::{self, Method, Points, Shared};
 use crate::error::OptError;
 use crate::problem::{Bounds, Objective, clamp1};
 use crate::random::Stream;
@@ -136,110 +134,145 @@ pub fn complex_rf_with_uniforms(
     obj: &impl Objective,
     bounds: &Bounds,
     opts: &ComplexRfOptions,
-    mut uniform: impl FnMut() -> f64,
+    uniform: impl FnMut() -> f64,
 ) -> Result<SolverResult, OptError> {
-    let n = obj.dim();
-    check_problem(n, bounds)?;
-    check_positive("alpha", opts.alpha)?;
-    check_nonnegative("beta", opts.beta)?;
-    check_nonnegative("gamma", opts.gamma)?;
-    check_nonnegative("spread_tolerance", opts.spread_tolerance)?;
-    check_target(opts.target)?;
-    let (mut pop, k) = start_population(
-        opts.initial_population.as_deref(),
-        opts.population,
-        n,
-        bounds,
-        opts.max_evaluations,
-        |size| match opts.sampling {
-            Sampling::Uniform => sample_uniform(size, bounds, &mut uniform),
-            Sampling::LatinHypercube => sample_latin_hypercube(size, bounds, &mut uniform),
-        },
-    )?;
+    let shared = Shared {
+        max_evaluations: opts.max_evaluations,
+        alpha: opts.alpha,
+        population: opts.population,
+        initial_population: opts.initial_population.as_deref(),
+        target: opts.target,
+        record_trace: opts.record_trace,
+    };
+    complex_family::run(obj, bounds, &shared, &mut Rf::new(opts), uniform)
+}
 
-    let mut tr = Tracker::new(obj, n, opts.max_evaluations, opts.record_trace, opts.target);
-    let (lo, hi) = (bounds.lower(), bounds.upper());
-    let kf = forgetting_constant(opts.alpha, opts.gamma, k);
+/// Complex-RF's own part of a run: forgetting, one reflection and its retractions per
+/// iteration, the spread test.
+struct Rf<'a> {
+    opts: &'a ComplexRfOptions,
+    /// The forgetting constant `K_f` of the complex's size.
+    kf: f64,
+    /// The spread of the complex at the last test, which scales the next noise term.
+    spread: f64,
+    centroid: Vec<f64>,
+    x_new: Vec<f64>,
+}
 
-    let mut f_aged = Vec::with_capacity(k);
-    for i in 0..k {
-        f_aged.push(tr.eval(&pop[i * n..(i + 1) * n]));
+impl<'a> Rf<'a> {
+    fn new(opts: &'a ComplexRfOptions) -> Self {
+        Self {
+            opts,
+            kf: 0.0,
+            spread: 0.0,
+            centroid: Vec::new(),
+            x_new: Vec::new(),
+        }
     }
-    let mut iterations = 0;
-    let mut centroid = vec![0.0; n];
-    let mut x_new = vec![0.0; n];
-    let stop = 'outer: loop {
-        if tr.target_reached() {
-            break StopReason::TargetReached;
+}
+
+impl Method for Rf<'_> {
+    // Hopsan evaluates the whole start complex before its first test.
+    const STOPS_IN_START: bool = false;
+
+    fn check(&self) -> Result<(), OptError> {
+        check_nonnegative("beta", self.opts.beta)?;
+        check_nonnegative("gamma", self.opts.gamma)?;
+        check_nonnegative("spread_tolerance", self.opts.spread_tolerance)
+    }
+
+    fn draw(&self, size: usize, bounds: &Bounds, uniform: &mut impl FnMut() -> f64) -> Vec<f64> {
+        match self.opts.sampling {
+            Sampling::Uniform => sample_uniform(size, bounds, uniform),
+            Sampling::LatinHypercube => sample_latin_hypercube(size, bounds, uniform),
         }
-        let mut spread = max_normalised_spread(&pop, bounds);
-        if spread < opts.spread_tolerance {
-            break StopReason::SpreadBelowTolerance;
-        }
-        if tr.evaluations() >= opts.max_evaluations {
-            break StopReason::MaxEvaluations;
-        }
-        iterations += 1;
+    }
+
+    fn start<O: Objective + ?Sized>(&mut self, c: &Points<'_, O>) {
+        self.kf = forgetting_constant(self.opts.alpha, self.opts.gamma, c.k);
+        self.centroid = vec![0.0; c.n];
+        self.x_new = vec![0.0; c.n];
+    }
+
+    fn converged<O: Objective + ?Sized>(
+        &mut self,
+        c: &Points<'_, O>,
+        bounds: &Bounds,
+    ) -> Option<StopReason> {
+        self.spread = max_normalised_spread(&c.pop, bounds);
+        (self.spread < self.opts.spread_tolerance).then_some(StopReason::SpreadBelowTolerance)
+    }
+
+    fn iterate<O: Objective + ?Sized>(
+        &mut self,
+        c: &mut Points<'_, O>,
+        bounds: &Bounds,
+        uniform: &mut impl FnMut() -> f64,
+    ) -> Option<StopReason> {
+        let opts = self.opts;
+        let (n, k) = (c.n, c.k);
+        let (lo, hi) = (bounds.lower(), bounds.upper());
+        let (centroid, x_new) = (&mut self.centroid, &mut self.x_new);
         // Forgetting: raise every stored value by (f_max - f_min) K_f.
-        let (fmin, fmax) = f_aged
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
-                (a.min(v), b.max(v))
-            });
-        let raise = (fmax - fmin) * kf;
+        let (fmin, fmax) =
+            c.f.iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+                    (a.min(v), b.max(v))
+                });
+        let raise = (fmax - fmin) * self.kf;
         if raise.is_finite() {
-            for v in &mut f_aged {
+            for v in &mut c.f {
                 *v += raise;
             }
         }
-        let (_, idx_worst) = hopsan_best_and_worst(&f_aged);
+        let (_, idx_worst) = hopsan_best_and_worst(&c.f);
         centroid.fill(0.0);
-        for (i, row) in pop.chunks_exact(n).enumerate() {
+        for (i, row) in c.pop.chunks_exact(n).enumerate() {
             if i != idx_worst {
-                for (c, &v) in centroid.iter_mut().zip(row) {
-                    *c += v;
+                for (m, &v) in centroid.iter_mut().zip(row) {
+                    *m += v;
                 }
             }
         }
-        for c in &mut centroid {
-            *c /= (k - 1) as f64;
+        for m in centroid.iter_mut() {
+            *m /= (k - 1) as f64;
         }
         for j in 0..n {
-            let c = centroid[j];
-            let noise =
-                opts.beta * noise_scale(opts.noise, &pop, bounds, j, spread) * (uniform() - 0.5);
+            let m = centroid[j];
+            let noise = opts.beta
+                * noise_scale(opts.noise, &c.pop, bounds, j, self.spread)
+                * (uniform() - 0.5);
             x_new[j] = clamp1(
-                c + opts.alpha * (c - pop[idx_worst * n + j]) + noise,
+                m + opts.alpha * (m - c.pop[idx_worst * n + j]) + noise,
                 lo[j],
                 hi[j],
             );
         }
-        let v = tr.eval(&x_new);
-        pop[idx_worst * n..(idx_worst + 1) * n].copy_from_slice(&x_new);
-        f_aged[idx_worst] = v;
+        let v = c.tr.eval(x_new);
+        c.replace(idx_worst, x_new, v);
 
-        let mut m = 0usize;
+        let mut retraction = 0usize;
         loop {
-            if tr.target_reached() {
-                break 'outer StopReason::TargetReached;
+            if c.tr.target_reached() {
+                return Some(StopReason::TargetReached);
             }
-            let (idx_best, w) = hopsan_best_and_worst(&f_aged);
+            let (idx_best, w) = hopsan_best_and_worst(&c.f);
             if w != idx_worst {
-                break;
+                return None;
             }
-            spread = max_normalised_spread(&pop, bounds);
-            if spread < opts.spread_tolerance {
-                break 'outer StopReason::SpreadBelowTolerance;
+            self.spread = max_normalised_spread(&c.pop, bounds);
+            if self.spread < opts.spread_tolerance {
+                return Some(StopReason::SpreadBelowTolerance);
             }
-            if tr.evaluations() >= opts.max_evaluations {
-                break 'outer StopReason::MaxEvaluations;
+            if !c.budget_left() {
+                return Some(StopReason::MaxEvaluations);
             }
-            let a1 = 1.0 - (-(m as f64) / 5.0).exp();
+            let a1 = 1.0 - (-(retraction as f64) / 5.0).exp();
             for j in 0..n {
-                let b = pop[idx_best * n + j];
+                let b = c.pop[idx_best * n + j];
                 let noise = opts.beta
-                    * noise_scale(opts.noise, &pop, bounds, j, spread)
-                    * (10.0 / (9.0 + m as f64))
+                    * noise_scale(opts.noise, &c.pop, bounds, j, self.spread)
+                    * (10.0 / (9.0 + retraction as f64))
                     * (uniform() - 0.5);
                 x_new[j] = clamp1(
                     ((1.0 - a1) * centroid[j] + a1 * b + x_new[j]) / 2.0 + noise,
@@ -247,21 +280,17 @@ pub fn complex_rf_with_uniforms(
                     hi[j],
                 );
             }
-            m += 1;
-            let v = tr.eval(&x_new);
-            pop[idx_worst * n..(idx_worst + 1) * n].copy_from_slice(&x_new);
-            f_aged[idx_worst] = v;
+            retraction += 1;
+            let v = c.tr.eval(x_new);
+            c.replace(idx_worst, x_new, v);
         }
-    };
-    Ok(SolverResult {
-        x: tr.best_x.clone(),
-        value: tr.best_value,
-        evaluations: tr.counter.evaluations,
-        iterations,
-        stop,
-        trace: tr.counter.trace,
-        covariance: None,
-    })
+    }
+
+    /// The best point ever evaluated, by its true value (forgetting may have removed it from
+    /// the complex).
+    fn answer<O: Objective + ?Sized>(&self, c: &Points<'_, O>) -> (Vec<f64>, f64) {
+        (c.tr.best_x.clone(), c.tr.best_value)
+    }
 }
 
 fn check_nonnegative(name: &'static str, v: f64) -> Result<(), OptError> {

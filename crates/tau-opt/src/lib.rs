@@ -2,6 +2,7 @@
 
 mod common;
 mod complex;
+mod complex_family;
 mod complex_rf;
 mod counter;
 mod covariance;
