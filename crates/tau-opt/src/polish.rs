@@ -3,6 +3,7 @@
 
 use faer::linalg::solvers::SolveLstsq;
 
+use crate::counter::Counter;
 use crate::error::OptError;
 use crate::lm::{LmOptions, LmResult, levenberg_marquardt};
 use crate::problem::{Bounds, LeastSquares, sum_sq};
@@ -80,11 +81,12 @@ pub fn gauss_newton_polish(
     let mut x = run.x.clone();
     let mut r = vec![0.0; m];
     let mut jac = vec![0.0; m * k];
-    let mut evaluations = 0;
+    // The polish's residual evaluations; no trace (the run gets one entry, the value returned).
+    let mut counter = Counter::new(0, false);
     let mut rising = 0;
     let mut last = run.value;
     for _ in 0..max_steps {
-        evaluations += 1;
+        counter.count(1);
         if p.residuals(&x, &mut r).is_err() {
             break;
         }
@@ -123,7 +125,7 @@ pub fn gauss_newton_polish(
         }
     }
     (run.x, run.value) = best;
-    run.evaluations += evaluations;
+    run.evaluations += counter.evaluations;
     run.trace.push(run.value);
     if moved {
         run.covariance = None;
