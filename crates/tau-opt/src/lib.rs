@@ -14,6 +14,7 @@ mod problem;
 pub mod random;
 mod restarts;
 mod result;
+mod rounds;
 pub mod tall;
 
 pub use common::{Population, Sampling};
@@ -32,4 +33,7 @@ pub use problem::{Bounds, FnObjective, LeastSquares, Objective, SumOfSquares};
 pub use random::{Stream, run_seed, splitmix64};
 pub use restarts::{RestartsResult, RunStats, best_index, par_indexed, restarts, restarts_indexed};
 pub use result::{SolverResult, StopReason, Trace};
+pub use rounds::{
+    GaussNewtonStep, LinearizedProblem, RoundsOptions, RoundsResult, gauss_newton_rounds,
+};
 pub use tall::r_factor;

@@ -29,6 +29,12 @@ pub enum StopReason {
     /// The run could not start: the problem cannot be evaluated at its start point
     /// ([`SolverResult::not_started`]).
     StartNotEvaluable,
+    /// Gauss-Newton rounds: a round that changed nothing moved no parameter by more than the
+    /// step tolerance, in standard deviations ([`gauss_newton_rounds`](crate::gauss_newton_rounds)).
+    StepBelowTolerance,
+    /// Gauss-Newton rounds: the rounds are used up without converging; Levenberg-Marquardt
+    /// finished from the last iterate.
+    MaxRounds,
 }
 
 /// Per-evaluation history: what was evaluated and the best value so far.

@@ -20,8 +20,9 @@
 use std::f64::consts::PI;
 
 use tau_opt::{
-    Bounds, ComplexRfOptions, EvalError, GlobalMethod, HybridOptions, LeastSquares, LmOptions,
-    StopReason, hybrid, levenberg_marquardt, numerical_jacobian,
+    Bounds, ComplexRfOptions, EvalError, GaussNewtonStep, GlobalMethod, HybridOptions,
+    LeastSquares, LinearizedProblem, LmOptions, OptError, RoundsOptions, SolverResult, StopReason,
+    gauss_newton_rounds, hybrid, levenberg_marquardt, numerical_jacobian,
 };
 
 /// One MGH problem: residuals and analytic Jacobian (row-major m x n); n = x.len() and
@@ -1400,4 +1401,211 @@ fn hybrid_reaches_the_osborne_1_minimum_from_a_box() {
     assert!((f - 5.46489e-5).abs() <= 1e-10, "{f:e}");
     assert!(res.local.solution.value <= res.global.best.value);
     assert_eq!(res.local.solution.covariance.as_ref().unwrap().rank, 5);
+}
+
+/// Gauss-Newton rounds ([`gauss_newton_rounds`]) on an MGH problem's own dense linearisation:
+/// the linear fit by the normal equations `N d = -Jᵀ r`, `N = JᵀJ`; the residuals' standard
+/// deviation `σ² = |r|² / (m - n)` at the linearisation, so the parameters' variances are
+/// `σ² (N⁻¹)_jj` and the departure from the linear model is `max_i |r_i - p_i| / σ`; LM
+/// ([`levenberg_marquardt`]) from the estimate where the rounds ask for it. Nothing changes
+/// the problem between rounds.
+struct DenseRounds<'a> {
+    p: &'a Mgh,
+    x: Vec<f64>,
+    r: Vec<f64>,
+    jac: Vec<f64>,
+    /// The residuals the last linear fit predicts at `x`.
+    predicted: Vec<f64>,
+}
+
+impl<'a> DenseRounds<'a> {
+    /// Round 0: linearised at the problem's start, the first Gauss-Newton step taken.
+    fn start(p: &'a Mgh) -> Self {
+        let mut d = DenseRounds {
+            p,
+            x: p.x0.clone(),
+            r: Vec::new(),
+            jac: Vec::new(),
+            predicted: Vec::new(),
+        };
+        d.linearize().unwrap();
+        d.advance(false).unwrap();
+        d
+    }
+
+    fn sigma2(&self) -> f64 {
+        self.r.iter().map(|v| v * v).sum::<f64>() / (self.p.m - self.x.len()) as f64
+    }
+
+    /// `(x + d, r + J d, N⁻¹)` of the linear fit at the linearisation; `None` when N is
+    /// singular (Gauss-Jordan with partial pivoting).
+    fn fit(&self) -> Option<(Vec<f64>, Vec<f64>, Vec<f64>)> {
+        let (m, n) = (self.p.m, self.x.len());
+        let j = |i: usize, c: usize| self.jac[i * n + c];
+        let mut a = vec![0.0; n * n];
+        let mut inv = vec![0.0; n * n];
+        for r in 0..n {
+            for c in 0..n {
+                a[r * n + c] = (0..m).map(|i| j(i, r) * j(i, c)).sum();
+            }
+            inv[r * n + r] = 1.0;
+        }
+        for col in 0..n {
+            let piv =
+                (col..n).max_by(|&u, &v| a[u * n + col].abs().total_cmp(&a[v * n + col].abs()))?;
+            let pv = a[piv * n + col];
+            if !(pv.abs() > 0.0 && pv.is_finite()) {
+                return None;
+            }
+            for c in 0..n {
+                a.swap(col * n + c, piv * n + c);
+                inv.swap(col * n + c, piv * n + c);
+            }
+            for c in 0..n {
+                a[col * n + c] /= pv;
+                inv[col * n + c] /= pv;
+            }
+            for r in (0..n).filter(|&r| r != col) {
+                let f = a[r * n + col];
+                for c in 0..n {
+                    a[r * n + c] -= f * a[col * n + c];
+                    inv[r * n + c] -= f * inv[col * n + c];
+                }
+            }
+        }
+        let g: Vec<f64> = (0..n)
+            .map(|c| (0..m).map(|i| j(i, c) * self.r[i]).sum())
+            .collect();
+        let d: Vec<f64> = (0..n)
+            .map(|r| -(0..n).map(|c| inv[r * n + c] * g[c]).sum::<f64>())
+            .collect();
+        let x = self.x.iter().zip(&d).map(|(a, b)| a + b).collect();
+        let p = (0..m)
+            .map(|i| self.r[i] + (0..n).map(|c| j(i, c) * d[c]).sum::<f64>())
+            .collect();
+        Some((x, p, inv))
+    }
+}
+
+impl LinearizedProblem for DenseRounds<'_> {
+    type Error = OptError;
+    fn linearize(&mut self) -> Result<(), OptError> {
+        let (m, n) = (self.p.m, self.x.len());
+        self.r = vec![0.0; m];
+        self.jac = vec![0.0; m * n];
+        self.p
+            .residuals(&self.x, &mut self.r)
+            .map_err(|source| OptError::StartNotEvaluable { source })?;
+        self.p.jacobian(&self.x, &mut self.jac).unwrap().unwrap();
+        Ok(())
+    }
+    fn departure(&self) -> f64 {
+        let sigma = self.sigma2().sqrt();
+        self.r
+            .iter()
+            .zip(&self.predicted)
+            .map(|(r, p)| (r - p).abs() / sigma)
+            .fold(0.0, f64::max)
+    }
+    fn gauss_newton_step(&self) -> Option<GaussNewtonStep> {
+        let (to, _, inv) = self.fit()?;
+        let n = self.x.len();
+        let s2 = self.sigma2();
+        Some(GaussNewtonStep {
+            from: self.x.clone(),
+            to,
+            variance: (0..n).map(|c| s2 * inv[c * n + c]).collect(),
+        })
+    }
+    fn adjust(&mut self, _round: usize) -> Result<bool, OptError> {
+        Ok(false)
+    }
+    fn accept(&mut self) -> Result<(), OptError> {
+        Ok(())
+    }
+    fn advance(&mut self, _changed: bool) -> Result<(), OptError> {
+        match self.fit() {
+            Some((x, p, _)) => (self.x, self.predicted) = (x, p),
+            None => self.predicted = self.r.clone(),
+        }
+        Ok(())
+    }
+    fn polish(&mut self) -> Result<SolverResult, OptError> {
+        let opts = LmOptions {
+            max_evaluations: 20_000,
+            ..LmOptions::default()
+        };
+        let run = levenberg_marquardt(self.p, &self.x, None, &opts)?.solution;
+        self.x.clone_from(&run.x);
+        Ok(run)
+    }
+}
+
+/// `sum r_i(x)^2`.
+fn value_at(p: &Mgh, x: &[f64]) -> f64 {
+    let mut r = vec![0.0; p.m];
+    p.residuals(x, &mut r).unwrap();
+    r.iter().map(|v| v * v).sum()
+}
+
+#[test]
+fn gauss_newton_rounds_on_a_linear_problem_stop_after_one_round() {
+    // 32, linear full rank: the residuals are linear, so the caller's first step goes to the
+    // closed-form minimiser x = -1 (f = m - n = 5); round 1 linearises there once, the
+    // residuals are those predicted (departure at rounding level), the next step is at
+    // rounding level: the estimate stands, without LM.
+    let p = problems().into_iter().find(|p| p.number == 32).unwrap();
+    let mut d = DenseRounds::start(&p);
+    let r = gauss_newton_rounds(&mut d, &RoundsOptions::default()).unwrap();
+    assert_eq!(r.stop, StopReason::StepBelowTolerance);
+    assert_eq!((r.rounds, r.linearizations, r.polishes), (1, 1, 0));
+    assert_eq!((r.evaluations, r.iterations, r.polish_stop), (0, 0, None));
+    assert!(r.trace.is_empty());
+    for v in &d.x {
+        assert!((v + 1.0).abs() < 1e-12, "{:?}", d.x);
+    }
+    assert_eq!(matched(&p, value_at(&p, &d.x)), Some(5.0));
+}
+
+#[test]
+fn gauss_newton_rounds_reach_the_published_minima() {
+    // The problems with a residual at the minimum (the rounds measure steps in standard
+    // deviations of the residuals, sigma^2 = |r|^2 / (m - n)) where the rounds end on their
+    // step test. From the standard start Gaussian converges by Gauss-Newton alone; on the others
+    // the first step leaves the linear model, LM goes on from there and the next round
+    // stands. Left out: 6 (the first step overflows the exponentials), 11 and 18 (the rounds
+    // are used up; LM then finishes), 15 (LM from where the first step lands converges to a
+    // local minimum that is not one of the paper's, f = 4.23675e-4, where the step test rightly
+    // stands), 33 and 34 (rank-deficient: no Gauss-Newton step), the zero-residual ones.
+    let chosen = [8, 9, 10, 16, 17, 19, 20, 23, 24];
+    let mut report = Vec::new();
+    let mut failures = Vec::new();
+    for p in problems()
+        .into_iter()
+        .filter(|p| chosen.contains(&p.number))
+    {
+        let mut d = DenseRounds::start(&p);
+        let r = gauss_newton_rounds(&mut d, &RoundsOptions::default()).unwrap();
+        let f = value_at(&p, &d.x);
+        report.push(format!(
+            "{:>2} {:<40} f = {f:<24e} {:?}, {} rounds, {} linearisations, {} LM runs, {} evaluations",
+            p.number, p.name, r.stop, r.rounds, r.linearizations, r.polishes, r.evaluations
+        ));
+        let expected = EXPECTED_MINIMUM.iter().find(|(name, _)| *name == p.name);
+        let ok = match (matched(&p, f), expected) {
+            (Some(got), Some(&(_, want))) => got == want,
+            (hit, _) => hit.is_some(),
+        };
+        // One round (two linearisations around one LM run) where the first step left the
+        // linear model; Gaussian's step from its start stays in it.
+        let counts = if p.number == 9 { (1, 1, 0) } else { (1, 2, 1) };
+        if !ok
+            || r.stop != StopReason::StepBelowTolerance
+            || (r.rounds, r.linearizations, r.polishes) != counts
+        {
+            failures.push(p.name);
+        }
+    }
+    println!("{}", report.join("\n"));
+    assert!(failures.is_empty(), "{failures:?}\n{}", report.join("\n"));
 }
