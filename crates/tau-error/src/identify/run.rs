@@ -1,7 +1,9 @@
 //! The identification's steps in order (see the module docs of [`super`]): rank at nominal,
 //! the first fit, then on the model linearised at the estimate ([`super::linear`]) the noise
 //! estimate, the prior and the base set, the outlier rounds; Gauss-Newton rounds (re-linearised,
-//! LM where the linear model does not hold) until the estimate stands; the statistics.
+//! LM where the linear model does not hold) until the estimate stands, driven by
+//! [`tau_opt::gauss_newton_rounds`] with the noise and outlier rounds between ([`Rounds`]); the
+//! statistics.
 
 use super::linear::{LinearFit, Linearization, Spec};
 use super::noise::{self, ENCODER_TO_TRACKER, NoiseEstimate, NoiseSource, Sensitivities};
@@ -11,14 +13,18 @@ use super::robust::{self, ALPHA, GrossMeasurement, MAX_OUTLIER_SHARE, OutlierAct
 use super::solve::{Solved, solve};
 use super::{
     Calibration, FixedParameter, IdentifyError, IdentifyOptions, MAX_RANK_ROUNDS,
-    ParameterEstimate, SolverKind, check_options, convention, minimum, rank, stats, summary,
+    ParameterEstimate, SolverKind, SolverStats, check_options, convention, minimum, rank, stats,
+    summary,
 };
 use crate::measurement::Measurement;
 use crate::model::{ErrorModel, ErrorModelKind};
 use crate::simulate::Noise;
 use nalgebra::DMatrix;
 use tau_kin::{Mat3, Vec3};
-use tau_opt::{Bounds, LmOptions, StopReason};
+use tau_opt::{
+    Bounds, GaussNewtonStep, LinearizedProblem, RoundsOptions, SolverResult, StopReason,
+    gauss_newton_rounds,
+};
 
 /// The tracker's standard deviation the estimation starts from, metres (any scale does: the
 /// first fit has no prior and does not depend on it).
@@ -33,18 +39,20 @@ fn weighted_rss(rs: &[Vec3], ws: &[Mat3]) -> f64 {
 /// estimable, and their redundancies.
 type VceRound = ([f64; 2], bool, [f64; 2]);
 
-/// Linearisations at most: the first estimate's, and one more where the polished estimate
-/// leaves the linear model (see [`linear`](super::linear)).
+/// Linearisations at most, besides those after an LM polish: the first estimate's, and one
+/// per Gauss-Newton round (see [`linear`](super::linear)).
 const MAX_LINEARIZATIONS: usize = 6;
 
-/// How far the residuals at a linear estimate may differ from the linear model's, in whitened
-/// units (standard deviations of the noise), for the estimate to stand as the next
-/// Gauss-Newton iterate; beyond it LM polishes from it.
-const LINEAR_TOLERANCE: f64 = 0.1;
-
-/// The largest step of a converged Gauss-Newton round, in standard deviations of each
-/// parameter.
-const STEP_TOLERANCE: f64 = 1e-3;
+/// The Gauss-Newton rounds after the first linearisation's ([`tau_opt::gauss_newton_rounds`]):
+/// `MAX_LINEARIZATIONS - 1` of them; LM where the residuals at a linear estimate differ from
+/// the linear model's by more than 0.1 in whitened units (standard deviations of the noise);
+/// converged when a round that changed nothing moves no parameter by more than 1e-3 of its
+/// standard deviation.
+const ROUNDS: RoundsOptions = RoundsOptions {
+    max_rounds: MAX_LINEARIZATIONS - 1,
+    linear_tolerance: 0.1,
+    step_tolerance: 1e-3,
+};
 
 /// The identification in progress.
 struct State<'a> {
@@ -64,7 +72,8 @@ struct State<'a> {
     /// Whether the rounds move the estimate (false for the Complex method, whose estimate
     /// does not depend on the weights).
     step: bool,
-    solved: Solved,
+    /// The first fit's statistics, with the counts of the LM polishes added after the rounds.
+    stats: SolverStats,
 }
 
 impl State<'_> {
@@ -125,8 +134,10 @@ impl State<'_> {
         Some(fit)
     }
 
-    /// LM from the current estimate within `budget` evaluations (and the options' budget).
-    fn refit_within(&mut self, budget: usize) -> Result<(), IdentifyError> {
+    /// One LM run (the options' LM, restarted from its end, then the Gauss-Newton polish:
+    /// [`solve`]) from the current estimate, whose end is the estimate with its residuals and
+    /// Jacobian; the run, for the rounds to count.
+    fn refit(&mut self) -> Result<SolverResult, IdentifyError> {
         // LM holds its own Jacobian: the linearisation's is not needed beside it.
         self.lin.release();
         self.problem.base = self.x.clone();
@@ -136,21 +147,12 @@ impl State<'_> {
             &IdentifyOptions {
                 solver: SolverKind::Lm,
                 restarts: 1,
-                lm: LmOptions {
-                    max_evaluations: self.opts.lm.max_evaluations.min(budget),
-                    ..self.opts.lm.clone()
-                },
                 ..self.opts.clone()
             },
         )?;
-        let st = &mut self.solved.stats;
-        st.evaluations += polish.stats.evaluations;
-        st.iterations += polish.stats.iterations;
-        st.stop = polish.stats.stop;
-        st.trace.extend_from_slice(&polish.stats.trace);
-        self.solved.xf = polish.xf;
-        self.x = self.problem.full(&self.solved.xf);
-        self.evaluate()
+        self.x = self.problem.full(&polish.xf);
+        self.evaluate()?;
+        Ok(polish.best)
     }
 
     /// One round of variance components at the linear fit of the current weights, and the
@@ -290,6 +292,105 @@ fn outlier_rounds(
         }
     }
     Ok(changed)
+}
+
+/// The Gauss-Newton rounds after the first linearisation, as [`tau_opt::gauss_newton_rounds`]
+/// drives them: the state's linearisation, linear fits and LM polish, and between the step and
+/// the convergence test of each round the calibration's own rounds (the noise re-estimated,
+/// the outlier test once more in round 1, flagged poses out of both and back in after).
+struct Rounds<'s, 'a> {
+    s: &'s mut State<'a>,
+    vce: &'s mut VceLog,
+    found: &'s mut Found,
+    /// The residuals the linear model predicts at the estimate (the last linear fit's).
+    predicted: Vec<Vec3>,
+    /// Gross measurements are removed (not flagged).
+    remove: bool,
+    /// Gross measurements found at most.
+    most: usize,
+    /// The noise is estimated (and the estimate moves with the weights).
+    estimating_lm: bool,
+    /// The outlier test is on.
+    outliers: bool,
+}
+
+impl LinearizedProblem for Rounds<'_, '_> {
+    type Error = IdentifyError;
+
+    fn linearize(&mut self) -> Result<(), IdentifyError> {
+        self.s.linearize()
+    }
+
+    /// `max_i |W_i (r_i - p_i)|`: whitened, so in standard deviations of the noise.
+    fn departure(&self) -> f64 {
+        let s = &*self.s;
+        s.rs.iter()
+            .zip(&self.predicted)
+            .zip(&s.problem.weights)
+            .map(|((r, p), w)| (w * (r - p)).norm())
+            .fold(0.0, f64::max)
+    }
+
+    /// Gauss-Newton at the estimate, with the weights and measurements it was found with,
+    /// over the free parameters, their variances `(N^-1)_jj` (whitened residuals). The
+    /// residuals alone cannot tell convergence, as the weakest directions hardly change them.
+    fn gauss_newton_step(&self) -> Option<GaussNewtonStep> {
+        let s = &*self.s;
+        let f = s.fit()?;
+        let free = &s.problem.free;
+        Some(GaussNewtonStep {
+            from: free.iter().map(|&j| s.lin.x[j]).collect(),
+            to: free.iter().map(|&j| f.x[j]).collect(),
+            variance: (0..free.len()).map(|c| f.ninv[(c, c)]).collect(),
+        })
+    }
+
+    fn adjust(&mut self, round: usize) -> Result<bool, IdentifyError> {
+        let s = &mut *self.s;
+        if !self.remove && !self.found.is_empty() {
+            // The flagged poses leave the fit again for this round's noise and tests.
+            for f in self.found.iter() {
+                s.active[f.0] = false;
+            }
+            s.reweight()?;
+        }
+        let mut changed = false;
+        if self.estimating_lm {
+            changed |= self.vce.run(s, noise::VCE_ROUNDS, false)?;
+        }
+        // The outlier test once more at the first re-linearised estimate; after that the
+        // set stands (a pose at the test's boundary would otherwise flip from round to
+        // round).
+        if self.outliers && round == 1 {
+            changed |= outlier_rounds(s, self.found, self.most)?;
+        }
+        if !self.remove && !self.found.is_empty() {
+            s.active = vec![true; s.active.len()];
+            s.reweight()?;
+        }
+        Ok(changed)
+    }
+
+    /// The estimate stands, with its residuals and Jacobian.
+    fn accept(&mut self) -> Result<(), IdentifyError> {
+        self.s.x.clone_from(&self.s.lin.x);
+        self.s.evaluate()
+    }
+
+    /// The noise converged again where the round changed the problem, then the linear
+    /// estimate is the next Gauss-Newton iterate, linearised again next round.
+    fn advance(&mut self, changed: bool) -> Result<(), IdentifyError> {
+        if changed && self.estimating_lm {
+            self.vce.run(self.s, noise::VCE_ROUNDS, false)?;
+        }
+        self.s.settle();
+        self.predicted = self.s.rs.clone();
+        Ok(())
+    }
+
+    fn polish(&mut self) -> Result<SolverResult, IdentifyError> {
+        self.s.refit()
+    }
 }
 
 /// Measurements above which LM's first fit from nominal runs on an evenly spaced subset of
@@ -445,7 +546,7 @@ pub fn identify(
         jac: DMatrix::zeros(0, 0),
         lin,
         step: !complex,
-        solved,
+        stats: solved.stats,
     };
     let mut vce = VceLog::default();
     let estimating_lm = estimating && !complex;
@@ -493,7 +594,7 @@ pub fn identify(
         s.problem.free = base.free.clone();
         s.settle();
     }
-    s.solved.stats.rank_rounds = rounds;
+    s.stats.rank_rounds = rounds;
     // The noise, then gross measurements (see `robust`), on the linear model; the estimate
     // polished by LM, and the rounds repeated at the polished estimate while it leaves the
     // linear model.
@@ -503,98 +604,51 @@ pub fn identify(
     let most = ((MAX_OUTLIER_SHARE * mcount as f64) as usize).min(mcount.saturating_sub(k / 3 + 2));
     let remove = opts.outliers == OutlierAction::Remove && !complex;
     let mut rms_all = None;
-    // The linear model's residuals at the estimate, when it is a linear fit's; whether the
-    // rounds converged.
-    let mut predicted: Option<Vec<Vec3>> = None;
-    let mut converged = complex;
-    for round in 0..MAX_LINEARIZATIONS {
-        if round > 0 {
-            s.linearize()?;
-            // A linear estimate whose residuals left the linear model: LM from it.
-            if let Some(p) = predicted.take() {
-                let departure =
-                    s.rs.iter()
-                        .zip(&p)
-                        .zip(&s.problem.weights)
-                        .map(|((r, p), w)| (w * (r - p)).norm())
-                        .fold(0.0, f64::max);
-                if departure > LINEAR_TOLERANCE {
-                    s.refit_within(usize::MAX)?;
-                    s.linearize()?;
-                }
-            }
-            // Gauss-Newton at the estimate, with the weights and measurements it was found
-            // with: converged when the linear fit hardly moves from it, in units of each
-            // parameter's standard deviation (the residuals alone cannot tell, as the weakest
-            // directions hardly change them).
-            let step = s.fit().map_or(f64::INFINITY, |f| {
-                s.problem
-                    .free
-                    .iter()
-                    .enumerate()
-                    .map(|(c, &j)| (f.x[j] - s.lin.x[j]).abs() / f.ninv[(c, c)].sqrt())
-                    .fold(0.0, f64::max)
-            });
-            if !remove && !found.is_empty() {
-                // The flagged poses leave the fit again for this round's noise and tests.
-                for f in &found {
-                    s.active[f.0] = false;
-                }
-                s.reweight()?;
-            }
-            let mut changed = false;
-            if estimating_lm {
-                changed |= vce.run(&mut s, noise::VCE_ROUNDS, false)?;
-            }
-            // The outlier test once more at the first re-linearised estimate; after that the
-            // set stands (a pose at the test's boundary would otherwise flip from round to
-            // round).
-            if opts.outliers != OutlierAction::Off && round == 1 {
-                changed |= outlier_rounds(&mut s, &mut found, most)?;
-            }
-            if !remove && !found.is_empty() {
-                s.active = vec![true; mcount];
-                s.reweight()?;
-            }
-            if !changed && step <= STEP_TOLERANCE {
-                // The estimate stands, with its residuals and Jacobian.
-                s.x.clone_from(&s.lin.x);
-                s.evaluate()?;
-                converged = true;
-                break;
-            }
-            if changed && estimating_lm {
-                vce.run(&mut s, noise::VCE_ROUNDS, false)?;
-            }
-        } else {
-            if estimating_lm {
-                vce.run(&mut s, noise::VCE_ROUNDS, false)?;
-            }
-            if opts.outliers != OutlierAction::Off {
-                rms_all = Some(summary(&s.rs).0);
-                let changed = outlier_rounds(&mut s, &mut found, most)?;
-                // The noise was first estimated with the gross shots in, and each removal is
-                // followed by one round only: converge it on the measurements kept.
-                if changed && estimating_lm {
-                    vce.run(&mut s, noise::VCE_ROUNDS, false)?;
-                }
-            }
-            // Flagged, not removed: back into the fit, with the noise of the others.
-            if !remove && !found.is_empty() {
-                s.active = vec![true; mcount];
-                s.reweight()?;
-            }
-        }
-        s.settle();
-        if complex {
-            s.evaluate()?;
-            break;
-        }
-        // The linear estimate is the next Gauss-Newton iterate, linearised again next round.
-        predicted = Some(s.rs.clone());
+    // Round 0, at the first fit's linearisation: the noise, then the gross measurements.
+    if estimating_lm {
+        vce.run(&mut s, noise::VCE_ROUNDS, false)?;
     }
-    if !converged {
-        s.refit_within(usize::MAX)?;
+    if opts.outliers != OutlierAction::Off {
+        rms_all = Some(summary(&s.rs).0);
+        let changed = outlier_rounds(&mut s, &mut found, most)?;
+        // The noise was first estimated with the gross shots in, and each removal is
+        // followed by one round only: converge it on the measurements kept.
+        if changed && estimating_lm {
+            vce.run(&mut s, noise::VCE_ROUNDS, false)?;
+        }
+    }
+    // Flagged, not removed: back into the fit, with the noise of the others.
+    if !remove && !found.is_empty() {
+        s.active = vec![true; mcount];
+        s.reweight()?;
+    }
+    s.settle();
+    if complex {
+        // The Complex method's estimate does not depend on the weights: it stands.
+        s.evaluate()?;
+    } else {
+        // The linear estimate is the first Gauss-Newton iterate; the rounds go on from it.
+        let predicted = s.rs.clone();
+        let mut gn = Rounds {
+            s: &mut s,
+            vce: &mut vce,
+            found: &mut found,
+            predicted,
+            remove,
+            most,
+            estimating_lm,
+            outliers: opts.outliers != OutlierAction::Off,
+        };
+        let r = gauss_newton_rounds(&mut gn, &ROUNDS)?;
+        // The LM polishes' work is the solver's: their evaluations, iterations and traces
+        // added to the first fit's, the last one's stop reason.
+        let st = &mut s.stats;
+        st.evaluations += r.evaluations;
+        st.iterations += r.iterations;
+        if let Some(stop) = r.polish_stop {
+            st.stop = stop;
+        }
+        st.trace.extend_from_slice(&r.trace.evaluated);
     }
     if !found.is_empty() {
         rms_with_outliers = rms_all;
@@ -808,7 +862,7 @@ fn finish(
     };
     let (source, vinfo, rounds) = info.noise;
     let noise_estimate = noise_report(&s, source, vinfo, rounds);
-    let mut solver_stats = s.solved.stats.clone();
+    let mut solver_stats = s.stats.clone();
     solver_stats.value = stats_value;
     Ok(Calibration {
         error_model: model.kind(),

@@ -9,10 +9,12 @@ use tau_opt::{
     gauss_newton_polish, hybrid, lm_restarted, restarts, restarts_indexed,
 };
 
-/// The solver's answer: the free parameters and its statistics.
+/// The solver's answer: the free parameters, its statistics and the best run as tau-opt
+/// reports it.
 pub(super) struct Solved {
     pub xf: Vec<f64>,
     pub stats: SolverStats,
+    pub best: SolverResult,
 }
 
 /// LM runs from the end of the previous one at most ([`lm_restarted`]): enough for the
@@ -115,9 +117,11 @@ pub(super) fn solve(
             ("weighted sum of squares", h.combined())
         }
     };
+    let stats = solver_stats(opts.solver, objective, &r);
     Ok(Solved {
         xf: r.best.x.clone(),
-        stats: solver_stats(opts.solver, objective, &r),
+        stats,
+        best: r.best,
     })
 }
 
