@@ -42,7 +42,7 @@
 //!    estimate (the `linear` module): one pass of the kinematics, then linear fits only.
 //!    Gauss-Newton rounds re-linearise (LM where the residuals leave the linear model by a
 //!    tenth of the noise) until a round moves no parameter by more than 1e-3 of its standard
-//!    deviation. Above 10,000 measurements LM's first fit from nominal runs on an evenly
+//!    deviation ([`tau_opt::gauss_newton_rounds`] runs them). Above 10,000 measurements LM's first fit from nominal runs on an evenly
 //!    spaced subset of 10,000 of them; the rounds take it to the optimum of all.
 //! 7. At the estimate: residuals, covariance (the posterior's with the prior), correlation,
 //!    singular values and condition number ([`stats`]), over the measurements used.
