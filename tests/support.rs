@@ -4,6 +4,8 @@
 //! (the `tau-cli` package has integration tests, so its binary is built before any test runs),
 //! and it is found next to the test executable's folder.
 
+pub mod reference;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::sync::OnceLock;
