@@ -1,0 +1,10 @@
+#![doc = include_str!("../README.md")]
+
+mod error;
+mod gcode;
+mod number;
+mod program;
+
+pub use error::{ProgramError, Refusal};
+pub use gcode::{GcodeOptions, rewrite_gcode};
+pub use program::{Compensate, LengthUnit, OnUnreachable, Output, Skipped, Summary, Target};

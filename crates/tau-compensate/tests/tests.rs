@@ -1,0 +1,5 @@
+//! The integration tests of tau-compensate, one binary with a module per area.
+
+mod common;
+mod gcode;
+mod gcode_props;
