@@ -19,6 +19,30 @@ pub enum ProgramError {
         /// Why.
         refusal: Refusal,
     },
+    /// A CSV field that cannot be read.
+    #[error("{name}:{line}: column `{column}`: \"{value}\" {problem}")]
+    Field {
+        /// The input's name.
+        name: String,
+        /// The line the record starts on (1-based).
+        line: u64,
+        /// The column's name.
+        column: String,
+        /// The field as written (without its quotes).
+        value: String,
+        /// What is wrong with it, as the rest of a sentence.
+        problem: String,
+    },
+    /// A CSV record or header that cannot be read.
+    #[error("{name}:{line}: {message}")]
+    Record {
+        /// The input's name.
+        name: String,
+        /// The line (1-based).
+        line: u64,
+        /// What is wrong.
+        message: String,
+    },
     /// The map refused a target under [`OnUnreachable::Stop`](crate::OnUnreachable::Stop).
     #[error("{name}:{line}: `{text}`: target {} m cannot be compensated: {reason}", fmt_point(*.target))]
     Unreachable {

@@ -1,5 +1,6 @@
 //! The integration tests of tau-compensate, one binary with a module per area.
 
 mod common;
+mod csv_program;
 mod gcode;
 mod gcode_props;

@@ -1,6 +1,8 @@
 //! What the test modules share: the identity map and the rewriters on strings.
 
-use tau_compensate::{GcodeOptions, ProgramError, Summary, Target, rewrite_gcode};
+use tau_compensate::{
+    CsvOptions, GcodeOptions, ProgramError, Summary, Target, rewrite_csv, rewrite_gcode,
+};
 
 /// The identity map.
 pub fn identity(t: &Target) -> Result<[f64; 3], String> {
@@ -18,6 +20,16 @@ where
 {
     let mut out = Vec::new();
     let summary = rewrite_gcode(program.as_bytes(), &mut out, options, f)?;
+    Ok((String::from_utf8(out).unwrap(), summary))
+}
+
+/// `rewrite_csv` on a string.
+pub fn csv<F>(program: &str, options: &CsvOptions, f: F) -> Result<(String, Summary), ProgramError>
+where
+    F: FnMut(&Target) -> Result<[f64; 3], String>,
+{
+    let mut out = Vec::new();
+    let summary = rewrite_csv(program.as_bytes(), &mut out, options, f)?;
     Ok((String::from_utf8(out).unwrap(), summary))
 }
 
