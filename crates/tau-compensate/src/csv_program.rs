@@ -52,7 +52,7 @@ const CARTS: [&str; 3] = ["q1", "q2", "q3"];
 /// renamed `q1, q2, q3`); every other byte is kept.
 ///
 /// On an error, `output` holds the rows before it: write to a file that is discarded on error
-/// for "write nothing".
+/// ([`rewrite_csv_file`](crate::rewrite_csv_file) does) for "write nothing".
 pub fn rewrite_csv<R: BufRead, W: Write, C: Compensate>(
     input: R,
     output: W,

@@ -2,6 +2,7 @@
 //! with it.
 
 use crate::program::fmt_point;
+use std::path::PathBuf;
 
 /// Why a G-code or CSV program cannot be rewritten.
 #[derive(Debug, thiserror::Error)]
@@ -87,6 +88,22 @@ pub enum ProgramError {
         name: String,
         /// Why.
         source: std::io::Error,
+    },
+    /// The output's folder does not exist.
+    #[error("cannot write {}: folder {} does not exist", .path.display(), .folder.display())]
+    NoFolder {
+        /// The output file.
+        path: PathBuf,
+        /// Its folder.
+        folder: PathBuf,
+    },
+    /// The output would replace the input.
+    #[error("{} is the input and the output: write the rewritten program to another file", .output.display())]
+    SameFile {
+        /// The input file.
+        input: PathBuf,
+        /// The output file.
+        output: PathBuf,
     },
 }
 

@@ -85,7 +85,7 @@ impl GcodeOptions {
 /// `command(t)`, in the target's unit and precision; every other byte is kept.
 ///
 /// On an error, `output` holds the lines before it: write to a file that is discarded on
-/// error for "write nothing".
+/// error ([`rewrite_gcode_file`](crate::rewrite_gcode_file) does) for "write nothing".
 pub fn rewrite_gcode<R: BufRead, W: Write, C: Compensate>(
     mut input: R,
     output: W,

@@ -2,11 +2,13 @@
 
 mod csv_program;
 mod error;
+mod files;
 mod gcode;
 mod number;
 mod program;
 
 pub use csv_program::{CsvOptions, rewrite_csv};
 pub use error::{ProgramError, Refusal};
+pub use files::{rewrite_csv_file, rewrite_gcode_file};
 pub use gcode::{GcodeOptions, rewrite_gcode};
 pub use program::{Compensate, LengthUnit, OnUnreachable, Output, Skipped, Summary, Target};

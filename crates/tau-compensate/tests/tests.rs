@@ -2,5 +2,6 @@
 
 mod common;
 mod csv_program;
+mod files;
 mod gcode;
 mod gcode_props;
