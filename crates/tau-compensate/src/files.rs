@@ -1,4 +1,4 @@
-//! Programs read from and written to files. Every output is written atomically (a
+//! Programs and tables read from and written to files. Every output is written atomically (a
 //! temporary file in the output's folder, renamed over the output once it is whole), so an
 //! error leaves no file and no half-written one; a new output gets the permissions an ordinary
 //! write gives it, a replaced one keeps its own. No function replaces its input.
@@ -6,7 +6,8 @@
 use crate::csv_program::{CsvOptions, rewrite_csv};
 use crate::error::ProgramError;
 use crate::gcode::{GcodeOptions, rewrite_gcode};
-use crate::program::{Compensate, Summary};
+use crate::program::{Compensate, LengthUnit, Summary};
+use crate::table::{Table, TableError};
 use std::fs::{File, OpenOptions};
 use std::io::BufReader;
 use std::path::{Path, PathBuf};
@@ -178,4 +179,64 @@ pub fn rewrite_csv_file<C: Compensate>(
         |w| rewrite_csv(reader, w, &options, compensate).map_err(named(output)),
         program_failure(output),
     )
+}
+
+/// The error of a failed atomic write of a table to `path`.
+fn table_failure(path: &Path) -> impl Fn(Failure) -> TableError + '_ {
+    move |f| match f {
+        Failure::NoFolder(folder) => TableError::NoFolder {
+            path: path.to_path_buf(),
+            folder,
+        },
+        Failure::Io(source) => TableError::Write {
+            name: path.display().to_string(),
+            source,
+        },
+    }
+}
+
+impl Table {
+    /// [`Table::write_csv`] to file `path`, atomically.
+    pub fn write_csv_file(&self, path: &Path, unit: LengthUnit) -> Result<(), TableError> {
+        write_atomic(
+            path,
+            |w| {
+                self.write_csv(w, unit)
+                    .map_err(|e| table_failure(path)(Failure::Io(e)))
+            },
+            table_failure(path),
+        )
+    }
+
+    /// [`Table::write_json`] to file `path`, atomically.
+    pub fn write_json_file(&self, path: &Path, unit: LengthUnit) -> Result<(), TableError> {
+        write_atomic(
+            path,
+            |w| {
+                self.write_json(w, unit)
+                    .map_err(|e| table_failure(path)(Failure::Io(e)))
+            },
+            table_failure(path),
+        )
+    }
+
+    /// [`Table::read_csv`] from file `path`.
+    pub fn read_csv_file(path: &Path) -> Result<Table, TableError> {
+        let name = path.display().to_string();
+        let file = File::open(path).map_err(|source| TableError::Read {
+            name: name.clone(),
+            source,
+        })?;
+        Table::read_csv(BufReader::new(file), &name)
+    }
+
+    /// [`Table::read_json`] from file `path`.
+    pub fn read_json_file(path: &Path) -> Result<Table, TableError> {
+        let name = path.display().to_string();
+        let file = File::open(path).map_err(|source| TableError::Read {
+            name: name.clone(),
+            source,
+        })?;
+        Table::read_json(BufReader::new(file), &name)
+    }
 }

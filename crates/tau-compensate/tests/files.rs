@@ -3,8 +3,8 @@
 use crate::common::identity;
 use std::path::Path;
 use tau_compensate::{
-    CsvOptions, GcodeOptions, OnUnreachable, ProgramError, Target, rewrite_csv_file,
-    rewrite_gcode_file,
+    CsvOptions, GcodeOptions, Grid, LengthUnit, OnUnreachable, ProgramError, Table, Target,
+    rewrite_csv_file, rewrite_gcode_file,
 };
 
 fn names(dir: &Path) -> Vec<String> {
@@ -98,6 +98,24 @@ fn missing_files_and_folders_are_named() {
             d.path().join("no").display()
         )
     );
+}
+
+#[test]
+fn table_files_are_written_whole_and_read_back() {
+    let d = tempfile::tempdir().unwrap();
+    let grid = Grid::new([0.0; 3], [0.5; 3], [2, 3, 2]).unwrap();
+    let table = Table::build(grid, "machine", "abc", |p: [f64; 3]| {
+        Ok([p[0] + 1e-4 * p[1], p[1], p[2] - 2e-5])
+    })
+    .unwrap();
+    let (csv, json) = (d.path().join("t.csv"), d.path().join("t.json"));
+    table.write_csv_file(&csv, LengthUnit::Metre).unwrap();
+    table.write_json_file(&json, LengthUnit::Metre).unwrap();
+    assert_eq!(Table::read_csv_file(&csv).unwrap(), table);
+    assert_eq!(Table::read_json_file(&json).unwrap(), table);
+    assert_eq!(names(d.path()), ["t.csv", "t.json"]);
+    let e = Table::read_csv_file(&d.path().join("none.csv")).unwrap_err();
+    assert!(e.to_string().starts_with("cannot read "), "{e}");
 }
 
 #[cfg(unix)]

@@ -5,3 +5,5 @@ mod csv_program;
 mod files;
 mod gcode;
 mod gcode_props;
+mod table;
+mod table_files;
