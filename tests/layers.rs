@@ -32,6 +32,11 @@ fn dependencies_point_down_the_layers() {
     assert_eq!(tau_dependencies("crates/tau-kin"), Vec::<String>::new());
     assert_eq!(tau_dependencies("crates/tau-opt"), Vec::<String>::new());
     assert_eq!(tau_dependencies("crates/tau-report"), Vec::<String>::new());
+    // The compensation crate takes the kinematics as the caller's closure.
+    assert_eq!(
+        tau_dependencies("crates/tau-compensate"),
+        Vec::<String>::new()
+    );
     assert_eq!(tau_dependencies("crates/tau-error"), ["tau-kin", "tau-opt"]);
     let cli = tau_dependencies("crates/tau-cli");
     for d in ["tau-error", "tau-kin", "tau-opt", "tau-report"] {
