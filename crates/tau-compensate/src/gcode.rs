@@ -528,8 +528,7 @@ impl<'a> State<'a> {
             out.extend_from_slice(&body[pos..w.letter_at]);
             out.push(self.letter(a, body[w.letter_at]));
             out.extend_from_slice(&body[w.letter_at + 1..w.number.start]);
-            let at = out.len();
-            let kept = number::write_replacing(
+            let value = number::write_replacing(
                 out,
                 &mut self.scratch,
                 &body[w.number.clone()],
@@ -538,13 +537,6 @@ impl<'a> State<'a> {
                 &w.style,
                 self.options.min_decimals,
             );
-            let value = if kept {
-                w.value
-            } else {
-                number::parse(&out[at..], false)
-                    .expect("a written number reads")
-                    .0
-            };
             self.out[a] = Some(unit.to_metres(value));
             self.style[a] = Some((w.style, unit));
             self.target[a] = Some(mv.target[a]);
@@ -592,26 +584,18 @@ impl<'a> State<'a> {
                 _ => line_style,
             };
             let v = unit.from_metres(command[a]);
-            self.scratch.clear();
-            number::write(&mut self.scratch, v, &style, self.options.min_decimals);
-            let split = self.scratch.len();
+            let min = self.options.min_decimals;
             if let Some(held) = self.out[a]
                 && !self.out_ambiguous[a]
+                && number::prints_same(&mut self.scratch, v, unit.from_metres(held), &style, min)
             {
-                let held = unit.from_metres(held);
-                number::write(&mut self.scratch, held, &style, self.options.min_decimals);
-                if self.scratch[..split] == self.scratch[split..] {
-                    continue;
-                }
+                continue;
             }
             if let Some(c) = separator {
                 out.push(c);
             }
             out.push(self.letter(a, case));
-            out.extend_from_slice(&self.scratch[..split]);
-            let value = number::parse(&self.scratch[..split], false)
-                .expect("a written number reads")
-                .0;
+            let value = number::write(out, v, &style, min);
             self.out[a] = Some(unit.to_metres(value));
             self.style[a] = Some((style, unit));
             self.mark(a, number, mv.block_delete, false);

@@ -87,10 +87,25 @@ pub(crate) fn parse(text: &[u8], exponent: bool) -> Option<(f64, Style)> {
     if i != text.len() {
         return None;
     }
-    let value: f64 = std::str::from_utf8(text).ok()?.parse().ok()?;
-    if !value.is_finite() {
-        return None;
-    }
+    let value = match exp {
+        // Clinger's fast path: an integer below 2^53 divided by an exact power of ten is one
+        // correctly rounded operation, so it is the value `str::parse` gives.
+        None if int_digits.len() + frac_digits.len() <= 15 => {
+            let mantissa = int_digits
+                .iter()
+                .chain(frac_digits)
+                .fold(0u64, |m, d| m * 10 + u64::from(d - b'0'));
+            let v = mantissa as f64 / POW10[frac_digits.len()];
+            if text[0] == b'-' { -v } else { v }
+        }
+        _ => {
+            let v: f64 = std::str::from_utf8(text).ok()?.parse().ok()?;
+            if !v.is_finite() {
+                return None;
+            }
+            v
+        }
+    };
     let decimals = match exp {
         None => frac_digits.len(),
         Some(_) => {
@@ -116,10 +131,82 @@ pub(crate) fn parse(text: &[u8], exponent: bool) -> Option<(f64, Style)> {
     Some((value, style))
 }
 
+/// The exact powers of ten a double holds.
+const POW10: [f64; 23] = [
+    1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16,
+    1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
+];
+
+/// `v` rounded to `d` decimals as `{:.d}` prints it, as (minus sign shown, the digits as one
+/// integer), where that can be had without formatting: `m = |v| 10^d` is then below 2^40, so
+/// its rounding error (at most 2^-13) cannot move it across the half between two integers
+/// unless it lies within 1e-3 of one, which is left to the formatter.
+fn fixed_digits(v: f64, d: usize) -> Option<(bool, u64)> {
+    // 10^d must also fit the u64 the digits are split with.
+    if d > 15 {
+        return None;
+    }
+    let m = v.abs() * POW10[d];
+    if m.is_nan() || m >= (1u64 << 40) as f64 {
+        return None;
+    }
+    let floor = m.floor();
+    let frac = m - floor;
+    if (frac - 0.5).abs() < 1e-3 {
+        return None;
+    }
+    let k = floor as u64 + u64::from(frac > 0.5);
+    Some((v < 0.0 && k != 0, k))
+}
+
+/// Appends the decimal digits of `n`, at least `width` of them (zeros in front).
+fn push_digits(out: &mut Vec<u8>, mut n: u64, width: usize) {
+    let mut buf = [0u8; 20];
+    let mut i = buf.len();
+    while n > 0 || buf.len() - i < width.max(1) {
+        i -= 1;
+        buf[i] = b'0' + (n % 10) as u8;
+        n /= 10;
+    }
+    out.extend_from_slice(&buf[i..]);
+}
+
 /// Appends `v` to `out` written in `style`, with at least `min_decimals` decimals in fixed
-/// notation. Rounding is Rust's: the exact binary value rounded to the nearest printed one. A
-/// value that prints as zero gets no minus sign.
-pub(crate) fn write(out: &mut Vec<u8>, v: f64, style: &Style, min_decimals: usize) {
+/// notation, and returns the value of what was written. Rounding is Rust's: the exact binary
+/// value rounded to the nearest printed one. A value that prints as zero gets no minus sign.
+pub(crate) fn write(out: &mut Vec<u8>, v: f64, style: &Style, min_decimals: usize) -> f64 {
+    let start = out.len();
+    if style.exponent.is_none() {
+        let d = style.decimals.max(min_decimals);
+        if let Some((negative, k)) = fixed_digits(v, d) {
+            if negative {
+                out.push(b'-');
+            } else if style.plus {
+                out.push(b'+');
+            }
+            let unit = 10u64.pow(d as u32);
+            let (int, frac) = (k / unit, k % unit);
+            if !(style.bare_point && int == 0 && d > 0) {
+                push_digits(out, int, 1);
+            }
+            if d > 0 {
+                out.push(b'.');
+                push_digits(out, frac, d);
+            } else if style.point {
+                out.push(b'.');
+            }
+            let value = k as f64 / POW10[d];
+            return if negative { -value } else { value };
+        }
+    }
+    write_formatted(out, v, style, min_decimals);
+    parse(&out[start..], style.exponent.is_some())
+        .expect("a written number reads")
+        .0
+}
+
+/// [`write`] through Rust's formatter: every value and style.
+fn write_formatted(out: &mut Vec<u8>, v: f64, style: &Style, min_decimals: usize) {
     let start = out.len();
     match style.exponent {
         None => {
@@ -168,9 +255,30 @@ pub(crate) fn write(out: &mut Vec<u8>, v: f64, style: &Style, min_decimals: usiz
     }
 }
 
+/// Whether `a` and `b` print the same in `style` with at least `min_decimals` decimals.
+pub(crate) fn prints_same(
+    scratch: &mut Vec<u8>,
+    a: f64,
+    b: f64,
+    style: &Style,
+    min_decimals: usize,
+) -> bool {
+    if style.exponent.is_none() {
+        let d = style.decimals.max(min_decimals);
+        if let (Some(x), Some(y)) = (fixed_digits(a, d), fixed_digits(b, d)) {
+            return x == y;
+        }
+    }
+    scratch.clear();
+    write_formatted(scratch, a, style, min_decimals);
+    let split = scratch.len();
+    write_formatted(scratch, b, style, min_decimals);
+    scratch[..split] == scratch[split..]
+}
+
 /// Appends the number for `v` to `out`: the original text when `v` prints as the original's
 /// value does (so an unchanged coordinate keeps its bytes), else `v` in the original's style.
-/// `scratch` is working space. Returns whether the original was kept.
+/// Returns the value of what was written.
 pub(crate) fn write_replacing(
     out: &mut Vec<u8>,
     scratch: &mut Vec<u8>,
@@ -179,18 +287,12 @@ pub(crate) fn write_replacing(
     v: f64,
     style: &Style,
     min_decimals: usize,
-) -> bool {
-    scratch.clear();
-    write(scratch, original_value, style, min_decimals);
-    let split = scratch.len();
-    write(scratch, v, style, min_decimals);
-    let (was, now) = scratch.split_at(split);
-    if was == now {
+) -> f64 {
+    if prints_same(scratch, original_value, v, style, min_decimals) {
         out.extend_from_slice(original);
-        true
+        original_value
     } else {
-        out.extend_from_slice(now);
-        false
+        write(out, v, style, min_decimals)
     }
 }
 
@@ -201,7 +303,11 @@ mod tests {
     fn round(text: &str, v: f64) -> String {
         let (_, style) = parse(text.as_bytes(), true).unwrap();
         let mut out = Vec::new();
-        write(&mut out, v, &style, 0);
+        let printed = write(&mut out, v, &style, 0);
+        let mut slow = Vec::new();
+        write_formatted(&mut slow, v, &style, 0);
+        assert_eq!(out, slow, "{text} {v}");
+        assert_eq!(printed, parse(&out, true).unwrap().0);
         String::from_utf8(out).unwrap()
     }
 
@@ -220,6 +326,12 @@ mod tests {
         assert_eq!(round("1.500E+00", 12.5), "1.250E+01");
         assert_eq!(round("15e-4", 0.00126), "1.3e-3");
         assert_eq!(round("1.25e-3", -0.0), "0.00e0");
+        // Many decimals go to the formatter.
+        assert_eq!(
+            round("0.00000000000000000001", 1.5e-19),
+            "0.00000000000000000015"
+        );
+        assert_eq!(round("0.0000000000000001", 2e-16), "0.0000000000000002");
     }
 
     #[test]
@@ -234,6 +346,46 @@ mod tests {
         assert_eq!(parse(b"-.5", false).unwrap().0, -0.5);
     }
 
+    /// The fast paths give what `str::parse` and `{:.d}` give, ties and large values
+    /// included (those go to the formatter).
+    #[test]
+    fn the_fast_paths_agree_with_the_standard_library() {
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        for _ in 0..200_000 {
+            let r = next();
+            let d = (r % 8) as usize;
+            let scale = [1e-3, 1.0, 1e3, 1e6, 1e12][(r >> 8) as usize % 5];
+            let v = ((next() >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * scale;
+            // Exact ties at d decimals too: k + 1/2 over 10^d.
+            let v = if r >> 20 & 7 == 0 {
+                ((v * 1e3).round() + 0.5) / 10f64.powi(d as i32)
+            } else {
+                v
+            };
+            let style = Style {
+                decimals: d,
+                point: d > 0,
+                ..Style::default()
+            };
+            let (mut fast, mut slow) = (Vec::new(), Vec::new());
+            write(&mut fast, v, &style, 0);
+            write_formatted(&mut slow, v, &style, 0);
+            assert_eq!(fast, slow, "{v} at {d}");
+            let text = std::str::from_utf8(&fast).unwrap();
+            assert_eq!(
+                parse(&fast, false).unwrap().0,
+                text.parse::<f64>().unwrap(),
+                "{text}"
+            );
+        }
+    }
+
     #[test]
     fn min_decimals_raise_the_precision() {
         let (_, style) = parse(b"10", false).unwrap();
@@ -246,26 +398,10 @@ mod tests {
     fn an_unchanged_value_keeps_its_bytes() {
         let (v, style) = parse(b"+010.50", false).unwrap();
         let (mut out, mut scratch) = (Vec::new(), Vec::new());
-        assert!(write_replacing(
-            &mut out,
-            &mut scratch,
-            b"+010.50",
-            v,
-            10.504,
-            &style,
-            0
-        ));
-        assert_eq!(out, b"+010.50");
+        let kept = write_replacing(&mut out, &mut scratch, b"+010.50", v, 10.504, &style, 0);
+        assert_eq!((out.as_slice(), kept), (&b"+010.50"[..], 10.5));
         out.clear();
-        assert!(!write_replacing(
-            &mut out,
-            &mut scratch,
-            b"+010.50",
-            v,
-            10.506,
-            &style,
-            0
-        ));
-        assert_eq!(out, b"+10.51");
+        let new = write_replacing(&mut out, &mut scratch, b"+010.50", v, 10.506, &style, 0);
+        assert_eq!((out.as_slice(), new), (&b"+10.51"[..], 10.51));
     }
 }
