@@ -65,10 +65,6 @@ fn dependencies_point_down_the_layers() {
         ("tests", &[]),
     ];
     for (dir, deps) in expect {
-        if !root().join(dir).join("Cargo.toml").exists() {
-            assert_eq!(dir, "crates/tau-compensate", "{dir} has no manifest");
-            continue;
-        }
         assert_eq!(tau_dependencies(dir), deps, "{dir}");
     }
     // The binary is the top: it may use any library crate, and nothing uses it.
@@ -77,12 +73,10 @@ fn dependencies_point_down_the_layers() {
         assert!(cli.contains(&d.to_string()), "{cli:?}");
     }
     for (dir, _) in expect {
-        if root().join(dir).join("Cargo.toml").exists() {
-            assert!(
-                !tau_dependencies(dir).contains(&"tau-cli".to_string()),
-                "{dir}"
-            );
-        }
+        assert!(
+            !tau_dependencies(dir).contains(&"tau-cli".to_string()),
+            "{dir}"
+        );
     }
 }
 
