@@ -12,8 +12,10 @@ new_out=$top/target/snapshots/new
 if [ ! -f "$base_out/demo-result-full.json" ]; then
     wt=$(mktemp -d)
     git -C "$top" worktree add --quiet --detach "$wt" "$base_rev"
-    cp "$top/scripts/snapshot-outputs.sh" "$wt/snapshot-outputs.sh"
-    CARGO_TARGET_DIR="$top/target/base-build" bash "$wt/snapshot-outputs.sh" "$base_out"
+    # This tree's list of outputs, run in the base's tree: the script finds its tree as the
+    # parent of its own folder, so it goes where the base's own copy is.
+    cp "$top/scripts/snapshot-outputs.sh" "$wt/scripts/snapshot-outputs.sh"
+    CARGO_TARGET_DIR="$top/target/base-build" bash "$wt/scripts/snapshot-outputs.sh" "$base_out"
     git -C "$top" worktree remove --force "$wt"
 fi
 bash "$top/scripts/snapshot-outputs.sh" "$new_out"
