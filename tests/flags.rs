@@ -3,7 +3,7 @@
 //! `observability` print the same figures for the same poses.
 
 use std::path::Path;
-use tau_tests::{Run, files, tau, temp_dir, write};
+use tau_tests::{Run, files, tau, temp_dir, thesis_geometry_json, write};
 
 /// `n` random poses (seed `seed`) and their noisy measurements in `dir`: `{name}.csv`.
 fn measurements(dir: &Path, name: &str, n: usize, seed: u64) {
@@ -193,6 +193,82 @@ fn force_without_report_is_refused() {
     );
     refused(&r, &["--report"]);
     assert!(!d.path().join("r.json").exists());
+}
+
+/// `tau ik` / `tau fk` read `--geometry` as every command does (either format) and refuse a
+/// file of the other family than `--model` names, saying which it is; the same file with the
+/// matching `--model` gives the numbers `tau fk` inverts.
+#[test]
+fn a_geometry_of_the_other_family_than_model_is_refused() {
+    let d = temp_dir();
+    let thesis = write(d.path(), "thesis.json", &thesis_geometry_json());
+    let links = format!(
+        "{}/../data/gantry-tau-links.json",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let r = tau(
+        d.path(),
+        &[
+            "ik",
+            "1.4",
+            "0.2",
+            "1.1",
+            "--model",
+            "thesis",
+            "--geometry",
+            &links,
+        ],
+    );
+    refused(
+        &r,
+        &[
+            "is a 6-link geometry",
+            "--model thesis needs a thesis geometry",
+        ],
+    );
+    let r = tau(
+        d.path(),
+        &["fk", "0.2", "0.5", "0.5", "--geometry", &thesis],
+    );
+    refused(
+        &r,
+        &["thesis.json is a thesis geometry", "add --model thesis"],
+    );
+    let r = tau(
+        d.path(),
+        &[
+            "ik",
+            "1.4",
+            "0.2",
+            "1.1",
+            "--model",
+            "thesis",
+            "--geometry",
+            &thesis,
+        ],
+    );
+    assert_eq!(r.code, 0, "{r:?}");
+    let q: Vec<&str> = r.stdout.split_whitespace().collect();
+    let mut args = vec![
+        "fk",
+        "--model",
+        "thesis",
+        "--geometry",
+        &thesis,
+        "--near",
+        "1.4,0.2,1.1",
+    ];
+    args.splice(1..1, q.iter().copied());
+    let back = tau(d.path(), &args);
+    assert_eq!(back.code, 0, "{back:?}");
+    let tcp: Vec<f64> = back
+        .stdout
+        .split_whitespace()
+        .map(|v| v.parse().unwrap())
+        .collect();
+    for (got, want) in tcp.iter().zip([1.4, 0.2, 1.1]) {
+        assert!((got - want).abs() < 1e-9, "{}", back.stdout);
+    }
 }
 
 #[test]

@@ -9,7 +9,10 @@ use clap::Parser;
 use commands::{calibrate, demo, kinematics, measurements, planning, report, simulate, validate};
 use flags::{Cli, Command, MeasurementsCommand};
 use std::process::ExitCode;
-use values::{CalibrateJob, DemoJob, MergeJob, ReportJob, SimulateJob, ValidateJob};
+use values::{
+    CalibrateJob, DemoJob, FkJob, IkJob, MergeJob, ObservabilityJob, PathJob, PlanJob, ReportJob,
+    SimulateJob, ValidateJob,
+};
 
 fn main() -> ExitCode {
     let args = Cli::parse();
@@ -28,16 +31,16 @@ fn main() -> ExitCode {
 fn run(cli: Cli) -> anyhow::Result<ExitCode> {
     values::files(&cli.command).check()?;
     match cli.command {
-        Command::Ik(a) => kinematics::ik(&a),
-        Command::Fk(a) => kinematics::fk(&a),
+        Command::Ik(a) => kinematics::ik(&IkJob::new(&a)?),
+        Command::Fk(a) => kinematics::fk(&FkJob::new(&a)?),
         Command::Simulate(a) => simulate::run(&SimulateJob::new(&a)?),
         Command::Calibrate(a) => calibrate::run(CalibrateJob::new(&a)?),
         Command::Validate(a) => validate::run(&ValidateJob::new(&a)?),
         Command::Report(a) => report::run(&ReportJob::new(&a)?),
         Command::Demo(a) => demo::run(&DemoJob::new(&a)),
-        Command::Path(a) => planning::path_cmd(&a),
-        Command::Plan(a) => planning::plan_cmd(&a),
-        Command::Observability(a) => planning::observability_cmd(&a),
+        Command::Path(a) => planning::path_cmd(&PathJob::new(&a)?),
+        Command::Plan(a) => planning::plan_cmd(&PlanJob::new(&a)?),
+        Command::Observability(a) => planning::observability_cmd(&ObservabilityJob::new(&a)?),
         Command::Measurements(m) => match m.command {
             MeasurementsCommand::Merge(a) => measurements::merge(&MergeJob::new(&a)?),
         },

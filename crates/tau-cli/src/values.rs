@@ -3,40 +3,45 @@
 //! take these values and see no flag. [`files`] lists what each command reads and writes, so
 //! that one check keeps every output off every input before anything is read.
 
+mod kinematics;
+mod planning;
+
+pub use kinematics::{FkJob, FkRow, IkInput, IkJob};
+pub use planning::{ObservabilityJob, PathJob, PathSpec, PlanJob};
+
 use crate::flags::{
-    AngleArg, CalibrateArgs, Command, DemoArgs, FrameArg, MeasurementsCommand, MergeArgs, PathKind,
-    ReportArgs, SimulateArgs, SummaryFormat, Units, ValidateArgs,
+    CalibrateArgs, Command, DemoArgs, MeasurementsCommand, MergeArgs, PathKind, ReportArgs,
+    SimulateArgs, SummaryFormat, ValidateArgs,
 };
 use crate::output::JobFailed;
 use crate::output::report::{compare_files, report_files};
 use anyhow::Context;
 use std::path::{Path, PathBuf};
 use tau_data::{
-    Declared, Frame, Measurement, PoseRows, check_measurement_units, check_pose_units, input_name,
-    is_stdin, read_frame, read_input_text, read_measurements_in, read_pose_rows_in,
+    Declared, Frame, LengthUnit, Measurement, PoseRows, check_measurement_units, check_pose_units,
+    input_name, is_stdin, read_frame, read_input_text, read_measurements_in, read_pose_rows_in,
 };
 use tau_error::{
     ErrorModel, ErrorModelKind, GeometryFile, IdentifyOptions, Noise, ParameterCovariance,
     parse_geometry,
 };
-use tau_kin::AngleReading;
-use tau_kin::Machine;
+use tau_kin::{AngleReading, Family, Machine, ThesisModel};
 use tau_pipeline::fault::{self, Fault};
 use tau_pipeline::{
-    CalibrateSettings, FrameMode, FramedModel, ResultFile, Source, Sources, default_error_model,
+    CalibrateSettings, FramedModel, ResultFile, Source, Sources, default_error_model,
 };
 use tau_plan::Placement;
 
 /// Reads a geometry file (either format) or the built-in 6-link nominal geometry. `--angles`
 /// is refused unless the geometry is a thesis geometry, the only one it applies to.
-pub fn machine(path: Option<&Path>, angles: Option<AngleArg>) -> anyhow::Result<Machine> {
+pub fn machine(path: Option<&Path>, angles: Option<AngleReading>) -> anyhow::Result<Machine> {
     Ok(geometry(path, angles)?.machine)
 }
 
 /// Reads a geometry file (either format) with the covariance a calibrated geometry carries,
 /// or the built-in 6-link nominal geometry (no covariance); `--angles` as [`machine`].
-pub fn geometry(path: Option<&Path>, angles: Option<AngleArg>) -> anyhow::Result<GeometryFile> {
-    let reading: AngleReading = angles.unwrap_or(AngleArg::Radians).into();
+pub fn geometry(path: Option<&Path>, angles: Option<AngleReading>) -> anyhow::Result<GeometryFile> {
+    let reading = angles.unwrap_or(AngleReading::Radians);
     let file = match path {
         None => GeometryFile {
             machine: Machine::links_nominal(),
@@ -56,6 +61,39 @@ pub fn geometry(path: Option<&Path>, angles: Option<AngleArg>) -> anyhow::Result
     Ok(file)
 }
 
+/// The machine of `tau ik` and `tau fk`: the family `--model` names (default links), from
+/// `--geometry` (either format, read as [`geometry`] reads it, refused if it is of the other
+/// family) or the family's built-in geometry; `--angles` only with `--model thesis`.
+pub fn model_machine(
+    family: Family,
+    path: Option<&Path>,
+    angles: Option<AngleReading>,
+) -> anyhow::Result<Machine> {
+    if angles.is_some() && family != Family::Thesis {
+        anyhow::bail!("--angles applies to the thesis model only; add --model thesis");
+    }
+    let machine = match (family, path) {
+        (Family::Thesis, None) => {
+            Machine::Thesis(ThesisModel::thesis(angles.unwrap_or(AngleReading::Radians)))
+        }
+        (Family::Links, None) => Machine::links_nominal(),
+        (_, Some(_)) => geometry(path, angles)?.machine,
+    };
+    if machine.family() != family {
+        let what = path_or(path, "the built-in geometry");
+        let other = match machine.family() {
+            Family::Thesis => "a thesis",
+            Family::Links => "a 6-link",
+        };
+        anyhow::bail!(
+            "{what} is {other} geometry; --model {family} needs a {family} geometry (add \
+             --model {})",
+            machine.family()
+        );
+    }
+    Ok(machine)
+}
+
 /// The error model `kind`, or the machine's default, on `machine`.
 pub fn error_model(kind: Option<ErrorModelKind>, machine: &Machine) -> anyhow::Result<ErrorModel> {
     let kind = kind.unwrap_or_else(|| default_error_model(machine));
@@ -63,8 +101,8 @@ pub fn error_model(kind: Option<ErrorModelKind>, machine: &Machine) -> anyhow::R
 }
 
 /// The unit `--units` declares for a command's position file (and what is typed).
-pub fn declared(units: Units) -> Declared {
-    Declared::new(units.into(), "--units")
+pub fn declared(unit: LengthUnit) -> Declared {
+    Declared::new(unit, "--units")
 }
 
 fn no_rows(path: &Path) -> anyhow::Error {
@@ -243,11 +281,7 @@ impl CalibrateJob {
 fn calibrate_settings(a: &CalibrateArgs) -> CalibrateSettings {
     CalibrateSettings {
         error_model: a.error_model,
-        frame: a.frame.map(|f| match f {
-            FrameArg::Auto => FrameMode::Auto,
-            FrameArg::Estimate => FrameMode::Estimate,
-            FrameArg::Machine => FrameMode::Machine,
-        }),
+        frame: a.frame,
         output_frame: a.output_frame.is_some(),
         solver: a.solver,
         residual: a.residual,
@@ -475,11 +509,11 @@ impl MergeJob {
             machine: machine(a.geometry.as_deref(), None)?,
             tracker: (
                 a.tracker.clone(),
-                Declared::new(a.tracker_units.into(), "--tracker-units"),
+                Declared::new(a.tracker_units, "--tracker-units"),
             ),
             encoders: (
                 a.encoders.clone(),
-                Declared::new(a.encoder_units.into(), "--encoder-units"),
+                Declared::new(a.encoder_units, "--encoder-units"),
             ),
             output: a.output.clone(),
         })

@@ -20,6 +20,9 @@ pub enum LengthUnit {
 }
 
 impl LengthUnit {
+    /// Every unit of length a file or a flag may declare, in the order they are offered.
+    pub const ALL: [LengthUnit; 2] = [LengthUnit::Metre, LengthUnit::Millimetre];
+
     /// Metres in one unit: 1 for `m`, 0.001 for `mm`.
     pub fn metres_per_unit(self) -> f64 {
         match self {

@@ -24,12 +24,25 @@ pub enum Family {
 }
 
 impl Family {
-    /// The family's name in messages: `thesis` or `links`.
+    /// Both families, in the order they are offered.
+    pub const ALL: [Family; 2] = [Family::Thesis, Family::Links];
+
+    /// The family's name in messages and on the command line: `thesis` or `links`.
     pub fn as_str(self) -> &'static str {
         match self {
             Family::Thesis => "thesis",
             Family::Links => "links",
         }
+    }
+}
+
+impl std::str::FromStr for Family {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Family, String> {
+        Family::ALL
+            .into_iter()
+            .find(|f| f.as_str() == s)
+            .ok_or_else(|| format!("unknown model family {s:?}; expected thesis or links"))
     }
 }
 
@@ -76,11 +89,22 @@ impl Machine {
     /// Parses a geometry file's text: the 6-link format when the top-level object has a
     /// `tracks` field, the thesis format otherwise (read with `angles`). Errors name the field.
     pub fn from_json_str(text: &str, angles: AngleReading) -> Result<Machine, KinError> {
-        let value: serde_json::Value =
-            serde_json::from_str(text).map_err(|e| KinError::InvalidGeometry {
-                field: "(file)".to_string(),
-                reason: e.to_string(),
-            })?;
+        let value: serde_json::Value = match serde_json::from_str(text) {
+            Ok(v) => v,
+            // Not JSON: the reader of the format the text names gives the error, with the
+            // field at the error's position (`links[2].length`), as it would for that format.
+            Err(e) => {
+                let err = if text.contains("\"tracks\"") {
+                    LinkGeometry::from_json_str(text).err()
+                } else {
+                    ThesisGeometry::from_json_str(text).err()
+                };
+                return Err(err.unwrap_or_else(|| KinError::InvalidGeometry {
+                    field: "(file)".to_string(),
+                    reason: e.to_string(),
+                }));
+            }
+        };
         if value.get("tracks").is_some() {
             Ok(Machine::Links(LinkModel::new(
                 LinkGeometry::from_json_str(text)?,

@@ -26,6 +26,9 @@ pub enum FrameMode {
 }
 
 impl FrameMode {
+    /// Every frame choice, in the order they are offered.
+    pub const ALL: [FrameMode; 3] = [FrameMode::Auto, FrameMode::Estimate, FrameMode::Machine];
+
     /// The name on the command line and in the result's inputs.
     pub fn as_str(self) -> &'static str {
         match self {

@@ -7,7 +7,7 @@ use numpy::ndarray::Array2;
 use numpy::{AllowTypeChange, IntoPyArray, PyArray2, PyArrayLikeDyn};
 use pyo3::prelude::*;
 use std::path::PathBuf;
-use tau_error::{
+use tau_data::{
     Declared, LengthUnit, Measurement, PoseRows, PoseSpec, check_measurement_units,
     check_pose_units, input_name, read_measurements_in, read_pose_rows_in,
 };

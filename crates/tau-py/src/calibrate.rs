@@ -1,6 +1,6 @@
 //! `tau.calibrate` and its result: the settings of `tau calibrate` as keyword arguments,
 //! turned into the library's values by [`CalibrateSettings`] (the CLI's one conversion), run by
-//! [`tau_error::calibrate`], recorded by [`ResultFile`] as `tau calibrate --output` writes it.
+//! [`tau_pipeline::calibrate`], recorded by [`ResultFile`] as `tau calibrate --output` writes it.
 
 use crate::arrays::from_json;
 use crate::errors::{Job, input, raise};
@@ -9,11 +9,11 @@ use numpy::ndarray::{Array1, Array2};
 use numpy::{IntoPyArray, PyArray1, PyArray2};
 use pyo3::prelude::*;
 use std::path::PathBuf;
-use tau_error::assess::accuracy;
-use tau_error::fault::{self, Fault};
-use tau_error::{
-    CalibrateSettings, CalibrationRun, FrameMode, OutlierAction, ResidualKind, ResultFile,
-    SolverKind, Source, Sources, TrackerMpe, calibrate_in,
+use tau_error::{OutlierAction, ResidualKind, SolverKind, TrackerMpe};
+use tau_pipeline::fault::{self, Fault};
+use tau_pipeline::{
+    CalibrateSettings, CalibrationRun, FrameMode, FramedModel, ResultFile, Source, Sources,
+    accuracy, calibrate,
 };
 
 /// A calibration: the run and its result document.
@@ -115,16 +115,16 @@ pub fn calibrate_py(
     let v_path = validation.and_then(source);
     let name = m_path
         .as_deref()
-        .map(tau_error::input_name)
+        .map(tau_data::input_name)
         .unwrap_or_else(|| "measurements".to_string());
-    let model = CalibrateSettings::framed_model(frame, model, &ms).map_err(|e| {
+    let framed = FramedModel::new(model, frame, &ms).map_err(|e| {
         raise(
             fault::frame_fault(&e),
             Job::Calibration,
             format!("{name}: {e}"),
         )
     })?;
-    let options = settings.identify_options(&model).map_err(input)?;
+    let options = settings.identify_options(framed.model()).map_err(input)?;
     let geometry_source = match (&nominal.origin, geometry) {
         (_, None) => None,
         (Origin::File(p), Some(_)) => Some(Source::File(p.as_path())),
@@ -135,13 +135,13 @@ pub fn calibrate_py(
         geometry: geometry_source,
         validation: validation.map(|_| file_or_array(&v_path)),
     };
-    let inputs = settings.inputs(&sources, &model, frame);
+    let inputs = settings.inputs(&sources, framed.model(), frame);
     let (run, result) = py
         .detach(|| {
-            let run = calibrate_in(frame, model, &ms, vs.as_deref(), &options)?;
+            let run = calibrate(framed, &ms, vs.as_deref(), &options)?;
             let acc = accuracy(&run, &ms, vs.as_deref(), options.noise.as_ref());
             let result = ResultFile::from_run(&run, inputs).with_accuracy(acc);
-            Ok::<_, tau_error::PipelineError>((run, result))
+            Ok::<_, tau_pipeline::PipelineError>((run, result))
         })
         .map_err(|e| raise(fault::pipeline_fault(&e), Job::Calibration, e.to_string()))?;
     Ok(PyCalibration { run, result })

@@ -5,7 +5,7 @@
 use pyo3::create_exception;
 use pyo3::exceptions::PyException;
 use pyo3::prelude::*;
-use tau_error::fault::Fault;
+use tau_pipeline::fault::Fault;
 
 create_exception!(
     tau,

@@ -7,7 +7,8 @@ use numpy::{AllowTypeChange, PyArray1, PyArray2, PyArrayLikeDyn};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
 use std::path::PathBuf;
-use tau_error::{GeometryFile, input_name, parse_geometry, read_input_text};
+use tau_data::{input_name, read_input_text};
+use tau_error::{GeometryFile, parse_geometry};
 use tau_kin::{AngleReading, Config, KinError, Machine, Vec3};
 
 /// Where a machine came from: how a result's inputs name it, and its file for the checksum.

@@ -8,14 +8,11 @@ use numpy::PyArray2;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::path::PathBuf;
-use tau_error::fault;
-use tau_error::plan::{self, Region};
-use tau_error::predict::{Placement, predict_calibrated_validation_in};
-use tau_error::{
-    ErrorModel, ErrorModelKind, Noise, ResidualKind, default_error_model, fit_frame, read_frame,
-    simulate, validate, write_measurements,
-};
+use tau_data::{read_frame, write_measurements};
+use tau_error::{ErrorModel, ErrorModelKind, Noise, Region, ResidualKind, fit_frame, simulate};
 use tau_kin::Machine;
+use tau_pipeline::{default_error_model, fault};
+use tau_plan::{self as plan, Placement, predict_calibrated_validation_in, validate};
 
 fn error_model(name: Option<&str>, machine: &Machine) -> PyResult<ErrorModel> {
     let kind = match name {
@@ -182,7 +179,7 @@ pub fn validate_py<'py>(
 
 fn region(kin: &Machine, min: [f64; 3], max: [f64; 3]) -> PyResult<Region> {
     let region = Region::new(min, max)
-        .map_err(|e| raise(fault::plan_fault(&e), Job::Planning, e.to_string()))?;
+        .map_err(|e| raise(fault::path_fault(&e), Job::Planning, e.to_string()))?;
     // A corner that can only be millimetres is refused, as `tau plan` refuses it.
     for (name, corner) in [("min", region.at([0.0; 3])), ("max", region.at([1.0; 3]))] {
         kin.check_plausible_tcp(&corner)
@@ -248,7 +245,7 @@ pub fn plan_py<'py>(
     }
     let region = region(kin, min, max)?;
     let planning =
-        |e: tau_error::PlanError| raise(fault::plan_fault(&e), Job::Planning, e.to_string());
+        |e: tau_plan::PlanError| raise(fault::plan_fault(&e), Job::Planning, e.to_string());
     if let Some(target_um) = target_um {
         let noise = Noise::from_um(
             non_negative(
@@ -321,7 +318,7 @@ pub fn observability_py<'py>(
         .detach(|| plan::observability(&model, &specs, residual))
         .map_err(|e| {
             let message = match (&e, &rows) {
-                (tau_error::PlanError::Pose { index, .. }, Some(r)) => {
+                (tau_plan::PlanError::Path(tau_error::PathError::Pose { index, .. }), Some(r)) => {
                     format!("{}: {e}", r.origin(index - 1))
                 }
                 _ => e.to_string(),
@@ -370,5 +367,5 @@ pub fn write_poses_py(poses: &Bound<'_, PyAny>) -> PyResult<String> {
     }
     let nominal = Machine::links_nominal();
     let (specs, _) = arrays::poses(poses, &nominal, "m")?;
-    Ok(tau_error::write_poses(&specs))
+    Ok(tau_data::write_poses(&specs))
 }

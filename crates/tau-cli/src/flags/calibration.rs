@@ -1,10 +1,13 @@
 //! Flags of `tau simulate`, `tau calibrate`, `tau validate`, `tau report` and `tau demo`.
 
+use super::SummaryFormat;
 use super::parse::{error_model, non_negative, outliers, positive, residual, solver};
-use super::{AngleArg, FrameArg, SummaryFormat, Units};
 use clap::Args;
 use std::path::PathBuf;
+use tau_data::LengthUnit;
 use tau_error::{ErrorModelKind, OutlierAction, ResidualKind, SolverKind, TrackerMpe};
+use tau_kin::AngleReading;
+use tau_pipeline::FrameMode;
 
 pub(super) const DEMO_EXAMPLES: &str = "\
 Examples:
@@ -119,14 +122,14 @@ pub struct SimulateArgs {
     #[arg(long, value_name = "FILE")]
     pub geometry: Option<PathBuf>,
     /// Angle reading of a thesis geometry (default radians; refused for a 6-link geometry).
-    #[arg(long, value_enum)]
-    pub angles: Option<AngleArg>,
+    #[arg(long, value_parser = super::parse::angles())]
+    pub angles: Option<AngleReading>,
     /// Poses CSV (header `x,y,z[,c1,c2,c3]`; `-`: standard input).
     #[arg(long, value_name = "FILE")]
     pub poses: PathBuf,
     /// Unit of length of the --poses file (outputs are metres).
-    #[arg(long, value_enum, default_value_t = Units::M)]
-    pub units: Units,
+    #[arg(long, value_parser = super::parse::unit(), default_value = "m")]
+    pub units: LengthUnit,
     /// Tracker noise, standard deviation per axis, micrometres.
     #[arg(long, default_value_t = 10.0, value_parser = non_negative)]
     pub tracker_sigma_um: f64,
@@ -161,15 +164,15 @@ pub struct CalibrateArgs {
     pub measurements: PathBuf,
     /// Unit of length of the --measurements and --validation files (positions and encoder
     /// readings) (outputs are metres).
-    #[arg(long, value_enum, default_value_t = Units::M)]
-    pub units: Units,
+    #[arg(long, value_parser = super::parse::unit(), default_value = "m")]
+    pub units: LengthUnit,
     /// Nominal geometry (JSON; `-`: standard input); default: the built-in nominal 6-link
     /// geometry.
     #[arg(long, value_name = "FILE")]
     pub geometry: Option<PathBuf>,
     /// Angle reading of a thesis geometry (default radians; refused for a 6-link geometry).
-    #[arg(long, value_enum)]
-    pub angles: Option<AngleArg>,
+    #[arg(long, value_parser = super::parse::angles())]
+    pub angles: Option<AngleReading>,
     /// Error model (default: link6, or thesis3 for a thesis geometry).
     #[arg(long, value_parser = error_model)]
     pub error_model: Option<ErrorModelKind>,
@@ -179,8 +182,8 @@ pub struct CalibrateArgs {
     /// Wald statistic below twice its free parameters), `estimate` (always estimated) or
     /// `machine` (already in the machine frame; the default, and the only choice, for
     /// thesis3).
-    #[arg(long, value_enum)]
-    pub frame: Option<FrameArg>,
+    #[arg(long, value_parser = super::parse::frame())]
+    pub frame: Option<FrameMode>,
     /// Write the estimated frame (rotation, translation, covariance of its 6 parameters) to
     /// FILE, for `tau validate --frame`; needs the frame estimated.
     #[arg(long, value_name = "FILE")]
@@ -259,8 +262,8 @@ pub struct ValidateArgs {
     #[arg(long, value_name = "FILE")]
     pub geometry: Option<PathBuf>,
     /// Angle reading of a thesis geometry (default radians; refused for a 6-link geometry).
-    #[arg(long, value_enum)]
-    pub angles: Option<AngleArg>,
+    #[arg(long, value_parser = super::parse::angles())]
+    pub angles: Option<AngleReading>,
     /// Measurements CSV (`-`: standard input).
     #[arg(long, value_name = "FILE")]
     pub measurements: PathBuf,
@@ -282,8 +285,8 @@ pub struct ValidateArgs {
     #[arg(long)]
     pub register: bool,
     /// Unit of length of the --measurements file (positions and encoder readings) (outputs are metres).
-    #[arg(long, value_enum, default_value_t = Units::M)]
-    pub units: Units,
+    #[arg(long, value_parser = super::parse::unit(), default_value = "m")]
+    pub units: LengthUnit,
     /// Output format.
     #[arg(long, value_enum, default_value_t = SummaryFormat::Text)]
     pub format: SummaryFormat,

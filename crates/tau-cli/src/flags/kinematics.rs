@@ -1,10 +1,11 @@
 //! Flags of `tau ik` and `tau fk`, and the choice of kinematic model.
 
+use super::Format;
 use super::parse::{config, finite, triple};
-use super::{Format, Units};
-use clap::{Args, ValueEnum};
+use clap::Args;
 use std::path::PathBuf;
-use tau_kin::{AngleReading, Config};
+use tau_data::LengthUnit;
+use tau_kin::{AngleReading, Config, Family};
 
 pub(super) const IK_EXAMPLES: &str = "\
 Examples:
@@ -33,45 +34,18 @@ Readings that put a cart outside its track's `range` fail (exit 1, or the row's 
 x,y,z is the TCP (the reflector's centre), or, where the 6-link geometry has a `tool` offset,
 the tool point t + R tool.";
 
-/// Which kinematic model.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum ModelKind {
-    /// The thesis's 3-DOF model (three links, platform turning about y).
-    Thesis,
-    /// The 6-link model (three tracks, six links, platform position and orientation).
-    Links,
-}
-
-/// How beta reaches cos/sin in the thesis model.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum AngleArg {
-    /// beta in radians (geometrically consistent).
-    Radians,
-    /// The degree value used as radians, as the thesis code does (reproduces its tables).
-    ThesisDegrees,
-}
-
-impl From<AngleArg> for AngleReading {
-    fn from(a: AngleArg) -> Self {
-        match a {
-            AngleArg::Radians => AngleReading::Radians,
-            AngleArg::ThesisDegrees => AngleReading::ThesisDegrees,
-        }
-    }
-}
-
 /// Flags that choose the model.
 #[derive(Debug, Args)]
 pub struct ModelArgs {
     /// Kinematic model.
-    #[arg(long, value_enum, default_value_t = ModelKind::Links)]
-    pub model: ModelKind,
+    #[arg(long, value_parser = super::parse::family(), default_value = "links")]
+    pub model: Family,
     /// Geometry file (JSON; `-`: standard input); default: the built-in geometry of the model.
     #[arg(long, value_name = "FILE")]
     pub geometry: Option<PathBuf>,
     /// Angle reading of the thesis model (default radians; only with --model thesis).
-    #[arg(long, value_enum)]
-    pub angles: Option<AngleArg>,
+    #[arg(long, value_parser = super::parse::angles())]
+    pub angles: Option<AngleReading>,
 }
 
 /// Flags of `tau ik`.
@@ -96,8 +70,8 @@ pub struct IkArgs {
     #[arg(long, value_enum)]
     pub format: Option<Format>,
     /// Unit of length of X Y Z and the --input file (outputs are metres).
-    #[arg(long, value_enum, default_value_t = Units::M)]
-    pub units: Units,
+    #[arg(long, value_parser = super::parse::unit(), default_value = "m")]
+    pub units: LengthUnit,
     #[command(flatten)]
     pub model: ModelArgs,
 }
@@ -131,8 +105,8 @@ pub struct FkArgs {
     #[arg(long, value_enum)]
     pub format: Option<Format>,
     /// Unit of length of Q1 Q2 Q3, --near and the --input file (outputs are metres).
-    #[arg(long, value_enum, default_value_t = Units::M)]
-    pub units: Units,
+    #[arg(long, value_parser = super::parse::unit(), default_value = "m")]
+    pub units: LengthUnit,
     #[command(flatten)]
     pub model: ModelArgs,
 }

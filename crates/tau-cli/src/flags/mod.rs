@@ -8,7 +8,7 @@ mod planning;
 mod session;
 
 pub use calibration::{CalibrateArgs, DemoArgs, ReportArgs, SimulateArgs, ValidateArgs};
-pub use kinematics::{AngleArg, FkArgs, IkArgs, ModelArgs, ModelKind};
+pub use kinematics::{FkArgs, IkArgs};
 pub use planning::{ObservabilityArgs, PathArgs, PathKind, PlanArgs};
 pub use session::{MeasurementsArgs, MeasurementsCommand, MergeArgs};
 
@@ -78,25 +78,6 @@ pub(crate) enum Command {
     Measurements(MeasurementsArgs),
 }
 
-/// The unit of length of a file of positions (and of positions typed with it).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, ValueEnum)]
-pub enum Units {
-    /// Metres.
-    #[default]
-    M,
-    /// Millimetres.
-    Mm,
-}
-
-impl From<Units> for tau_data::LengthUnit {
-    fn from(u: Units) -> Self {
-        match u {
-            Units::M => tau_data::LengthUnit::Metre,
-            Units::Mm => tau_data::LengthUnit::Millimetre,
-        }
-    }
-}
-
 /// Output format.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum Format {
@@ -106,18 +87,6 @@ pub enum Format {
     Csv,
     /// JSON.
     Json,
-}
-
-/// Where the measured TCPs of a calibration are (`tau calibrate --frame`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum FrameArg {
-    /// In a tracker's frame: estimate the frame, then hold it at the identity (as `machine`)
-    /// when the data cannot tell it from the identity.
-    Auto,
-    /// In a tracker's frame: estimate the frame (6 parameters) with the geometry.
-    Estimate,
-    /// Already in the machine's frame.
-    Machine,
 }
 
 /// Output format of a command that prints a summary or a report of figures: there is no CSV

@@ -1,7 +1,12 @@
 //! The value parsers of the flags: numbers, triples, counts and the libraries' names.
 
+use clap::builder::{PossibleValuesParser, TypedValueParser};
+use std::fmt::Display;
+use std::str::FromStr;
+use tau_data::LengthUnit;
 use tau_error::{ErrorModelKind, OutlierAction, ResidualKind, SolverKind};
-use tau_kin::Config;
+use tau_kin::{AngleReading, Config, Family};
+use tau_pipeline::FrameMode;
 
 /// A finite number.
 pub(super) fn finite(s: &str) -> Result<f64, String> {
@@ -84,4 +89,74 @@ pub(super) fn outliers(s: &str) -> Result<OutlierAction, String> {
 /// A residual kind's name.
 pub(super) fn residual(s: &str) -> Result<ResidualKind, String> {
     s.parse()
+}
+
+/// A library enum parsed by its own `FromStr`, the names it offers (`names`, from the
+/// library's `ALL`) listed in the help and in clap's error for an unknown name.
+fn library<T>(names: impl IntoIterator<Item = &'static str>) -> impl TypedValueParser<Value = T>
+where
+    T: FromStr + Clone + Send + Sync + 'static,
+    T::Err: Display,
+{
+    PossibleValuesParser::new(names).try_map(|s| s.parse::<T>().map_err(|e| e.to_string()))
+}
+
+/// `--units`, `--tracker-units`, `--encoder-units`: a [`LengthUnit`] (`m`, `mm`).
+pub(super) fn unit() -> impl TypedValueParser<Value = LengthUnit> {
+    library(LengthUnit::ALL.map(LengthUnit::symbol))
+}
+
+/// `--frame`: a [`FrameMode`] (`auto`, `estimate`, `machine`).
+pub(super) fn frame() -> impl TypedValueParser<Value = FrameMode> {
+    library(FrameMode::ALL.map(FrameMode::as_str))
+}
+
+/// `--angles`: an [`AngleReading`] (`radians`, `thesis-degrees`).
+pub(super) fn angles() -> impl TypedValueParser<Value = AngleReading> {
+    library(AngleReading::ALL.map(AngleReading::as_str))
+}
+
+/// `--model`: a model [`Family`] (`thesis`, `links`).
+pub(super) fn family() -> impl TypedValueParser<Value = Family> {
+    library(Family::ALL.map(Family::as_str))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::{Arg, Command};
+
+    /// Parses `value` with `parser` as clap does for a flag.
+    fn parse<T: Clone + Send + Sync + 'static>(
+        parser: impl TypedValueParser<Value = T>,
+        value: &str,
+    ) -> Result<T, clap::Error> {
+        let cmd = Command::new("t").arg(Arg::new("v").long("v").value_parser(parser));
+        let m = cmd.try_get_matches_from(["t", "--v", value])?;
+        Ok(m.get_one::<T>("v").expect("parsed").clone())
+    }
+
+    #[test]
+    fn every_library_name_is_offered_and_parses_to_its_value() {
+        for u in LengthUnit::ALL {
+            assert_eq!(parse(unit(), u.symbol()).unwrap(), u);
+        }
+        for f in FrameMode::ALL {
+            assert_eq!(parse(frame(), f.as_str()).unwrap(), f);
+        }
+        for a in AngleReading::ALL {
+            assert_eq!(parse(angles(), a.as_str()).unwrap(), a);
+        }
+        for f in Family::ALL {
+            assert_eq!(parse(family(), f.as_str()).unwrap(), f);
+        }
+    }
+
+    #[test]
+    fn an_unknown_name_is_refused_with_the_names_offered() {
+        let e = parse(unit(), "inch").unwrap_err().to_string();
+        assert!(e.contains("'inch'") && e.contains("m, mm"), "{e}");
+        let e = parse(frame(), "tracker").unwrap_err().to_string();
+        assert!(e.contains("auto, estimate, machine"), "{e}");
+    }
 }

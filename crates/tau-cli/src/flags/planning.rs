@@ -1,11 +1,12 @@
 //! Flags of `tau path`, `tau plan` and `tau observability`.
 
+use super::SummaryFormat;
 use super::parse::{config, counts3, error_model, non_negative, positive, residual, triple};
-use super::{AngleArg, SummaryFormat, Units};
 use clap::{Args, Subcommand};
 use std::path::PathBuf;
+use tau_data::LengthUnit;
 use tau_error::{ErrorModelKind, ResidualKind};
-use tau_kin::Config;
+use tau_kin::{AngleReading, Config};
 
 pub(super) const PATH_EXAMPLES: &str = "\
 Examples:
@@ -128,8 +129,8 @@ pub enum PathKind {
         #[arg(long, default_value_t = 10)]
         count: usize,
         /// Angle reading of the thesis model.
-        #[arg(long, value_enum, default_value_t = AngleArg::ThesisDegrees)]
-        angles: AngleArg,
+        #[arg(long, value_parser = super::parse::angles(), default_value = "thesis-degrees")]
+        angles: AngleReading,
     },
     /// The thesis's circle path (Eq. 5.4), configuration 1,1,1 as printed.
     ThesisCircle,
@@ -198,8 +199,8 @@ pub struct ObservabilityArgs {
     #[arg(long, value_name = "FILE")]
     pub poses: PathBuf,
     /// Unit of length of the --poses file (outputs are metres).
-    #[arg(long, value_enum, default_value_t = Units::M)]
-    pub units: Units,
+    #[arg(long, value_parser = super::parse::unit(), default_value = "m")]
+    pub units: LengthUnit,
     /// Nominal geometry (JSON; `-`: standard input); default: the built-in nominal 6-link
     /// geometry.
     #[arg(long, value_name = "FILE")]

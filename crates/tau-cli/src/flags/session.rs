@@ -1,8 +1,8 @@
 //! Flags of `tau measurements`: the files of a tracker session.
 
-use super::Units;
 use clap::{Args, Subcommand};
 use std::path::PathBuf;
+use tau_data::LengthUnit;
 
 pub(super) const MERGE_EXAMPLES: &str = "\
 Examples:
@@ -40,11 +40,11 @@ pub struct MergeArgs {
     #[arg(long, value_name = "FILE")]
     pub encoders: PathBuf,
     /// Unit of length of the tracker export.
-    #[arg(long, value_enum, default_value_t = Units::M)]
-    pub tracker_units: Units,
+    #[arg(long, value_parser = super::parse::unit(), default_value = "m")]
+    pub tracker_units: LengthUnit,
     /// Unit of length of the controller log's encoder readings.
-    #[arg(long, value_enum, default_value_t = Units::M)]
-    pub encoder_units: Units,
+    #[arg(long, value_parser = super::parse::unit(), default_value = "m")]
+    pub encoder_units: LengthUnit,
     /// Geometry (JSON; `-`: standard input) the units are checked against; default: the
     /// built-in nominal 6-link geometry.
     #[arg(long, value_name = "FILE")]

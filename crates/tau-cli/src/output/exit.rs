@@ -2,10 +2,10 @@
 //! unusable input or flags; and which library errors are which.
 
 use tau_data::PoseRows;
-use tau_error::{IdentifyError, SimulateError};
+use tau_error::SimulateError;
 use tau_kin::KinError;
 use tau_pipeline::PipelineError;
-use tau_pipeline::fault::{Fault, identify_fault, kin_fault, validate_fault};
+use tau_pipeline::fault::{Fault, kin_fault, pipeline_fault, simulate_fault, validate_fault};
 use tau_plan::ValidateError;
 
 /// The job could not be done although the input was usable (exit code 1).
@@ -31,14 +31,20 @@ pub fn kin_error_is_input(e: &KinError) -> bool {
     kin_fault(e) == Fault::Input
 }
 
-/// A simulation's error: an unreachable pose (or one outside a track range) is a failed job,
-/// named by its file and line in `poses`; the rest unusable input.
+/// A simulation's error by its [`Fault`] ([`simulate_fault`]); a failed job names the pose
+/// by its file and line in `poses`.
 pub fn simulate_failure(e: SimulateError, poses: &PoseRows) -> anyhow::Error {
-    match e {
-        SimulateError::Unreachable { index, .. } => {
-            anyhow::Error::new(JobFailed(format!("{}: {e}", poses.origin(index - 1))))
+    match simulate_fault(&e) {
+        Fault::Input => anyhow::Error::new(e),
+        Fault::Job => {
+            let message = match &e {
+                SimulateError::Unreachable { index, .. } => {
+                    format!("{}: {e}", poses.origin(index - 1))
+                }
+                _ => e.to_string(),
+            };
+            anyhow::Error::new(JobFailed(message))
         }
-        other => anyhow::Error::new(other),
     }
 }
 
@@ -54,23 +60,12 @@ where
     }
 }
 
-fn identify_failure(e: IdentifyError) -> anyhow::Error {
-    by_fault(identify_fault(&e), e)
-}
-
-/// A validation's error: no measurements is unusable input, the rest a failed job.
+/// A validation's error by its [`Fault`] ([`validate_fault`]).
 pub fn validate_failure(e: ValidateError) -> anyhow::Error {
     by_fault(validate_fault(&e), e)
 }
 
-/// A calibration run's error, by stage: identification (too few or no measurements, a bad
-/// option or parameter vector: unusable input; the rest a failed job), validation as
-/// [`validate_failure`], a calibrated geometry the model rejects by its cause.
+/// A calibration run's error by its [`Fault`] ([`pipeline_fault`]: by stage).
 pub fn pipeline_failure(e: PipelineError) -> anyhow::Error {
-    match e {
-        PipelineError::Identify(e) => identify_failure(e),
-        PipelineError::Validate(e) => validate_failure(e),
-        PipelineError::Calibrated(e) => anyhow::Error::new(e),
-        other => anyhow::Error::new(other),
-    }
+    by_fault(pipeline_fault(&e), e)
 }

@@ -19,6 +19,9 @@ pub enum AngleReading {
 }
 
 impl AngleReading {
+    /// Both readings, in the order they are offered.
+    pub const ALL: [AngleReading; 2] = [AngleReading::Radians, AngleReading::ThesisDegrees];
+
     /// The name used on the command line and in files.
     pub fn as_str(self) -> &'static str {
         match self {
