@@ -70,7 +70,7 @@ pub enum PathSpec {
     /// `random`: valid random poses of a machine in a region.
     Random {
         /// The machine the poses must be valid for.
-        machine: Machine,
+        machine: Box<Machine>,
         /// The region.
         region: Region,
         /// Poses.
@@ -85,7 +85,7 @@ pub enum PathSpec {
     /// `thesis-line`: the thesis's line on its model.
     ThesisLine {
         /// The thesis model with the angle reading of `--angles`.
-        model: ThesisModel,
+        model: Box<ThesisModel>,
         /// Points.
         count: usize,
     },
@@ -154,7 +154,7 @@ impl PathJob {
                 let region = region(*min, *max)?;
                 plausible_region(&machine, &region)?;
                 PathSpec::Random {
-                    machine,
+                    machine: Box::new(machine),
                     region,
                     count: *count,
                     config,
@@ -163,7 +163,7 @@ impl PathJob {
                 }
             }
             PathKind::ThesisLine { count, angles } => PathSpec::ThesisLine {
-                model: ThesisModel::thesis(*angles),
+                model: Box::new(ThesisModel::thesis(*angles)),
                 count: *count,
             },
             PathKind::ThesisCircle => PathSpec::ThesisCircle,
