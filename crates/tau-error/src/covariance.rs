@@ -66,7 +66,7 @@ pub struct ParameterCovariance {
     /// Residuals minus estimated parameters, `3M - k`.
     pub degrees_of_freedom: usize,
     /// The noise the calibration was weighted with: given, or estimated from its residuals
-    /// ([`crate::identify::noise`]).
+    /// (the identification's noise estimate).
     pub noise: Option<Noise>,
 }
 

@@ -9,7 +9,7 @@
 //! 1 mrad for direction angles), so that a singular value is the residual (metres) that a
 //! typical error along its singular vector causes, and sets of different sizes and models
 //! compare. Its base set is found by QR with column pivoting, as the identification does
-//! ([`crate::rank`]).
+//! (`rank.rs`).
 
 use crate::model::{ErrorModel, ResidualKind};
 use crate::rank::{BaseSet, FixedParameter, base_set};

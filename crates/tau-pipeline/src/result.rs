@@ -33,7 +33,7 @@ pub struct ResultFile {
     pub frame: Option<FrameFile>,
     /// What a report needs beyond the identification: noise floor, predicted accuracy over
     /// the validation set and the workspace, the poses, the calibrated geometry and the
-    /// validation measurements ([`crate::accuracy`](mod@crate::accuracy));
+    /// validation measurements ([`crate::accuracy()`]);
     /// absent in files written before it existed.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub accuracy: Option<Accuracy>,

@@ -7,7 +7,7 @@
 use crate::common::*;
 use nalgebra::{Rotation3, Unit};
 use tau_data::{Frame, Measurement};
-use tau_error::model::FRAME_PARAM_NAMES;
+use tau_error::FRAME_PARAM_NAMES;
 use tau_error::simulate;
 use tau_error::{DEFAULT_MAX_CONDITION, Region};
 use tau_error::{

@@ -16,7 +16,7 @@ pub enum PlanError {
          parameters: at least {} poses are needed (3 residuals each, at least one more \
          residual than identifiable parameters, as calibrating them needs)",
         3 * poses,
-        tau_error::identify::minimum::needed(*parameters)
+        tau_error::measurements_needed(*parameters)
     )]
     TooFewPoses {
         /// Poses asked for.

@@ -24,8 +24,8 @@ use serde::{Deserialize, Serialize};
 use tau_data::PoseSpec;
 use tau_error::FixedParameter;
 use tau_error::PathError;
-use tau_error::identify::stats::singular_values;
 use tau_error::sensitivity::{base_of, scaled_jacobian};
+use tau_error::singular_values;
 use tau_error::{ErrorModel, ResidualKind};
 
 /// The observability of a pose set (see the module docs).

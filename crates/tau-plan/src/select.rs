@@ -189,7 +189,7 @@ pub fn select_poses(
         let n = base.free.len();
         // The calibration of the chosen poses needs more residuals than parameters: a plan
         // of exactly as many is refused here already.
-        if count < tau_error::identify::minimum::needed(n) {
+        if count < tau_error::measurements_needed(n) {
             return Err(PlanError::TooFewPoses {
                 poses: count,
                 parameters: n,

@@ -38,9 +38,9 @@ use serde::{Deserialize, Serialize};
 use tau_data::PoseSpec;
 use tau_error::Noise;
 use tau_error::PathError;
-use tau_error::identify::weights;
 use tau_error::machine_parameters;
 use tau_error::sensitivity::{base_of, nominal_measurements, scaled_jacobian};
+use tau_error::weights;
 use tau_error::workspace::{Region, random};
 use tau_error::{ErrorModel, ResidualKind};
 use tau_kin::Config;
@@ -196,7 +196,7 @@ pub fn plan_to_target(
     let f_all = information(&everything);
     let reached = objective(&f_all, &m).map(|v| v.max(0.0).sqrt() * 1e6);
     let all_um = match reached {
-        Some(v) if candidates.len() >= tau_error::identify::minimum::needed(k) => v,
+        Some(v) if candidates.len() >= tau_error::measurements_needed(k) => v,
         _ => {
             return Err(PlanError::TooFewPoses {
                 poses: candidates.len(),

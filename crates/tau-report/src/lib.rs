@@ -1,10 +1,13 @@
 #![doc = include_str!("../README.md")]
 
-pub mod compare;
-pub mod html;
-pub mod maps;
-pub mod plots;
+mod compare;
+mod html;
+mod maps;
+mod plots;
 pub mod policy;
+
+pub use compare::{ChangeRow, CompareData, CrossRow, compare_page};
+pub use html::{FIGURE_STEMS, Figure, figures, page};
 
 use serde::{Deserialize, Serialize};
 

@@ -8,13 +8,12 @@ use std::path::{Path, PathBuf};
 use tau_data::write_atomic;
 use tau_pipeline::NoiseSource;
 use tau_pipeline::ResultFile;
-use tau_report::compare::{ChangeRow, CompareData, CrossRow, compare_page};
 use tau_report::policy::{
     self, Evidence, IdentificationOutlier, fixed_in_plain_words, identification_outliers,
 };
 use tau_report::{
-    AccuracyFigures, AdviceRow, FixedRow, MapData, OutlierRow, ParameterRow, ReportData,
-    VerdictData, html,
+    AccuracyFigures, AdviceRow, ChangeRow, CompareData, CrossRow, FIGURE_STEMS, FixedRow, MapData,
+    OutlierRow, ParameterRow, ReportData, VerdictData, compare_page, figures,
 };
 
 fn norms_um(v: &[[f64; 3]], scale: f64) -> Vec<f64> {
@@ -230,7 +229,7 @@ const COMPARE_PAGE: &str = "compare.html";
 pub fn report_files(dir: &Path) -> Vec<PathBuf> {
     std::iter::once(dir.join(PAGE))
         .chain(
-            html::FIGURE_STEMS
+            FIGURE_STEMS
                 .iter()
                 .map(|stem| dir.join(format!("{stem}.svg"))),
         )
@@ -265,11 +264,11 @@ pub fn write_report(
     let page = dir.join(PAGE);
     prepare(dir, &page, force)?;
     let data = report_data(result, document_outliers(document));
-    let figures = html::figures(&data)?;
+    let figures = figures(&data)?;
     for f in &figures {
         write_atomic(&dir.join(format!("{}.svg", f.stem)), f.svg.as_bytes())?;
     }
-    write_atomic(&page, html::page(&data, &figures).as_bytes())?;
+    write_atomic(&page, tau_report::page(&data, &figures).as_bytes())?;
     Ok(page)
 }
 
@@ -280,7 +279,7 @@ pub fn compare_data(a: &ResultFile, b: &ResultFile, names: [&str; 2]) -> Compare
         title: format!("Two calibrations compared: {} and {}", names[0], names[1]),
         names: [names[0].to_string(), names[1].to_string()],
         error_models: c.error_models.clone(),
-        sigmas: policy::compare::SIGNIFICANT_SIGMAS,
+        sigmas: policy::SIGNIFICANT_SIGMAS,
         rows: c
             .parameters
             .iter()

@@ -10,7 +10,7 @@
 //!    residual at nominal, `Sigma_i = sigma_t^2 D_t D_t^T + var_q D_e D_e^T` (`D_t`, `D_e` the
 //!    residual's sensitivities to the tracker and encoder errors, see
 //!    [`crate::model::residual`](mod@crate::model::residual)). Without a stated noise the
-//!    two sigmas are estimated from the residuals by variance components ([`noise`]),
+//!    two sigmas are estimated from the residuals by variance components (`identify/noise.rs`),
 //!    after a first fit that does not depend on their scale.
 //! 3. The identifiable base set by QR with column pivoting on the column-scaled weighted
 //!    Jacobian at nominal ([`rank`]); the other parameters are fixed at nominal, each with its
@@ -113,7 +113,7 @@ pub enum IdentifyError {
         measurements: usize,
         /// Residuals (3 per measurement).
         residuals: usize,
-        /// Identifiable parameters of the model at nominal ([`minimum`]).
+        /// Identifiable parameters of the model at nominal (see `identify/minimum.rs`).
         parameters: usize,
         /// The smallest number of measurements that would do: `parameters / 3 + 1`.
         needed: usize,
@@ -215,17 +215,17 @@ pub struct IdentifyOptions {
     /// Half-width of the default bounds, in parameter units (default 0.02: 20 mm, 20 mrad).
     pub bound_half_width: f64,
     /// The measurement noise, to weight the residuals by their covariance; `None` (the
-    /// default): estimated from the residuals ([`noise`]).
+    /// default): estimated from the residuals (`identify/noise.rs`).
     pub noise: Option<Noise>,
-    /// What to do with gross measurements ([`robust`]; default remove; `complex` only flags).
+    /// What to do with gross measurements (`identify/robust.rs`; default remove; `complex` only flags).
     pub outliers: OutlierAction,
-    /// Shrink the parameters towards nominal by their class prior ([`prior`]; default on;
+    /// Shrink the parameters towards nominal by their class prior (`identify/prior.rs`; default on;
     /// `lm` and `hybrid` only).
     pub prior: bool,
     /// Relative pivot threshold of the rank analysis (default 1e-8).
     pub rank_rtol: f64,
     /// The largest predicted standard deviation of a parameter added to the base set at the
-    /// estimate (parameter units; default 1e-3: 1 mm, 1 mrad; see [`rank`]); an estimated
+    /// estimate (parameter units; default 1e-3: 1 mm, 1 mrad; see `rank.rs`); an estimated
     /// parameter whose standard deviation exceeds it is reported as a warning.
     pub max_std: f64,
     /// Options of Levenberg-Marquardt (`lm`, and the polish of `hybrid`).
@@ -365,7 +365,7 @@ pub struct Calibration {
     /// outliers were found: the accuracy with them, beside `rms_after` without).
     #[serde(default)]
     pub rms_with_outliers: Option<f64>,
-    /// Whether the class prior shrank the parameters towards nominal ([`prior`]).
+    /// Whether the class prior shrank the parameters towards nominal (`identify/prior.rs`).
     #[serde(default)]
     pub prior: bool,
     /// Solver statistics.
@@ -429,7 +429,7 @@ pub(crate) fn summary(rs: &[Vec3]) -> (f64, f64, [f64; 3]) {
 }
 
 /// The residual weights `W_i` and the residuals of `ms` under `kin = model.apply(x)` (see
-/// the module docs and [`noise::weights`]); `noise` `None`: the file's weights alone.
+/// the module docs and `identify/noise.rs`); `noise` `None`: the file's weights alone.
 pub fn weights(
     model: &ErrorModel,
     kin: &Machine,
@@ -489,5 +489,5 @@ fn check_options(opts: &IdentifyOptions, model: &ErrorModel) -> Result<Bounds, I
     }
 }
 
-/// Rounds of rank analysis at most (see [`rank`]).
+/// Rounds of rank analysis at most (see `rank.rs`).
 const MAX_RANK_ROUNDS: usize = 8;

@@ -30,7 +30,7 @@
 //! "not estimable" and keeps its ratio to the other, and both take the overall factor
 //! `sum v^T v / (3M - tr H)`. With 10 um tracker and 1 um encoder noise, the usual case, the
 //! encoders hold about 1 % of the variance and are not estimable; the ratio kept is the
-//! start's, [`ENCODER_TO_TRACKER`].
+//! start's, `ENCODER_TO_TRACKER`.
 
 use crate::model::{ErrorModel, ResidualKind};
 use crate::simulate::Noise;
@@ -77,7 +77,7 @@ pub struct NoiseEstimate {
     /// The encoders' standard deviation, micrometres.
     pub encoder_sigma_um: f64,
     /// Whether the encoder component was estimated (false: given, or not estimable and held
-    /// at [`ENCODER_TO_TRACKER`] times the tracker's).
+    /// at `ENCODER_TO_TRACKER` times the tracker's).
     pub encoder_estimated: bool,
     /// Redundancy of the tracker and encoder components at the estimate (`r_k`, see the module
     /// docs; none when given).

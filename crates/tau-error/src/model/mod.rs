@@ -488,7 +488,7 @@ impl ErrorModel {
         }
     }
 
-    /// Indices of the [`FRAME_CONVENTION`] parameters this model has, in that order (empty
+    /// Indices of the `FRAME_CONVENTION` parameters this model has, in that order (empty
     /// without a frame).
     pub fn frame_convention(&self) -> Vec<usize> {
         if self.frame.is_none() {

@@ -5,7 +5,7 @@
 //! At encoder readings `q_r` the model's TCP is `t = FK(q_r - e; x)`. An error `dx` of the
 //! estimated parameters moves it by `A dx`, `A = dt/dx` (3 x n, at fixed readings), the
 //! Cartesian residual's Jacobian with its sign changed (`r = t_measured - FK`, so
-//! `dr/dx = -dt/dx`, see [`tau_error::model::residual`](mod@tau_error::model::residual)). With `C`
+//! `dr/dx = -dt/dx`, see [`tau_error::residual`]). With `C`
 //! the covariance of the estimated parameters the TCP error's covariance and its RMS are
 //!
 //! ```text
@@ -14,7 +14,7 @@
 //! std_a = sqrt(S_aa)              per axis
 //! ```
 //!
-//! `C` is the identification's `s^2 (J^T W J)^-1` ([`tau_error::identify::stats`](mod@tau_error::identify::stats)): the
+//! `C` is the identification's `s^2 (J^T W J)^-1` (tau-error's statistics of an identification): the
 //! weighted Jacobian's inverse normal matrix scaled by the variance factor, so it is in m^2
 //! (m rad, rad^2) whatever the weighting: with unit weights `s^2` is the mean squared
 //! residual, with a noise model about 1. Only parameters that change the machine enter `A`

@@ -1,5 +1,5 @@
 //! The TCP's sensitivity to the parameters at a pose, and the predicted TCP error at poses
-//! and over the workspace (see the [module docs](super)).
+//! and over the workspace (see the module docs of `predict/mod.rs`).
 
 use super::PredictError;
 use nalgebra::DMatrix;
@@ -106,7 +106,7 @@ pub struct WorkspacePrediction {
 }
 
 /// The predicted TCP error of `model.apply(x)` at `poses` with the covariance `block` (see
-/// the [module docs](super)). The poses are computed in parallel, the sums in pose order.
+/// the module docs of `predict/mod.rs`). The poses are computed in parallel, the sums in pose order.
 pub fn predict_workspace(
     model: &ErrorModel,
     x: &[f64],

@@ -1,5 +1,5 @@
 //! The predicted validation RMS: its estimation part and the noise of the validation shots,
-//! stated separately (see the [module docs](super)).
+//! stated separately (see the module docs of `predict/mod.rs`).
 
 use super::PredictError;
 use super::tcp::tcp_sensitivity;
@@ -30,13 +30,13 @@ pub struct ValidationPrediction {
 /// The noise of the validation shots when none is given: the noise the calibration was
 /// weighted with, as its covariance records it: the one stated to it, or else the one it
 /// estimated from its residuals by variance components
-/// ([`tau_error::identify::noise`], [`tau_error::Calibration::noise_estimate`] says which).
+/// (tau-error's noise estimate; [`tau_error::Calibration::noise_estimate`] says which).
 pub fn calibration_noise(covariance: &ParameterCovariance) -> Option<Noise> {
     covariance.noise
 }
 
 /// Where the frame of the validation shots comes from: it decides which part of the
-/// estimate's uncertainty reaches the validated errors (see the [module docs](super)).
+/// estimate's uncertainty reaches the validated errors (see the module docs of `predict/mod.rs`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Placement {
     /// The shots are in the machine frame: every direction of the covariance counts.
@@ -102,7 +102,7 @@ pub fn predict_calibrated_validation_in(
 }
 
 /// The predicted RMS TCP error of `model.apply(x)` on `measurements` with the covariance
-/// `block` and the validation shots' noise `noise` (see the [module docs](super)).
+/// `block` and the validation shots' noise `noise` (see the module docs of `predict/mod.rs`).
 pub fn predict_validation(
     model: &ErrorModel,
     x: &[f64],

@@ -169,7 +169,7 @@ impl Evidence {
 /// Names of a fixed parameter's reason shown at most.
 const PLAIN_NAMES: usize = 3;
 
-/// A fixed parameter's reason ([`tau_error::rank`](mod@tau_error::rank)) in
+/// A fixed parameter's reason ([`tau_error::FixedParameter`]) in
 /// plain words: "cannot be told apart from: a, b, c and 5 more" with at most three names; a
 /// reason of another form is returned as it is.
 pub fn fixed_in_plain_words(reason: &str) -> String {
