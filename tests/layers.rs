@@ -2,7 +2,8 @@
 //!
 //! ```text
 //! tau-cli ─► tau-report ─► tau-pipeline ─► tau-plan ─► tau-error ─► tau-data ─► tau-kin
-//!    └─► tau-compensate                                    └─► tau-opt
+//!    │                          └─► tau-compensate                └─► tau-opt
+//!    └─► tau-compensate
 //! ```
 //!
 //! `tau-opt` knows nothing about robots and `tau-kin` nothing about optimisers; checked on the
@@ -55,7 +56,14 @@ fn dependencies_point_down_the_layers() {
         ),
         (
             "crates/tau-pipeline",
-            &["tau-data", "tau-error", "tau-kin", "tau-opt", "tau-plan"],
+            &[
+                "tau-compensate",
+                "tau-data",
+                "tau-error",
+                "tau-kin",
+                "tau-opt",
+                "tau-plan",
+            ],
         ),
         (
             "crates/tau-report",
@@ -69,7 +77,7 @@ fn dependencies_point_down_the_layers() {
     }
     // The binary is the top: it may use any library crate, and nothing uses it.
     let cli = tau_dependencies("crates/tau-cli");
-    for d in ["tau-pipeline", "tau-report"] {
+    for d in ["tau-compensate", "tau-pipeline", "tau-report"] {
         assert!(cli.contains(&d.to_string()), "{cli:?}");
     }
     for (dir, _) in expect {

@@ -2,7 +2,9 @@
 //! be done although the input was usable (exit code 1). One classification of every library
 //! error, for the CLI's exit codes and the Python package's exception classes.
 
+use crate::compensate::CompensateError;
 use crate::run::PipelineError;
+use tau_compensate::{ProgramError, TableError};
 use tau_data::FrameError;
 use tau_error::SimulateError;
 use tau_error::{IdentifyError, PathError};
@@ -118,6 +120,38 @@ pub fn frame_fault(e: &FrameError) -> Fault {
     }
 }
 
+/// A program's rewrite (tau-compensate): a target the calibrated machine cannot reach (or
+/// only with a cart outside its track's range) and a command that is no finite number are
+/// failed jobs; a line or field that cannot be read, a refused code, options that do not go
+/// together, an output that is the input and a file that cannot be read or written are input.
+pub fn compensate_fault(e: &ProgramError) -> Fault {
+    match e {
+        ProgramError::Unreachable { .. } | ProgramError::NotFinite { .. } => Fault::Job,
+        _ => Fault::Input,
+    }
+}
+
+/// A volumetric table's error (tau-compensate): a node or probe the calibrated machine cannot
+/// reach, a command that is no finite number and a bound no grid within the node limit meets
+/// are failed jobs; a box, spacing or bound that cannot be used, a table file that cannot be
+/// read and an output that cannot be written are input.
+pub fn table_fault(e: &TableError) -> Fault {
+    match e {
+        TableError::Unreachable { .. }
+        | TableError::NotFinite { .. }
+        | TableError::BoundNotMet { .. } => Fault::Job,
+        _ => Fault::Input,
+    }
+}
+
+/// A map from targets to commands that cannot be made: the geometries do not go together,
+/// always input.
+pub fn map_fault(e: &CompensateError) -> Fault {
+    match e {
+        CompensateError::Family { .. } | CompensateError::Nominal(_) => Fault::Input,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -149,5 +183,32 @@ mod tests {
         });
         assert_eq!(predict_fault(&bad), Fault::Input);
         assert_eq!(predict_fault(&PredictError::NoPoses), Fault::Job);
+    }
+
+    #[test]
+    fn an_unreachable_target_is_a_job_and_a_refused_line_input() {
+        let unreachable = ProgramError::Unreachable {
+            name: "p.nc".into(),
+            line: 3,
+            text: "G1 X9000".into(),
+            target: [9.0, 0.0, 1.0],
+            reason: "out of reach".into(),
+        };
+        assert_eq!(compensate_fault(&unreachable), Fault::Job);
+        let refused = ProgramError::Record {
+            name: "p.csv".into(),
+            line: 1,
+            message: "no column `z`".into(),
+        };
+        assert_eq!(compensate_fault(&refused).exit_code(), 2);
+        let node = TableError::Unreachable {
+            point: [9.0, 0.0, 1.0],
+            reason: "out of reach".into(),
+        };
+        assert_eq!(table_fault(&node), Fault::Job);
+        assert_eq!(
+            table_fault(&TableError::Invalid("box".into())),
+            Fault::Input
+        );
     }
 }

@@ -2,6 +2,7 @@
 
 mod accuracy;
 mod bounds;
+mod compensate;
 pub mod fault;
 mod frame;
 mod result;
@@ -13,6 +14,10 @@ pub use accuracy::{
     workspace_map,
 };
 pub use bounds::{BoundsError, read_bounds};
+pub use compensate::{
+    CompensateError, ErrorFigures, Given, MachineMap, Verification, default_nominal,
+    default_table_box,
+};
 pub use frame::{FrameMode, FramedModel};
 pub use result::{INLINE_POSES, PER_POSE_HEADER, ResultFile, per_pose_path};
 pub use run::{CalibrationRun, PipelineError, calibrate};
