@@ -6,10 +6,12 @@ mod output;
 mod values;
 
 use clap::Parser;
-use commands::{calibrate, demo, kinematics, measurements, planning, report, simulate, validate};
+use commands::{
+    calibrate, compensate, demo, kinematics, measurements, planning, report, simulate, validate,
+};
 use flags::{Cli, Command, MeasurementsCommand};
 use std::process::ExitCode;
-use values::{CalibrateJob, DemoJob, MergeJob, ReportJob, SimulateJob, ValidateJob};
+use values::{CalibrateJob, CompensateJob, DemoJob, MergeJob, ReportJob, SimulateJob, ValidateJob};
 
 fn main() -> ExitCode {
     let args = Cli::parse();
@@ -41,5 +43,6 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Measurements(m) => match m.command {
             MeasurementsCommand::Merge(a) => measurements::merge(&MergeJob::new(&a)?),
         },
+        Command::Compensate(a) => compensate::run(CompensateJob::new(&a)?),
     }
 }

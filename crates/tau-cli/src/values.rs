@@ -4,16 +4,18 @@
 //! that one check keeps every output off every input before anything is read.
 
 use crate::flags::{
-    AngleArg, CalibrateArgs, Command, DemoArgs, FrameArg, MeasurementsCommand, MergeArgs, PathKind,
-    ReportArgs, SimulateArgs, SummaryFormat, Units, ValidateArgs,
+    AngleArg, CalibrateArgs, Command, CompensateArgs, DemoArgs, FrameArg, MeasurementsCommand,
+    MergeArgs, PathKind, ProgramFormat, ReportArgs, SimulateArgs, SummaryFormat, Units,
+    ValidateArgs,
 };
-use crate::output::JobFailed;
 use crate::output::report::{compare_files, report_files};
+use crate::output::{JobFailed, by_fault};
 use anyhow::Context;
 use std::path::{Path, PathBuf};
+use tau_compensate::{CsvOptions, GcodeOptions, LengthUnit, OnUnreachable};
 use tau_data::{
     Declared, Frame, Measurement, PoseRows, check_measurement_units, check_pose_units, input_name,
-    is_stdin, read_frame, read_input_text, read_measurements_in, read_pose_rows_in,
+    is_stdin, read_frame, read_input_text, read_measurements_in, read_pose_rows_in, sha256_hex,
 };
 use tau_error::{
     ErrorModel, ErrorModelKind, GeometryFile, IdentifyOptions, Noise, ParameterCovariance,
@@ -23,7 +25,8 @@ use tau_kin::AngleReading;
 use tau_kin::Machine;
 use tau_pipeline::fault::{self, Fault};
 use tau_pipeline::{
-    CalibrateSettings, FrameMode, FramedModel, ResultFile, Source, Sources, default_error_model,
+    CalibrateSettings, FrameMode, FramedModel, MachineMap, ResultFile, Source, Sources,
+    Verification, default_error_model, default_nominal, default_table_box,
 };
 use tau_plan::Placement;
 
@@ -486,6 +489,311 @@ impl MergeJob {
     }
 }
 
+/// `tau compensate`: the calibrated machine on its controller's nominal kinematics, and what
+/// to make of it: a program rewritten or a volumetric table.
+pub struct CompensateJob {
+    /// The map from a target to the controller's command.
+    pub map: MachineMap,
+    /// How messages name the calibrated geometry (its file).
+    pub geometry: String,
+    /// How messages name the controller's nominal geometry.
+    pub nominal: String,
+    /// `sha256:` and the SHA-256 of the calibrated geometry file, for the table.
+    pub checksum: String,
+    /// A note for stderr where the nominal's tool point is not the calibrated geometry's.
+    pub tool_note: Option<String>,
+    /// What to make.
+    pub task: CompensateTask,
+}
+
+/// What `tau compensate` makes.
+pub enum CompensateTask {
+    /// A program rewritten.
+    Program(ProgramTask),
+    /// A volumetric compensation table.
+    Table(TableTask),
+}
+
+/// A program and how it is rewritten.
+pub enum ProgramKind {
+    /// G-code.
+    Gcode(GcodeOptions),
+    /// CSV of targets.
+    Csv(CsvOptions),
+}
+
+/// `tau compensate --program`: the program, its rewrite and the check against a true machine.
+pub struct ProgramTask {
+    /// The program file.
+    pub input: PathBuf,
+    /// The compensated program's file.
+    pub output: PathBuf,
+    /// Its kind, with the rewrite's options (unit, unreachable targets, positions or carts).
+    pub kind: ProgramKind,
+    /// The check against a known true machine (`--verify`), with how messages name it.
+    pub verify: Option<(Verification, String)>,
+}
+
+/// `tau compensate --table`: the box, the spacing or the bound, and the file.
+pub struct TableTask {
+    /// Lower corner of the box, metres.
+    pub min: [f64; 3],
+    /// Upper corner of the box, metres.
+    pub max: [f64; 3],
+    /// Whether the box is the default one (no --min/--max).
+    pub default_box: bool,
+    /// The spacing, metres (`--spacing-mm`), if given.
+    pub spacing_m: Option<f64>,
+    /// The largest interpolation error, micrometres (`--max-interpolation-um`), if given.
+    pub bound_um: Option<f64>,
+    /// The table's file.
+    pub output: PathBuf,
+    /// JSON (`.json`) or CSV (`.csv`).
+    pub json: bool,
+    /// The unit of the file.
+    pub unit: LengthUnit,
+}
+
+/// The unit of `--units` as tau-compensate names it.
+fn program_unit(u: Units) -> LengthUnit {
+    match u {
+        Units::M => LengthUnit::Metre,
+        Units::Mm => LengthUnit::Millimetre,
+    }
+}
+
+/// The extension of `path`, lower case.
+fn extension(path: &Path) -> Option<String> {
+    path.extension()
+        .map(|e| e.to_string_lossy().to_ascii_lowercase())
+}
+
+/// The program's format: `--format`, else by the extension of the file.
+fn program_format(path: &Path, format: Option<ProgramFormat>) -> anyhow::Result<ProgramFormat> {
+    if let Some(f) = format {
+        return Ok(f);
+    }
+    match extension(path).as_deref() {
+        Some("nc" | "gcode" | "ngc" | "tap") => Ok(ProgramFormat::Gcode),
+        Some("csv") => Ok(ProgramFormat::Csv),
+        other => anyhow::bail!(
+            "--program {}: cannot tell the program's format from {}: G-code is read from .nc, \
+             .gcode, .ngc or .tap, CSV from .csv; give --format gcode or --format csv",
+            path.display(),
+            match other {
+                Some(e) => format!("its extension `.{e}`"),
+                None => "a name without an extension".to_string(),
+            }
+        ),
+    }
+}
+
+/// Refuses a flag given with `--table` or a program where it means nothing.
+fn refuse(given: bool, message: &str) -> anyhow::Result<()> {
+    if given {
+        anyhow::bail!("{message}");
+    }
+    Ok(())
+}
+
+impl CompensateJob {
+    /// Reads the geometries the flags name and checks the flags that go together.
+    pub fn new(a: &CompensateArgs) -> anyhow::Result<CompensateJob> {
+        if !a.table
+            && let Some(flag) = [
+                (a.spacing_mm.is_some(), "--spacing-mm"),
+                (a.max_interpolation_um.is_some(), "--max-interpolation-um"),
+                (a.min.is_some(), "--min"),
+                (a.max.is_some(), "--max"),
+            ]
+            .iter()
+            .find_map(|(given, flag)| given.then_some(*flag))
+        {
+            anyhow::bail!(
+                "{flag} applies to a volumetric table only: add --table (and leave --program \
+                 out), or drop {flag}"
+            );
+        }
+        if a.min.is_some() != a.max.is_some() {
+            anyhow::bail!("--min and --max go together: give both corners of the table's box");
+        }
+        let text = read_input_text(&a.geometry)?;
+        let geometry = input_name(&a.geometry);
+        let calibrated = tau_error::parse_geometry(&text, AngleReading::Radians)
+            .with_context(|| format!("{geometry}: unusable geometry"))?
+            .machine;
+        let checksum = format!("sha256:{}", sha256_hex(text.as_bytes()));
+        let needs_nominal = !a.cart_targets || a.verify.is_some();
+        refuse(
+            a.nominal.is_some() && !needs_nominal,
+            "--nominal has no effect with --cart-targets: cart targets are the calibrated \
+             machine's encoder readings, which no nominal geometry changes (it is used with \
+             --verify, for the error before compensation); drop --nominal",
+        )?;
+        let (nominal_machine, nominal) = match &a.nominal {
+            Some(p) => (machine(Some(p), None)?, input_name(p)),
+            None => (
+                default_nominal(&calibrated).map_err(|e| by_fault(fault::map_fault(&e), e))?,
+                match calibrated.tool_offset() {
+                    Some(_) => "the built-in nominal geometry with the calibrated tool".into(),
+                    None => "the built-in nominal geometry".into(),
+                },
+            ),
+        };
+        let tool_note = (needs_nominal
+            && nominal_machine.tool_offset() != calibrated.tool_offset())
+        .then(|| {
+            let show = |t: Option<tau_kin::Vec3>| match t {
+                Some(t) => format!("tool ({}, {}, {}) m", t[0], t[1], t[2]),
+                None => "no tool (the TCP)".to_string(),
+            };
+            format!(
+                "note: {nominal} has {}, {geometry} has {}: each machine's own tool point \
+                     is used, so the commands are for the controller's tool point",
+                show(nominal_machine.tool_offset()),
+                show(calibrated.tool_offset())
+            )
+        });
+        let map = MachineMap::new(calibrated, nominal_machine)
+            .map_err(|e| by_fault(fault::map_fault(&e), e))?;
+        let task = if a.table {
+            CompensateTask::Table(table_task(a, &map)?)
+        } else {
+            CompensateTask::Program(program_task(a, &map)?)
+        };
+        Ok(CompensateJob {
+            map,
+            geometry,
+            nominal,
+            checksum,
+            tool_note,
+            task,
+        })
+    }
+}
+
+/// The program's rewrite from the flags.
+fn program_task(a: &CompensateArgs, map: &MachineMap) -> anyhow::Result<ProgramTask> {
+    let input = a.program.clone().expect("clap: --program without --table");
+    if is_stdin(&input) {
+        anyhow::bail!(
+            "--program `-`: a program is read from a file (it is read twice, for its syntax \
+             and units, then compensated, so that nothing is written for a bad line at its \
+             end); name the file"
+        );
+    }
+    let format = program_format(&input, a.format)?;
+    let on_unreachable = if a.skip_unreachable {
+        OnUnreachable::Skip
+    } else {
+        OnUnreachable::Stop
+    };
+    let output = if a.cart_targets {
+        tau_compensate::Output::Carts
+    } else {
+        tau_compensate::Output::Position
+    };
+    let kind = match format {
+        ProgramFormat::Gcode => {
+            if a.units == Some(Units::M) {
+                anyhow::bail!(
+                    "--units m: G-code has no metre unit; its unit is G21 (millimetres) or G20 \
+                     (inches), millimetres before the program's first G20/G21"
+                );
+            }
+            ProgramKind::Gcode(GcodeOptions {
+                initial_unit: Some(LengthUnit::Millimetre),
+                on_unreachable,
+                output,
+                min_decimals: a.decimals.unwrap_or(3),
+                ..GcodeOptions::default()
+            })
+        }
+        ProgramFormat::Csv => {
+            let unit = program_unit(a.units.unwrap_or(Units::M));
+            // A micrometre: a target written as `1.4` (metres) would otherwise be compensated
+            // to the nearest 0.1 m.
+            let micrometre = match unit {
+                LengthUnit::Metre => 6,
+                _ => 3,
+            };
+            ProgramKind::Csv(CsvOptions {
+                unit,
+                on_unreachable,
+                output,
+                min_decimals: a.decimals.unwrap_or(micrometre),
+                ..CsvOptions::default()
+            })
+        }
+    };
+    let verify = match &a.verify {
+        Some(p) => {
+            let truth = machine(Some(p), None)?;
+            let check = Verification::new(truth, map.nominal().clone())
+                .map_err(|e| by_fault(fault::map_fault(&e), e))?;
+            Some((check, input_name(p)))
+        }
+        None => None,
+    };
+    Ok(ProgramTask {
+        input,
+        output: a.output.clone(),
+        kind,
+        verify,
+    })
+}
+
+/// The table's box, spacing and file from the flags.
+fn table_task(a: &CompensateArgs, map: &MachineMap) -> anyhow::Result<TableTask> {
+    let json = match extension(&a.output).as_deref() {
+        Some("csv") => false,
+        Some("json") => true,
+        _ => anyhow::bail!(
+            "--output {}: a table is written as CSV (.csv) or JSON (.json), by the extension",
+            a.output.display()
+        ),
+    };
+    if a.spacing_mm.is_none() && a.max_interpolation_um.is_none() {
+        anyhow::bail!(
+            "--table needs --spacing-mm S (the grid's spacing) or --max-interpolation-um E (the \
+             coarsest spacing whose interpolation error meets E)"
+        );
+    }
+    let units = a.units.unwrap_or(Units::M);
+    let unit = program_unit(units);
+    let calibrated = map.calibrated();
+    let (min, max, default_box) = match (a.min, a.max) {
+        (Some(lo), Some(hi)) => {
+            let lo = lo.map(|v| unit.to_metres(v));
+            let hi = hi.map(|v| unit.to_metres(v));
+            for (flag, corner) in [("--min", lo), ("--max", hi)] {
+                calibrated
+                    .check_plausible_tcp(&tau_kin::Vec3::from(corner))
+                    .with_context(|| format!("{flag} (in --units {})", unit.symbol()))?;
+            }
+            (lo, hi, false)
+        }
+        _ => match default_table_box(calibrated) {
+            Some((lo, hi)) => (lo, hi, true),
+            None => anyhow::bail!(
+                "{} is a thesis geometry, which has no default box of the tool point: give \
+                 --min X,Y,Z and --max X,Y,Z",
+                input_name(&a.geometry)
+            ),
+        },
+    };
+    Ok(TableTask {
+        min,
+        max,
+        default_box,
+        spacing_m: a.spacing_mm.map(|s| s / 1000.0),
+        bound_um: a.max_interpolation_um,
+        output: a.output.clone(),
+        json,
+        unit,
+    })
+}
+
 /// A file a command reads, by the flag that names it.
 struct Input {
     flag: &'static str,
@@ -722,5 +1030,11 @@ pub(crate) fn files(command: &Command) -> Files {
                 .input("--geometry", a.geometry.as_deref())
                 .output("--output", a.output.as_deref()),
         },
+        Command::Compensate(a) => f
+            .input("--geometry", Some(&a.geometry))
+            .input("--nominal", a.nominal.as_deref())
+            .input("--program", a.program.as_deref())
+            .input("--verify", a.verify.as_deref())
+            .output("--output", Some(&a.output)),
     }
 }

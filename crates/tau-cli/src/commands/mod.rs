@@ -2,6 +2,7 @@
 //! libraries and prints. They share only [`crate::output`].
 
 pub mod calibrate;
+pub mod compensate;
 pub mod demo;
 pub mod kinematics;
 pub mod measurements;

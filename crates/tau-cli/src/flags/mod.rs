@@ -2,12 +2,14 @@
 //! commands; [`crate::values`] turns these into the libraries' values.
 
 mod calibration;
+mod compensate;
 mod kinematics;
 mod parse;
 mod planning;
 mod session;
 
 pub use calibration::{CalibrateArgs, DemoArgs, ReportArgs, SimulateArgs, ValidateArgs};
+pub use compensate::{CompensateArgs, ProgramFormat};
 pub use kinematics::{AngleArg, FkArgs, IkArgs, ModelArgs, ModelKind};
 pub use planning::{ObservabilityArgs, PathArgs, PathKind, PlanArgs};
 pub use session::{MeasurementsArgs, MeasurementsCommand, MergeArgs};
@@ -76,6 +78,10 @@ pub(crate) enum Command {
     Observability(ObservabilityArgs),
     /// Measurement files: join a tracker export and a controller log into one.
     Measurements(MeasurementsArgs),
+    /// Put a calibration on a controller that keeps its nominal kinematics: a compensated
+    /// program (G-code or CSV), cart targets, or a volumetric compensation table.
+    #[command(after_help = compensate::COMPENSATE_EXAMPLES)]
+    Compensate(CompensateArgs),
 }
 
 /// The unit of length of a file of positions (and of positions typed with it).
