@@ -508,8 +508,8 @@ pub struct CompensateJob {
 
 /// What `tau compensate` makes.
 pub enum CompensateTask {
-    /// A program rewritten.
-    Program(ProgramTask),
+    /// A program rewritten (boxed: it holds the machines of the check against a truth).
+    Program(Box<ProgramTask>),
     /// A volumetric compensation table.
     Table(TableTask),
 }
@@ -659,7 +659,7 @@ impl CompensateJob {
         let task = if a.table {
             CompensateTask::Table(table_task(a, &map)?)
         } else {
-            CompensateTask::Program(program_task(a, &map)?)
+            CompensateTask::Program(Box::new(program_task(a, &map)?))
         };
         Ok(CompensateJob {
             map,

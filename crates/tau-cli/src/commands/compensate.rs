@@ -36,7 +36,7 @@ pub fn run(job: CompensateJob) -> anyhow::Result<ExitCode> {
     }
     let names = Names { geometry, nominal };
     match task {
-        CompensateTask::Program(p) => program(&map, &names, p),
+        CompensateTask::Program(p) => program(&map, &names, *p),
         CompensateTask::Table(t) => table(&map, &names, &checksum, &t),
     }
 }
