@@ -16,6 +16,7 @@
 //! lies within millimetres of the target). The targets a rewrite hands over come from
 //! `tau-compensate`, which knows nothing of the machine.
 
+use tau_compensate::{Output, Target};
 use tau_kin::links::{LinkGeometry, LinkModel};
 use tau_kin::{Config, Family, KinError, Machine, Vec3};
 
@@ -89,6 +90,47 @@ impl MachineMap {
         let q = self.nominal.positions_from_readings(&readings);
         self.nominal.check_range(&q, target)?;
         Ok(self.nominal.fk_tool_pose(&q, config, target)?.tcp)
+    }
+}
+
+impl MachineMap {
+    /// What the controller is given for a program's target (tau-compensate's map): the
+    /// command ([`MachineMap::command`]) or, for [`Output::Carts`], the encoder readings
+    /// ([`MachineMap::carts`]), in the configuration of [`target_config`]; the reason as text
+    /// where there is none.
+    pub fn given(&self, target: &Target, output: Output) -> Result<Given, String> {
+        let config = target_config(target)?;
+        let t = Vec3::from(target.position);
+        match output {
+            Output::Carts => self.carts(&t, config).map(Given::Readings),
+            Output::Position => self.command(&t, config).map(Given::Position),
+        }
+        .map_err(|e| e.to_string())
+    }
+
+    /// The command at a table's node `p` (metres) in the default configuration, as
+    /// tau-compensate's tables take it.
+    pub fn node_command(&self, p: [f64; 3]) -> Result<[f64; 3], String> {
+        self.command(&Vec3::from(p), Config::default())
+            .map(|c| [c[0], c[1], c[2]])
+            .map_err(|e| e.to_string())
+    }
+}
+
+/// The configuration of a program's target: a CSV row's `c1, c2, c3`, else the default
+/// 1,1,1 (G-code and CSV programs without the columns).
+pub fn target_config(target: &Target) -> Result<Config, String> {
+    match target.config {
+        Some(bits) => Config::new(bits).map_err(|e| e.to_string()),
+        None => Ok(Config::default()),
+    }
+}
+
+impl Given {
+    /// The numbers the program gets, metres.
+    pub fn values(&self) -> [f64; 3] {
+        let (Given::Position(v) | Given::Readings(v)) = self;
+        [v[0], v[1], v[2]]
     }
 }
 

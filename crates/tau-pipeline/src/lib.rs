@@ -16,7 +16,7 @@ pub use accuracy::{
 pub use bounds::{BoundsError, read_bounds};
 pub use compensate::{
     CompensateError, ErrorFigures, Given, MachineMap, Verification, default_nominal,
-    default_table_box,
+    default_table_box, target_config,
 };
 pub use frame::{FrameMode, FramedModel};
 pub use result::{INLINE_POSES, PER_POSE_HEADER, ResultFile, per_pose_path};

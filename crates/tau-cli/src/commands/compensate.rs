@@ -14,9 +14,9 @@ use tau_compensate::{
     rewrite_csv_file, rewrite_gcode, rewrite_gcode_file,
 };
 use tau_data::{Declared, implausible_message};
-use tau_kin::{Config, KinError, Machine, Vec3};
+use tau_kin::{KinError, Machine, Vec3};
 use tau_pipeline::fault::{compensate_fault, table_fault};
-use tau_pipeline::{Given, MachineMap};
+use tau_pipeline::{MachineMap, target_config};
 
 /// The frame a table's nodes and corrections are in: the calibrated geometry's.
 const TABLE_FRAME: &str = "machine";
@@ -49,18 +49,6 @@ struct Names {
 
 fn v3(p: [f64; 3]) -> Vec3 {
     Vec3::new(p[0], p[1], p[2])
-}
-
-fn a3(v: &Vec3) -> [f64; 3] {
-    [v[0], v[1], v[2]]
-}
-
-/// A target's configuration: a CSV row's `c1, c2, c3`, else the default 1,1,1.
-fn config_of(t: &Target) -> Result<Config, String> {
-    match t.config {
-        Some(bits) => Config::new(bits).map_err(|e| e.to_string()),
-        None => Ok(Config::default()),
-    }
 }
 
 /// The unit a program's targets are screened in, for the message of a target in the wrong
@@ -180,25 +168,18 @@ fn program(map: &MachineMap, names: &Names, task: ProgramTask) -> anyhow::Result
         mut verify,
     } = task;
     screen(map.calibrated(), &input, &kind)?;
-    let carts = match &kind {
-        ProgramKind::Gcode(o) => o.output == Output::Carts,
-        ProgramKind::Csv(o) => o.output == Output::Carts,
+    let output_kind = match &kind {
+        ProgramKind::Gcode(o) => o.output,
+        ProgramKind::Csv(o) => o.output,
     };
+    let carts = output_kind == Output::Carts;
     let mut check = verify.as_mut().map(|(v, _)| v);
     let compensate = |t: &Target| -> Result<[f64; 3], String> {
-        let target = v3(t.position);
-        let config = config_of(t)?;
-        let given = if carts {
-            Given::Readings(map.carts(&target, config).map_err(|e| e.to_string())?)
-        } else {
-            Given::Position(map.command(&target, config).map_err(|e| e.to_string())?)
-        };
+        let given = map.given(t, output_kind)?;
         if let Some(v) = check.as_mut() {
-            v.add(&target, config, given);
+            v.add(&v3(t.position), target_config(t)?, given);
         }
-        match given {
-            Given::Readings(r) | Given::Position(r) => Ok(a3(&r)),
-        }
+        Ok(given.values())
     };
     let bar = spinner(false, "compensating the program");
     let (summary, what) = match &kind {
@@ -363,11 +344,7 @@ fn table(
     checksum: &str,
     task: &TableTask,
 ) -> anyhow::Result<ExitCode> {
-    let command = |p: [f64; 3]| -> Result<[f64; 3], String> {
-        map.command(&v3(p), Config::default())
-            .map(|c| a3(&c))
-            .map_err(|e| e.to_string())
-    };
+    let command = |p: [f64; 3]| map.node_command(p);
     let bar = spinner(false, "building and measuring the table");
     let built = build(command, checksum, task);
     bar.finish_and_clear();
