@@ -28,6 +28,14 @@ fn demo_writes_a_report_with_real_plots_and_calibration_improves_accuracy() {
     assert!(full < link6 && link6 < nominal, "{}", r.stdout);
     // With 10 um tracker noise a perfect model validates at about 10 sqrt(3) = 17 um.
     assert!(full < 40.0, "{}", r.stdout);
+    // It names what deploys the calibration.
+    for name in [
+        "calibrated-full.json",
+        "sample-compensated.nc",
+        "table-full.csv",
+    ] {
+        assert!(r.stdout.contains(name), "{name}: {}", r.stdout);
+    }
     let run = d.path().join("run");
     assert_eq!(
         files(&run),
@@ -42,6 +50,9 @@ fn demo_writes_a_report_with_real_plots_and_calibration_improves_accuracy() {
             "report",
             "result-full.json",
             "result-link6.json",
+            "sample-compensated.nc",
+            "sample.nc",
+            "table-full.csv",
             "tracker-export.csv",
             "tracker-frame-true.json",
             "true-geometry.json",

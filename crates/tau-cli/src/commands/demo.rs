@@ -3,18 +3,25 @@
 //! export and a controller log, millimetres, two files) and merged by id with the library
 //! function behind `tau measurements merge`, in the frame of a tracker standing beside the
 //! machine; the merged files are calibrated with `link6` and `full` (the tracker's frame
-//! estimated with the geometry), validated on the separate set, and reported.
+//! estimated with the geometry), validated on the separate set, and reported; the full
+//! model's calibration is deployed as a compensated sample program and a volumetric table.
 
 use crate::flags::SummaryFormat;
-use crate::output::pipeline_failure;
 use crate::output::report::write_report;
 use crate::output::summary::summary_text;
+use crate::output::{by_fault, pipeline_failure};
 use crate::values::{DemoJob, checksums};
 use anyhow::Context;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::IsTerminal;
 use std::path::Path;
 use std::process::ExitCode;
+use tau_compensate::LengthUnit as CompensateUnit;
+use tau_compensate::{
+    GcodeOptions, Grid, InterpolationError, Output, Probes, Table, TableError, Target,
+    rewrite_gcode_file,
+};
+use tau_data::sha256_hex;
 use tau_data::{
     Declared, Frame, FrameFile, LengthUnit, Measurement, SessionFile, merge_files,
     read_measurements, write_atomic, write_controller_log, write_measurements, write_poses,
@@ -30,7 +37,9 @@ use tau_kin::links::LinkModel;
 use tau_kin::{Config, Vec3};
 use tau_opt::{Stream, splitmix64};
 use tau_pipeline::accuracy;
+use tau_pipeline::fault::{compensate_fault, map_fault, table_fault};
 use tau_pipeline::{FrameMode, FramedModel, ResultFile, calibrate};
+use tau_pipeline::{MachineMap, default_nominal, default_table_box};
 use tau_plan as plan;
 
 /// Poses whose kinematic condition number exceeds this are not measured.
@@ -98,6 +107,70 @@ fn tracker_frame(seed: u64) -> Frame {
         (90.0 + s.symmetric(5.0)) * deg,
         Vec3::new(1.4 + s.symmetric(0.2), 3.0 + s.symmetric(0.2), 1.0),
     )
+}
+
+/// The demo's sample program, written for the nominal machine: G-code in millimetres, a
+/// 200 mm square at z = 1100 mm (TCP positions; the demo's geometry has no tool).
+const SAMPLE_PROGRAM: &str = "%
+(tau demo: a sample program for the nominal machine, a 200 mm square at z = 1100 mm)
+N10 G21 G90 G17 G94
+N20 G0 X1300.000 Y50.000 Z1150.000
+N30 G1 Z1100.000 F500
+N40 X1500.000 F1000
+N50 Y250.000
+N60 X1300.000
+N70 Y50.000
+N80 G0 Z1150.000
+N90 M30
+%
+";
+
+/// The spacing of the demo's volumetric table, metres.
+const TABLE_SPACING_M: f64 = 0.025;
+
+/// What [`deploy`] wrote: the sample program's targets, the table and its measured error.
+struct Deployed {
+    targets: u64,
+    table: Table,
+    error: InterpolationError,
+}
+
+/// The deployable artefacts of a calibration: `sample.nc` and its compensated version
+/// `sample-compensated.nc` (the command `FK_nominal(IK_calibrated(t))` of every target, as
+/// `tau compensate` writes it), and `table-full.csv`, a volumetric table at 25 mm spacing over
+/// the planning box in millimetres, with its interpolation error measured.
+fn deploy(dir: &Path, calibrated: &Machine, geometry_json: &str) -> anyhow::Result<Deployed> {
+    let nominal = default_nominal(calibrated).map_err(|e| by_fault(map_fault(&e), e))?;
+    let map =
+        MachineMap::new(calibrated.clone(), nominal).map_err(|e| by_fault(map_fault(&e), e))?;
+    write_text(dir, "sample.nc", SAMPLE_PROGRAM)?;
+    let options = GcodeOptions {
+        min_decimals: 3,
+        ..GcodeOptions::default()
+    };
+    let summary = rewrite_gcode_file(
+        &dir.join("sample.nc"),
+        &dir.join("sample-compensated.nc"),
+        &options,
+        |t: &Target| map.given(t, Output::Position).map(|g| g.values()),
+    )
+    .map_err(|e| by_fault(compensate_fault(&e), e))?;
+    let fail = |e: TableError| by_fault(table_fault(&e), e);
+    let (lo, hi) = default_table_box(calibrated).expect("the demo's machine is a 6-link one");
+    let grid = Grid::covering(lo, hi, TABLE_SPACING_M).map_err(fail)?;
+    let checksum = format!("sha256:{}", sha256_hex(geometry_json.as_bytes()));
+    let table = Table::build(grid, "machine", &checksum, |p| map.node_command(p)).map_err(fail)?;
+    let error = table
+        .interpolation_error(Probes::HalfLattice, |p| map.node_command(p))
+        .map_err(fail)?;
+    table
+        .write_csv_file(&dir.join("table-full.csv"), CompensateUnit::Millimetre)
+        .map_err(fail)?;
+    Ok(Deployed {
+        targets: summary.targets,
+        table,
+        error,
+    })
 }
 
 /// `tau demo`.
@@ -221,8 +294,10 @@ pub fn run(job: &DemoJob) -> anyhow::Result<ExitCode> {
         runs.push((run, file));
         bar.inc(1);
     }
-    bar.set_message("writing the report");
+    bar.set_message("writing the deployable artefacts");
     let (full_run, full_file) = &runs[1];
+    let deployed = deploy(dir, &full_run.calibrated, &full_run.geometry_json())?;
+    bar.set_message("writing the report");
     let page = write_report(
         &dir.join("report"),
         full_file,
@@ -252,6 +327,21 @@ pub fn run(job: &DemoJob) -> anyhow::Result<ExitCode> {
         full_after.max_um
     );
     out += &summary_text(full_run);
+    let g = deployed.table.grid();
+    let [nx, ny, nz] = g.counts();
+    out += &format!(
+        "\ndeployable (the full model's calibration, for a controller that keeps the nominal kinematics):\n\
+         \x20 calibrated-full.json   the calibrated geometry: tau compensate --geometry calibrated-full.json --program P.nc --output P-compensated.nc\n\
+         \x20 sample-compensated.nc  sample.nc compensated ({} targets), as that command writes it\n\
+         \x20 table-full.csv         volumetric table, {} x {} x {} nodes at {:.0} mm, millimetres: trilinear interpolation error rms {:.3} um, max {:.3} um\n",
+        deployed.targets,
+        nx,
+        ny,
+        nz,
+        TABLE_SPACING_M * 1000.0,
+        deployed.error.rms_um,
+        deployed.error.max_um
+    );
     out += &format!("\nreport: {}\nfiles:  {}\n", page.display(), dir.display());
     if job.format == SummaryFormat::Json {
         let v = serde_json::json!({
@@ -267,6 +357,15 @@ pub fn run(job: &DemoJob) -> anyhow::Result<ExitCode> {
                 "nominal": before.max_um,
                 "link6": link6_after.max_um,
                 "full": full_after.max_um,
+            },
+            "deployable": {
+                "geometry": "calibrated-full.json",
+                "program": "sample-compensated.nc",
+                "program_targets": deployed.targets,
+                "table": "table-full.csv",
+                "table_counts": [nx, ny, nz],
+                "table_interpolation_rms_um": deployed.error.rms_um,
+                "table_interpolation_max_um": deployed.error.max_um,
             },
             "report": page.display().to_string(),
         });

@@ -16,7 +16,10 @@ writes it, a tracker export and a controller log in millimetres (tracker-export.
 controller-log.csv; validation-tracker-export.csv, validation-controller-log.csv), merged by
 id as `tau measurements merge` does into measurements.csv and validation.csv (metres, with the
 ids), from which it calibrates; result-link6.json, result-full.json, calibrated-link6.json,
-calibrated-full.json and report/report.html (the full model's report).";
+calibrated-full.json and report/report.html (the full model's report); and what deploys the full
+model's calibration on a controller that keeps the nominal kinematics: sample.nc (a short
+G-code program), sample-compensated.nc (it compensated, as `tau compensate` writes it) and
+table-full.csv (a volumetric compensation table, 25 mm spacing, millimetres).";
 
 /// Flags of `tau demo`.
 #[derive(Debug, Args)]
