@@ -34,6 +34,16 @@ pub enum CompensateError {
         /// The nominal geometry's family.
         nominal: Family,
     },
+    /// The true machine of a verification is of another family than the nominal one.
+    #[error(
+        "the true geometry is a {truth} geometry, but the nominal one is a {nominal} geometry: a verification executes the controller's commands on a machine of its family"
+    )]
+    TruthFamily {
+        /// The true geometry's family.
+        truth: Family,
+        /// The nominal geometry's family.
+        nominal: Family,
+    },
     /// The built-in nominal geometry cannot carry the calibrated geometry's tool.
     #[error("the built-in nominal geometry with the calibrated geometry's tool: {0}")]
     Nominal(KinError),
@@ -229,8 +239,8 @@ impl Verification {
     /// `nominal` kinematics.
     pub fn new(truth: Machine, nominal: Machine) -> Result<Verification, CompensateError> {
         if truth.family() != nominal.family() {
-            return Err(CompensateError::Family {
-                calibrated: truth.family(),
+            return Err(CompensateError::TruthFamily {
+                truth: truth.family(),
                 nominal: nominal.family(),
             });
         }

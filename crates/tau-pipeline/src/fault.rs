@@ -148,7 +148,9 @@ pub fn table_fault(e: &TableError) -> Fault {
 /// always input.
 pub fn map_fault(e: &CompensateError) -> Fault {
     match e {
-        CompensateError::Family { .. } | CompensateError::Nominal(_) => Fault::Input,
+        CompensateError::Family { .. }
+        | CompensateError::TruthFamily { .. }
+        | CompensateError::Nominal(_) => Fault::Input,
     }
 }
 
