@@ -6,12 +6,14 @@ mod output;
 mod values;
 
 use clap::Parser;
-use commands::{calibrate, demo, kinematics, measurements, planning, report, simulate, validate};
+use commands::{
+    calibrate, compensate, demo, kinematics, measurements, planning, report, simulate, validate,
+};
 use flags::{Cli, Command, MeasurementsCommand};
 use std::process::ExitCode;
 use values::{
-    CalibrateJob, DemoJob, FkJob, IkJob, MergeJob, ObservabilityJob, PathJob, PlanJob, ReportJob,
-    SimulateJob, ValidateJob,
+    CalibrateJob, CompensateJob, DemoJob, FkJob, IkJob, MergeJob, ObservabilityJob, PathJob,
+    PlanJob, ReportJob, SimulateJob, ValidateJob,
 };
 
 fn main() -> ExitCode {
@@ -44,5 +46,6 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Measurements(m) => match m.command {
             MeasurementsCommand::Merge(a) => measurements::merge(&MergeJob::new(&a)?),
         },
+        Command::Compensate(a) => compensate::run(CompensateJob::new(&a)?),
     }
 }
