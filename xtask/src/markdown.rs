@@ -186,7 +186,7 @@ pub fn render(r: &Report) -> String {
         "- **Paths.** The thesis-degrees reading (the degree value of `acosd` fed to `cos`/`sin`) \
          reproduces all {} printed rows of `op.enc` to 4 decimals and all {} configurations; the \
          radian reading matches {} rows (largest difference {:.4} m). Eq. 5.1-5.5 are checked by \
-         `crates/tau-error/tests/thesis_paths.rs`.",
+         `xtask/tests/thesis_paths.rs`.",
         lp.rows_matching_q[deg],
         lp.rows_matching_config[deg],
         lp.rows_matching_q[rad],
