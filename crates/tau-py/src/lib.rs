@@ -26,5 +26,8 @@ fn _tau(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(study::write_measurements_py, m)?)?;
     m.add_function(wrap_pyfunction!(study::write_poses_py, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    // The error models' names from the library's one list, so the package cannot drift from it.
+    let names = pyo3::types::PyTuple::new(m.py(), tau_error::ErrorModelKind::names())?;
+    m.add("ERROR_MODELS", names)?;
     Ok(())
 }

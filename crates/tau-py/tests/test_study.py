@@ -95,3 +95,20 @@ def test_bad_planning_input_is_input_and_a_bad_region_names_its_corner():
         tau.plan(candidates=10, count=20)
     with pytest.raises(tau.InputError, match=r"^min: "):
         tau.plan(min=[900, -100, 900], max=[1900, 400, 1400])
+
+
+def test_the_error_models_are_the_librarys_and_the_stubs(demo):
+    # tau.ERROR_MODELS comes from tau_error::ErrorModelKind::ALL; the stub's literal must match.
+    from conftest import REPO
+
+    stub = (REPO / "crates/tau-py/python/tau/__init__.pyi").read_text()
+    line = next(l for l in stub.splitlines() if l.startswith("ErrorModelName = Literal["))
+    assert tuple(line.split('"')[1::2]) == tau.ERROR_MODELS
+    assert tau.ERROR_MODELS == ("thesis3", "arm3", "link6", "link6-enc", "full")
+    for name in tau.ERROR_MODELS:
+        if name == "thesis3":
+            continue  # the thesis machine's model: refused on the 6-link poses below
+        o = tau.observability(demo / "poses.csv", error_model=name)
+        assert o["rank"] > 0
+    with pytest.raises(tau.InputError, match="expected one of thesis3, arm3, link6, link6-enc, full"):
+        tau.observability(demo / "poses.csv", error_model="link7")

@@ -1,6 +1,6 @@
 //! Flags of `tau simulate`, `tau calibrate`, `tau validate`, `tau report` and `tau demo`.
 
-use super::parse::{error_model, non_negative, outliers, positive, residual, solver};
+use super::parse::{ErrorModelName, non_negative, outliers, positive, residual, solver};
 use super::{AngleArg, FrameArg, SummaryFormat, Units};
 use clap::Args;
 use std::path::PathBuf;
@@ -171,7 +171,7 @@ pub struct CalibrateArgs {
     #[arg(long, value_enum)]
     pub angles: Option<AngleArg>,
     /// Error model (default: link6, or thesis3 for a thesis geometry).
-    #[arg(long, value_parser = error_model)]
+    #[arg(long, value_parser = ErrorModelName)]
     pub error_model: Option<ErrorModelKind>,
     /// The measured TCPs' frame: `auto` (the default for 6-link models: a tracker's frame,
     /// its 6 parameters estimated with the geometry from a closed-form registration, then

@@ -1,5 +1,6 @@
 //! The value parsers of the flags: numbers, triples, counts and the libraries' names.
 
+use clap::builder::{PossibleValue, TypedValueParser};
 use tau_error::{ErrorModelKind, OutlierAction, ResidualKind, SolverKind};
 use tau_kin::Config;
 
@@ -61,14 +62,29 @@ pub(super) fn config(s: &str) -> Result<Config, String> {
     s.parse::<Config>().map_err(|e| e.to_string())
 }
 
-/// An error model's name.
-pub(super) fn error_model(s: &str) -> Result<ErrorModelKind, String> {
-    ErrorModelKind::ALL
-        .into_iter()
-        .find(|k| k.as_str() == s)
-        .ok_or_else(|| {
-            format!("unknown error model {s:?}; expected thesis3, arm3, link6, link6-enc or full")
-        })
+/// An error model's name, parsed by the library (`ErrorModelKind`'s `FromStr`, with its
+/// message); `--help` lists the library's names ([`ErrorModelKind::ALL`]).
+#[derive(Clone, Copy, Debug)]
+pub(super) struct ErrorModelName;
+
+impl TypedValueParser for ErrorModelName {
+    type Value = ErrorModelKind;
+
+    fn parse_ref(
+        &self,
+        cmd: &clap::Command,
+        arg: Option<&clap::Arg>,
+        value: &std::ffi::OsStr,
+    ) -> Result<ErrorModelKind, clap::Error> {
+        let parse = |s: &str| s.parse::<ErrorModelKind>().map_err(|e| e.to_string());
+        parse.parse_ref(cmd, arg, value)
+    }
+
+    fn possible_values(&self) -> Option<Box<dyn Iterator<Item = PossibleValue> + '_>> {
+        Some(Box::new(
+            ErrorModelKind::names().iter().map(PossibleValue::new),
+        ))
+    }
 }
 
 /// A solver's name.

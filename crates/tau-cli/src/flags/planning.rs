@@ -1,6 +1,6 @@
 //! Flags of `tau path`, `tau plan` and `tau observability`.
 
-use super::parse::{config, counts3, error_model, non_negative, positive, residual, triple};
+use super::parse::{ErrorModelName, config, counts3, non_negative, positive, residual, triple};
 use super::{AngleArg, SummaryFormat, Units};
 use clap::{Args, Subcommand};
 use std::path::PathBuf;
@@ -145,7 +145,7 @@ pub struct PlanArgs {
     pub geometry: Option<PathBuf>,
     /// Error model whose parameters the poses must make observable (default: link6, or
     /// thesis3 for a thesis geometry).
-    #[arg(long, value_parser = error_model)]
+    #[arg(long, value_parser = ErrorModelName)]
     pub error_model: Option<ErrorModelKind>,
     /// Number of random candidate poses.
     #[arg(long, default_value_t = 400)]
@@ -205,7 +205,7 @@ pub struct ObservabilityArgs {
     #[arg(long, value_name = "FILE")]
     pub geometry: Option<PathBuf>,
     /// Error model (default: link6, or thesis3 for a thesis geometry).
-    #[arg(long, value_parser = error_model)]
+    #[arg(long, value_parser = ErrorModelName)]
     pub error_model: Option<ErrorModelKind>,
     /// Residuals the identification will use.
     #[arg(long, default_value = "joint", value_parser = residual)]

@@ -9,32 +9,26 @@
 //! | `link6-enc` | 6-link | `link6` and `track1.encoder_offset` .. `track3.encoder_offset` |
 //! | `full` | 6-link | every length, joint coordinate, track origin, track direction (2 angles) and encoder offset: 60 |
 //!
+//! Each model is one file of `model/kinds/` (its name, kinematics and parameter list),
+//! registered by one line in the list of `model/kinds/mod.rs`, which makes [`ErrorModelKind`];
+//! [`ErrorModel`] binds one to a nominal machine.
+//!
 //! # What `apply(x)` does
 //!
 //! Every parameter but the track-direction angles moves raw geometry parameters
 //! ([`LinkGeometry::param_names`]) by its change from nominal: `p_k = p_k^nom + (x_i - x_i^nom)`
-//! for each raw parameter `k` it drives. For `arm3` a parameter drives the lengths of all the
-//! links of its arm, and its nominal value is their mean, so the lengths of a cluster keep
-//! their nominal differences (none on the nominal machine) and move together. The link names
-//! of `link6` are `L{arm}` for an arm with one link and `L{arm}_{k}` for the k-th link of an
-//! arm with several, in link order (`L1, L2_1, L2_2, L3_1, L3_2, L3_3` for the 3-2-1 machine).
+//! for each raw parameter `k` it drives (for `arm3`, the lengths of all the links of its arm).
+//! The direction angles of `full` turn a track's direction (the equation is in `kinds/full.rs`).
+//! All parameters are metres except the direction angles (radians).
+//!
+//! # Names
 //!
 //! The `full` names are those of the raw geometry: `link{j}.length`, `link{j}.base.{x,y,z}`,
 //! `link{j}.platform.{x,y,z}` for j = 1..6, then per track a = 1..3 `track{a}.origin.{x,y,z}`,
-//! `track{a}.dir.a`, `track{a}.dir.b`, `track{a}.encoder_offset`. The direction of track `a`
-//! with nominal raw direction `v0` (unit `u0 = v0 / |v0|`) is turned by the two angles:
-//!
-//! ```text
-//! u(a, b) = cos a cos b u0 + cos a sin b e1 - sin a e2           (a unit vector; radians)
-//! raw direction = cos a (cos b v0 + sin b |v0| e1) - sin a |v0| e2   (= v0 at a = b = 0)
-//! ```
-//!
-//! where `e1` is the world axis least aligned with `u0` (the first such, in x, y, z order) made
-//! perpendicular to it and `e2 = u0 x e1`. For a track along x: `e1 = y`, `e2 = z`, so `dir.a`
-//! turns the track about y (towards -z) and `dir.b` about z (towards +y). The Jacobian columns
-//! of the raw direction follow by the chain rule.
-//!
-//! All parameters are metres except the direction angles (radians).
+//! `track{a}.dir.a`, `track{a}.dir.b`, `track{a}.encoder_offset`. The link names of `link6`
+//! are `L{arm}` for an arm with one link and `L{arm}_{k}` for the k-th link of an arm with
+//! several, in link order (`L1, L2_1, L2_2, L3_1, L3_2, L3_3` for the 3-2-1 machine); `arm3`'s
+//! are `L1`, `L2`, `L3`.
 //!
 //! # The measurement frame
 //!
@@ -43,17 +37,17 @@
 //! to the machine's ([`tau_data::Frame`]): they move no geometry (`apply(x)` ignores them) and map
 //! each measured TCP into the machine frame before its residual is taken.
 
+mod kinds;
 pub mod residual;
+pub use kinds::ErrorModelKind;
 pub(crate) use residual::{RawJacobian, residual_jacobian};
 pub use residual::{ResidualKind, residual};
 
+use kinds::Build;
 use nalgebra::DMatrix;
-use serde::{Deserialize, Serialize};
-use std::fmt;
-use std::str::FromStr;
 use tau_data::Frame;
 use tau_data::Measurement;
-use tau_kin::links::{LinkGeometry, LinkModel, N_ARMS, N_LINKS, N_PARAMS, TRACK_PARAMS_START};
+use tau_kin::links::{LinkGeometry, LinkModel, N_PARAMS, TRACK_PARAMS_START};
 use tau_kin::{Family, KinError, Machine, Mat3, Vec3};
 
 /// Why an error model cannot be built or applied.
@@ -101,80 +95,14 @@ pub enum ModelError {
         source: KinError,
     },
     /// A name that is not an error model.
-    #[error("unknown error model {name:?}; expected one of thesis3, arm3, link6, link6-enc, full")]
+    #[error(
+        "unknown error model {name:?}; expected one of {}",
+        kinds::names_text()
+    )]
     UnknownModel {
         /// The name given.
         name: String,
     },
-}
-
-/// The error models of the issue.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[non_exhaustive]
-pub enum ErrorModelKind {
-    /// The thesis's three lengths on the thesis model.
-    #[serde(rename = "thesis3")]
-    Thesis3,
-    /// One length per arm on the 6-link model.
-    #[serde(rename = "arm3")]
-    Arm3,
-    /// The six link lengths.
-    #[serde(rename = "link6")]
-    Link6,
-    /// The six link lengths and the three encoder offsets.
-    #[serde(rename = "link6-enc")]
-    Link6Enc,
-    /// Every geometry parameter of the 6-link model.
-    #[serde(rename = "full")]
-    Full,
-}
-
-impl ErrorModelKind {
-    /// All error models, simplest first.
-    pub const ALL: [ErrorModelKind; 5] = [
-        ErrorModelKind::Thesis3,
-        ErrorModelKind::Arm3,
-        ErrorModelKind::Link6,
-        ErrorModelKind::Link6Enc,
-        ErrorModelKind::Full,
-    ];
-
-    /// The name on the command line and in files.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            ErrorModelKind::Thesis3 => "thesis3",
-            ErrorModelKind::Arm3 => "arm3",
-            ErrorModelKind::Link6 => "link6",
-            ErrorModelKind::Link6Enc => "link6-enc",
-            ErrorModelKind::Full => "full",
-        }
-    }
-
-    /// The kinematics family the model needs.
-    pub fn family(self) -> Family {
-        match self {
-            ErrorModelKind::Thesis3 => Family::Thesis,
-            _ => Family::Links,
-        }
-    }
-}
-
-impl fmt::Display for ErrorModelKind {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.as_str())
-    }
-}
-
-impl FromStr for ErrorModelKind {
-    type Err = ModelError;
-    fn from_str(s: &str) -> Result<Self, Self::Err> {
-        ErrorModelKind::ALL
-            .into_iter()
-            .find(|k| k.as_str() == s)
-            .ok_or_else(|| ModelError::UnknownModel {
-                name: s.to_string(),
-            })
-    }
 }
 
 /// How one model parameter drives the raw geometry.
@@ -307,136 +235,124 @@ fn raw_columns(maps: &[ParamMap]) -> Vec<usize> {
     (0..N_PARAMS).filter(|&k| used[k]).collect()
 }
 
-/// The `link6` names: `L{arm}` or `L{arm}_{k}`.
-fn link_names(g: &LinkGeometry) -> Vec<String> {
-    let mut names = Vec::with_capacity(N_LINKS);
-    for j in 0..N_LINKS {
-        let arm = g.links[j].arm;
-        let of_arm = g.links_of_arm(arm);
-        if of_arm.len() == 1 {
-            names.push(format!("L{arm}"));
-        } else {
-            let k = of_arm.iter().position(|&i| i == j).unwrap_or(0) + 1;
-            names.push(format!("L{arm}_{k}"));
-        }
+/// Indices into the raw 6-link parameters ([`LinkGeometry::param_names`]): 7 per link
+/// (length, base x y z, platform x y z), then 7 per track (origin x y z, direction x y z,
+/// encoder offset).
+mod raw {
+    use tau_kin::links::TRACK_PARAMS_START;
+
+    /// The length of link `j` (0-based).
+    pub fn link_length(j: usize) -> usize {
+        7 * j
     }
-    names
+
+    /// Coordinate `c` (0..3: x, y, z) of the origin of track `arm` (0-based).
+    pub fn track_origin(arm: usize, c: usize) -> usize {
+        TRACK_PARAMS_START + 7 * arm + c
+    }
+
+    /// The encoder offset of track `arm` (0-based).
+    pub fn encoder_offset(arm: usize) -> usize {
+        TRACK_PARAMS_START + 7 * arm + 6
+    }
 }
 
-fn encoder_index(arm: usize) -> usize {
-    TRACK_PARAMS_START + 7 * arm + 6
+/// The parameter list an error model's file ([`kinds`]) makes around a nominal machine: names,
+/// nominal values and what each parameter drives, in order.
+#[derive(Default)]
+struct Params {
+    names: Vec<String>,
+    nominal: Vec<f64>,
+    maps: Vec<ParamMap>,
+    dirs: Vec<(usize, DirFrame)>,
+    /// The nominal raw 6-link parameters and their names (empty for the thesis model).
+    raw_nominal: Vec<f64>,
+    raw_names: Vec<String>,
+}
+
+impl Params {
+    fn links(g: &LinkGeometry) -> Params {
+        Params {
+            raw_nominal: g.params(),
+            raw_names: LinkGeometry::param_names(),
+            ..Params::default()
+        }
+    }
+
+    fn push(&mut self, name: String, nominal: f64, map: ParamMap) {
+        self.names.push(name);
+        self.nominal.push(nominal);
+        self.maps.push(map);
+    }
+
+    /// Length `k` (0..3) of the thesis model's `[L1, L2_1, L3_1]`, called `name`.
+    fn thesis_length(&mut self, name: &str, nominal: f64, k: usize) {
+        self.push(name.to_string(), nominal, ParamMap::Thesis(k));
+    }
+
+    /// The raw 6-link parameter `k` ([`raw`]), under its own name and nominal value.
+    fn raw(&mut self, k: usize) {
+        self.push(
+            self.raw_names[k].clone(),
+            self.raw_nominal[k],
+            ParamMap::Shift(vec![k]),
+        );
+    }
+
+    /// A parameter `name` with nominal value `nominal` that moves each of the raw parameters
+    /// `ks` by its change from nominal.
+    fn shift(&mut self, name: String, nominal: f64, ks: Vec<usize>) {
+        self.push(name, nominal, ParamMap::Shift(ks));
+    }
+
+    /// The two angles `track{a}.dir.a`, `track{a}.dir.b` (nominal 0) that turn the direction
+    /// of track `arm` (0-based), whose nominal raw direction is `v0`.
+    fn direction(&mut self, arm: usize, v0: Vec3) {
+        let ia = self.names.len();
+        for (which, c) in ["a", "b"].into_iter().enumerate() {
+            self.push(
+                format!("track{}.dir.{c}", arm + 1),
+                0.0,
+                ParamMap::Direction { arm, which },
+            );
+        }
+        self.dirs.push((arm, DirFrame::new(v0, ia, ia + 1)));
+    }
 }
 
 impl ErrorModel {
     /// The error model `kind` around the nominal machine `nominal` (the thesis model for
     /// `thesis3`, the 6-link model for the others).
     pub fn new(kind: ErrorModelKind, nominal: &Machine) -> Result<ErrorModel, ModelError> {
-        if kind.family() != nominal.family() {
-            return Err(ModelError::WrongKinematics {
-                model: kind.as_str(),
-                expected: kind.family(),
-                found: nominal.family(),
-            });
-        }
-        let mut names = Vec::new();
-        let mut nom = Vec::new();
-        let mut maps = Vec::new();
-        let mut dirs = Vec::new();
-        let mut raw_nominal = Vec::new();
-        match nominal {
-            Machine::Thesis(m) => {
-                let l = m.lengths();
-                for (i, n) in ["L1", "L2_1", "L3_1"].into_iter().enumerate() {
-                    names.push(n.to_string());
-                    nom.push(l[i]);
-                    maps.push(ParamMap::Thesis(i));
-                }
+        let p = match (kind.spec().build, nominal) {
+            (Build::Thesis(build), Machine::Thesis(m)) => {
+                let mut p = Params::default();
+                build(m, &mut p);
+                p
             }
-            Machine::Links(m) => {
+            (Build::Links(build), Machine::Links(m)) => {
                 let g = m.geometry();
-                raw_nominal = g.params();
-                let raw_names = LinkGeometry::param_names();
-                let mut push = |name: String, value: f64, map: ParamMap| {
-                    names.push(name);
-                    nom.push(value);
-                    maps.push(map);
-                };
-                match kind {
-                    ErrorModelKind::Arm3 => {
-                        for arm in 1..=N_ARMS {
-                            let js = g.links_of_arm(arm);
-                            let mean = js.iter().map(|&j| g.links[j].length).sum::<f64>()
-                                / js.len() as f64;
-                            push(
-                                format!("L{arm}"),
-                                mean,
-                                ParamMap::Shift(js.iter().map(|&j| 7 * j).collect()),
-                            );
-                        }
-                    }
-                    ErrorModelKind::Link6 | ErrorModelKind::Link6Enc => {
-                        for (j, name) in link_names(g).into_iter().enumerate() {
-                            push(name, g.links[j].length, ParamMap::Shift(vec![7 * j]));
-                        }
-                        if kind == ErrorModelKind::Link6Enc {
-                            for arm in 0..N_ARMS {
-                                let k = encoder_index(arm);
-                                push(
-                                    raw_names[k].clone(),
-                                    raw_nominal[k],
-                                    ParamMap::Shift(vec![k]),
-                                );
-                            }
-                        }
-                    }
-                    ErrorModelKind::Full => {
-                        for k in 0..TRACK_PARAMS_START {
-                            push(
-                                raw_names[k].clone(),
-                                raw_nominal[k],
-                                ParamMap::Shift(vec![k]),
-                            );
-                        }
-                        for arm in 0..N_ARMS {
-                            let tc = TRACK_PARAMS_START + 7 * arm;
-                            for k in tc..tc + 3 {
-                                push(
-                                    raw_names[k].clone(),
-                                    raw_nominal[k],
-                                    ParamMap::Shift(vec![k]),
-                                );
-                            }
-                            // 7 raw parameters per link come first, then 6 per track.
-                            let ia = TRACK_PARAMS_START + 6 * arm + 3;
-                            for (which, c) in ["a", "b"].into_iter().enumerate() {
-                                push(
-                                    format!("track{}.dir.{c}", arm + 1),
-                                    0.0,
-                                    ParamMap::Direction { arm, which },
-                                );
-                            }
-                            dirs.push((arm, DirFrame::new(g.tracks[arm].direction, ia, ia + 1)));
-                            let k = encoder_index(arm);
-                            push(
-                                raw_names[k].clone(),
-                                raw_nominal[k],
-                                ParamMap::Shift(vec![k]),
-                            );
-                        }
-                    }
-                    ErrorModelKind::Thesis3 => unreachable!("checked by the family test above"),
-                }
+                let mut p = Params::links(g);
+                build(g, &mut p);
+                p
             }
-        }
+            _ => {
+                return Err(ModelError::WrongKinematics {
+                    model: kind.as_str(),
+                    expected: kind.family(),
+                    found: nominal.family(),
+                });
+            }
+        };
         Ok(ErrorModel {
             kind,
             nominal_kin: nominal.clone(),
-            names,
-            nominal: nom,
-            raw_columns: raw_columns(&maps),
-            maps,
-            raw_nominal,
-            dirs,
+            names: p.names,
+            nominal: p.nominal,
+            raw_columns: raw_columns(&p.maps),
+            maps: p.maps,
+            raw_nominal: p.raw_nominal,
+            dirs: p.dirs,
             frame: None,
         })
     }

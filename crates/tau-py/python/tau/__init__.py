@@ -7,6 +7,7 @@ validate. Errors raise :class:`TauError` subclasses with the CLI's messages.
 """
 
 from ._tau import (
+    ERROR_MODELS,
     CalibrationError,
     Calibration,
     InputError,
@@ -27,6 +28,7 @@ from ._tau import (
 )
 
 __all__ = [
+    "ERROR_MODELS",
     "Calibration",
     "CalibrationError",
     "InputError",

@@ -18,7 +18,11 @@ Measurements = Union[PathLike, ArrayLike]
 #: Poses: a CSV file ``x,y,z[,c1,c2,c3]``, or an ``(n, 3)`` / ``(n, 6)`` array.
 Poses = Union[PathLike, ArrayLike]
 Geometry = Union["Machine", PathLike, Dict[str, Any]]
+#: The error models' names, as ``tau_error::ErrorModelKind::ALL`` lists them (the tests of
+#: the tau-cli crate check this literal against that list).
 ErrorModelName = Literal["thesis3", "arm3", "link6", "link6-enc", "full"]
+#: The error models' names, from the library: the values ``error_model`` takes.
+ERROR_MODELS: Tuple[ErrorModelName, ...]
 Units = Literal["m", "mm"]
 
 class TauError(Exception):
