@@ -183,7 +183,7 @@ fn noisy_calibration_writes_a_report_and_report_redraws_it() {
     // Seven figures: validation, workspace map, residuals, histogram, correlation, singular
     // values, convergence.
     assert_eq!(html.matches("<svg").count(), 7);
-    assert!(html.contains("L2_2"));
+    assert!(html.contains("link3.length"));
     let mut svgs = files(&d.path().join("rep"));
     svgs.retain(|f| f.ends_with(".svg"));
     assert_eq!(svgs.len(), 7);
@@ -226,9 +226,14 @@ fn calibrate_rejects_too_few_measurements_and_bad_bounds() {
     );
     for (text, expect) in [
         (
-            "name,lower,upper\nL1,1.26,1.24\n",
-            "inverted bounds of `L1`",
+            "name,lower,upper\nlink1.length,1.26,1.24\n",
+            "inverted bounds of `link1.length`",
         ),
+        (
+            "name,lower,upper\nlink1.length,1.25,1.25\n",
+            "empty bounds of `link1.length`",
+        ),
+        // A name from before the renaming is the parameter's, and named as the file names it.
         ("name,lower,upper\nL1,1.25,1.25\n", "empty bounds of `L1`"),
         (
             "name,lower,upper\nL9,1.2,1.3\n",

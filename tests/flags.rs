@@ -120,7 +120,11 @@ fn encoder_sigma_needs_tracker_sigma_and_is_honoured_with_it() {
 fn lm_with_one_run_refuses_a_seed_and_bounds() {
     let d = temp_dir();
     measurements(d.path(), "m", 12, 1);
-    write(d.path(), "b.csv", "name,lower,upper\nL1,1.2,1.3\n");
+    write(
+        d.path(),
+        "b.csv",
+        "name,lower,upper\nlink1.length,1.2,1.3\n",
+    );
     let cases: [(&[&str], &str); 4] = [
         (&["--seed", "3"], "--seed"),
         (&["--bounds", "b.csv"], "--bounds"),

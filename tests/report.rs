@@ -402,6 +402,195 @@ fn compare_names_the_parameters_changed_by_more_than_three_sigma() {
     assert!(html.contains("not computed: old.json carries no validation measurements"));
 }
 
+/// The names `link6` gave the link lengths before they took the raw geometry's, by link.
+const OLD_LINK_NAMES: [&str; 6] = ["L1", "L2_1", "L2_2", "L3_1", "L3_2", "L3_3"];
+
+/// `name` as `link6` called it before the renaming.
+fn old_name(name: &Value) -> Value {
+    let name = name.as_str().unwrap();
+    match (1..=6).find(|j| name == format!("link{j}.length")) {
+        Some(j) => Value::from(OLD_LINK_NAMES[j - 1]),
+        None => Value::from(name),
+    }
+}
+
+/// `result` with its link lengths under their names from before the renaming: a result file
+/// as an older tau wrote it.
+fn with_old_names(result: &Value) -> Value {
+    let mut old = result.clone();
+    for list in ["parameters", "fixed"] {
+        for p in old[list].as_array_mut().unwrap() {
+            p["name"] = old_name(&p["name"]);
+        }
+    }
+    old
+}
+
+/// The page's parameter-change rows: (name, a, b).
+fn change_rows(html: &str) -> Vec<(String, String, String)> {
+    let table = &html[at(html, "<table class=\"changes\">")..];
+    let table = &table[..table.find("</table>").unwrap()];
+    table
+        .lines()
+        .filter(|l| l.starts_with("<tr") && l.contains("<td"))
+        .map(|l| {
+            let cells: Vec<&str> = l
+                .split("<td")
+                .skip(1)
+                .map(|c| {
+                    let c = &c[c.find('>').unwrap() + 1..];
+                    &c[..c.find("</td>").unwrap()]
+                })
+                .collect();
+            (cells[0].into(), cells[1].into(), cells[2].into())
+        })
+        .collect()
+}
+
+#[test]
+fn a_result_written_before_the_renaming_reports_and_compares_under_the_current_names() {
+    let d = temp_dir();
+    demo(d.path(), "a", "2026");
+    let new = json(&d.path().join("a/result-link6.json"));
+    assert_eq!(new["error_model"], "link6");
+    let names: Vec<&str> = new["parameters"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p["name"].as_str().unwrap())
+        .collect();
+    assert_eq!(
+        names[..6],
+        [
+            "link1.length",
+            "link2.length",
+            "link3.length",
+            "link4.length",
+            "link5.length",
+            "link6.length"
+        ]
+    );
+    let old = with_old_names(&new);
+    let text = serde_json::to_string_pretty(&old).unwrap();
+    assert!(text.contains("\"L2_1\"") && !text.contains("link2.length"));
+    write(d.path(), "old.json", &text);
+
+    // The old file compares with the new one name by name: every parameter in one row, equal.
+    let r = tau(
+        d.path(),
+        &[
+            "report",
+            "--compare",
+            "old.json",
+            "a/result-link6.json",
+            "--out",
+            "cmp",
+        ],
+    );
+    assert_eq!(r.code, 0, "{r:?}");
+    let html = read(&d.path().join("cmp/compare.html"));
+    assert!(
+        !html.contains("Estimated in one calibration only"),
+        "{html}"
+    );
+    let rows = change_rows(&html);
+    let estimated = new["parameters"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|p| !p["fixed"].as_bool().unwrap() && p["std"].is_f64())
+        .count();
+    assert_eq!(rows.len(), estimated);
+    for j in 1..=6 {
+        let name = format!("link{j}.length");
+        let row = rows.iter().find(|r| r.0 == name);
+        let row = row.unwrap_or_else(|| panic!("{name} not compared: {rows:?}"));
+        assert_eq!(row.1, row.2, "{row:?}");
+    }
+    assert!(!html.contains("L2_1"), "{html}");
+
+    // Its report is the new file's, but for the name of the file.
+    for (file, out) in [("old.json", "rep-old"), ("a/result-link6.json", "rep-new")] {
+        let r = tau(d.path(), &["report", file, "--out", out]);
+        assert_eq!(r.code, 0, "{r:?}");
+    }
+    let page_old = read(&d.path().join("rep-old/report.html"));
+    let page_new = read(&d.path().join("rep-new/report.html"));
+    assert!(page_old.contains("link2.length") && !page_old.contains("L2_1"));
+    assert_eq!(
+        page_old
+            .lines()
+            .filter(|l| l.contains("length"))
+            .collect::<Vec<_>>(),
+        page_new
+            .lines()
+            .filter(|l| l.contains("length"))
+            .collect::<Vec<_>>()
+    );
+
+    // A calibrated geometry whose covariance names the lengths the old way predicts as the
+    // new one.
+    let mut geometry = json(&d.path().join("a/calibrated-link6.json"));
+    for p in geometry["covariance"]["parameters"].as_array_mut().unwrap() {
+        *p = old_name(p);
+    }
+    let text = geometry.to_string();
+    assert!(text.contains("\"L3_3\""), "{text}");
+    write(d.path(), "old-geometry.json", &text);
+    let validate = |geometry: &str| {
+        let r = tau(
+            d.path(),
+            &[
+                "validate",
+                "--geometry",
+                geometry,
+                "--measurements",
+                "a/validation.csv",
+                "--frame",
+                "a/frame-link6.json",
+                "--format",
+                "json",
+            ],
+        );
+        assert_eq!(r.code, 0, "{r:?}");
+        r.stdout
+    };
+    let predicted = validate("a/calibrated-link6.json");
+    assert!(predicted.contains("predicted_rms_um"), "{predicted}");
+    assert_eq!(validate("old-geometry.json"), predicted);
+
+    // link6 and full now name the lengths alike: a length both estimate is compared, and no
+    // length is listed as estimated by one calibration only unless the other holds it fixed.
+    let full = json(&d.path().join("a/result-full.json"));
+    let r = tau(
+        d.path(),
+        &[
+            "report",
+            "--compare",
+            "old.json",
+            "a/result-full.json",
+            "--out",
+            "cmp-full",
+        ],
+    );
+    assert_eq!(r.code, 0, "{r:?}");
+    let html = read(&d.path().join("cmp-full/compare.html"));
+    let rows = change_rows(&html);
+    for j in 1..=6 {
+        let name = format!("link{j}.length");
+        let free_in_full = full["parameters"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|p| p["name"] == name.as_str() && !p["fixed"].as_bool().unwrap());
+        let compared = rows.iter().any(|r| r.0 == name);
+        assert_eq!(compared, free_in_full, "{name}: {rows:?}");
+        let only = format!("<li>{name} (only old.json)</li>");
+        assert_eq!(html.contains(&only), !free_in_full, "{name}");
+    }
+    assert!(!html.contains("L2_1"), "{html}");
+}
+
 #[test]
 fn compare_refuses_bad_input_with_exit_2() {
     let d = temp_dir();

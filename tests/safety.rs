@@ -34,7 +34,7 @@ fn inputs() -> tempfile::TempDir {
     ok(run(dir, "simulate --poses p.csv --seed 4 --output v.csv"));
     let nominal = Path::new(env!("CARGO_MANIFEST_DIR")).join("../data/gantry-tau-links.json");
     std::fs::copy(nominal, dir.join("g.json")).unwrap();
-    write(dir, "b.csv", "name,lower,upper\nL3_2,1.24,1.26\n");
+    write(dir, "b.csv", "name,lower,upper\nlink5.length,1.24,1.26\n");
     ok(run(
         dir,
         "calibrate --measurements m.csv --quiet --output r.json",

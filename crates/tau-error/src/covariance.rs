@@ -2,7 +2,7 @@
 //! calibrated geometry file carries ([`crate::geometry_file`]) and the prediction reads.
 
 use crate::identify::Calibration;
-use crate::model::{ErrorModel, ErrorModelKind};
+use crate::model::{ErrorModel, ErrorModelKind, Renames};
 use crate::simulate::Noise;
 use nalgebra::DMatrix;
 use serde::{Deserialize, Serialize};
@@ -136,6 +136,18 @@ impl ParameterCovariance {
             degrees_of_freedom: self.degrees_of_freedom,
             noise: self.noise,
         })
+    }
+
+    /// The parameters of a covariance read from a file under their current names
+    /// ([`crate::model::renamed`]) for the machine `machine` it belongs to; whether a name
+    /// changed.
+    pub fn rename_old_parameters(&mut self, machine: &Machine) -> bool {
+        let renames = Renames::new(self.error_model, Some(machine));
+        let mut changed = false;
+        for p in &mut self.parameters {
+            changed |= renames.rename(p);
+        }
+        changed
     }
 
     /// Checks the covariance as a file gives it, naming the field under `path`: unique

@@ -62,7 +62,7 @@ pub fn parse_geometry(text: &str, angles: AngleReading) -> Result<GeometryFile, 
     let covariance = match cov {
         None => None,
         Some(v) => {
-            let c: ParameterCovariance =
+            let mut c: ParameterCovariance =
                 serde_json::from_value(v).map_err(|e| CovarianceError {
                     field: COVARIANCE_FIELD.to_string(),
                     reason: format!("is not a parameter covariance: {e}"),
@@ -79,6 +79,11 @@ pub fn parse_geometry(text: &str, angles: AngleReading) -> Result<GeometryFile, 
                     ),
                 }
                 .into());
+            }
+            // A file written before a parameter was renamed reads under the current names
+            // (checked again: an old name and its new one must not both be there).
+            if c.rename_old_parameters(&machine) {
+                c.check(COVARIANCE_FIELD)?;
             }
             Some(c)
         }

@@ -33,21 +33,11 @@ fn truth_of(model: &ErrorModel, g: &LinkGeometry) -> Vec<f64> {
             if let Some(k) = raw_names.iter().position(|r| r == name) {
                 return raw[k];
             }
-            // Link names L1, L2_1, ... or arm names L1, L2, L3.
-            match model.kind() {
-                ErrorModelKind::Arm3 => {
-                    let arm: usize = name[1..].parse().unwrap();
-                    let j = g.links_of_arm(arm)[0];
-                    model.nominal()[i] + g.links[j].length - nominal.links[j].length
-                }
-                _ => {
-                    let j = ["L1", "L2_1", "L2_2", "L3_1", "L3_2", "L3_3"]
-                        .iter()
-                        .position(|n| n == name)
-                        .unwrap();
-                    g.links[j].length
-                }
-            }
+            // The raw names cover every model but arm3, whose names are the arms' L1, L2, L3.
+            assert_eq!(model.kind(), ErrorModelKind::Arm3, "{name}");
+            let arm: usize = name[1..].parse().unwrap();
+            let j = g.links_of_arm(arm)[0];
+            model.nominal()[i] + g.links[j].length - nominal.links[j].length
         })
         .collect()
 }

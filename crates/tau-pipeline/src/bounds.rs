@@ -2,7 +2,9 @@
 //!
 //! A CSV file with header `name,lower,upper` (metres; radians for direction angles), one row
 //! per parameter it bounds; every parameter it does not name gets nominal +- a half-width.
-//! Each row's bounds must be ordered (`lower < upper`) and contain the nominal value.
+//! Each row's bounds must be ordered (`lower < upper`) and contain the nominal value. A name
+//! from before a parameter was renamed (`L2_1` of `link6`, [`tau_error::model::renamed`])
+//! bounds the parameter under its new name.
 
 use tau_data::{Column, DataError, Table};
 use tau_error::ErrorModel;
@@ -38,7 +40,8 @@ pub fn read_bounds(
     let mut upper: Vec<f64> = model.nominal().iter().map(|v| v + half_width).collect();
     for row in table.rows() {
         let name = table.text(row, "name").unwrap_or("");
-        let Some(i) = model.index_of(name) else {
+        // A name from before a rename reads as its new one.
+        let Some(i) = model.index_of(&model.current_name(name)) else {
             return Err(table
                 .invalid(
                     row,
@@ -95,29 +98,32 @@ mod tests {
     #[test]
     fn named_parameters_take_the_files_bounds_the_others_nominal_plus_minus_half_width() {
         let model = link6();
-        let (_d, p) = bounds_file("name,lower,upper\nL2_1,1.08,1.1\n");
-        let b = read_bounds(&p, &model, 0.02).unwrap();
-        let i = model.index_of("L2_1").unwrap();
-        for k in 0..model.len() {
-            let (lo, hi) = (b.lower()[k], b.upper()[k]);
-            if k == i {
-                assert_eq!((lo, hi), (1.08, 1.1));
-            } else {
-                assert_eq!(
-                    (lo, hi),
-                    (model.nominal()[k] - 0.02, model.nominal()[k] + 0.02)
-                );
+        // `L2_1` is link 2's length as files before the renaming name it.
+        for name in ["link2.length", "L2_1"] {
+            let (_d, p) = bounds_file(&format!("name,lower,upper\n{name},1.08,1.1\n"));
+            let b = read_bounds(&p, &model, 0.02).unwrap();
+            let i = model.index_of("link2.length").unwrap();
+            for k in 0..model.len() {
+                let (lo, hi) = (b.lower()[k], b.upper()[k]);
+                if k == i {
+                    assert_eq!((lo, hi), (1.08, 1.1));
+                } else {
+                    assert_eq!(
+                        (lo, hi),
+                        (model.nominal()[k] - 0.02, model.nominal()[k] + 0.02)
+                    );
+                }
             }
         }
     }
 
     #[test]
     fn bounds_without_the_nominal_value_name_the_row() {
-        let (_d, p) = bounds_file("name,lower,upper\nL1,1.3,1.4\n");
+        let (_d, p) = bounds_file("name,lower,upper\nlink1.length,1.3,1.4\n");
         let e = read_bounds(&p, &link6(), 0.02).unwrap_err().to_string();
         assert!(e.contains(":2:"), "{e}");
         assert!(
-            e.contains("do not contain the nominal value 1.25 of `L1`"),
+            e.contains("do not contain the nominal value 1.25 of `link1.length`"),
             "{e}"
         );
     }

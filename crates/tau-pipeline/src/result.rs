@@ -7,6 +7,7 @@ use serde::{Deserialize, Serialize};
 use tau_data::FrameFile;
 use tau_data::RangeFlag;
 use tau_error::Calibration;
+use tau_kin::AngleReading;
 use tau_plan::ValidationReport;
 
 /// A calibration, the inputs that repeat its run and (optionally) its validation on a
@@ -194,9 +195,23 @@ impl ResultFile {
         serde_json::to_string_pretty(self)
     }
 
-    /// Parses a document written by [`ResultFile::to_json_string`].
+    /// Parses a document written by [`ResultFile::to_json_string`]. A document written
+    /// before a parameter was renamed reads under the current names
+    /// ([`tau_error::model::renamed`], for the links of its calibrated geometry, or of the
+    /// nominal machine when it carries none).
     pub fn from_json_str(text: &str) -> Result<ResultFile, serde_json::Error> {
-        serde_json::from_str(text)
+        let mut result: ResultFile = serde_json::from_str(text)?;
+        let machine = result
+            .accuracy
+            .as_ref()
+            .filter(|a| !a.calibrated_geometry.is_null())
+            .and_then(|a| {
+                tau_error::parse_geometry(&a.calibrated_geometry.to_string(), AngleReading::Radians)
+                    .ok()
+            })
+            .map(|g| g.machine);
+        result.calibration.rename_old_parameters(machine.as_ref());
+        Ok(result)
     }
 
     /// The value of an input by label, or empty.

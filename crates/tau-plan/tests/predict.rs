@@ -253,6 +253,26 @@ fn the_geometry_file_carries_the_covariance_and_reads_back_exactly() {
 }
 
 #[test]
+fn a_geometry_file_written_before_the_renaming_reads_under_the_current_names() {
+    let (machine, cov) = calibrated(3);
+    assert_eq!(cov.parameters[0], "link1.length");
+    let old_names = ["L1", "L2_1", "L2_2", "L3_1", "L3_2", "L3_3"];
+    let mut old = cov.clone();
+    old.parameters = old_names.iter().map(|s| s.to_string()).collect();
+    let text = geometry_json(&machine, Some(&old));
+    assert!(text.contains("\"L2_1\""), "{text}");
+    let back = parse_geometry(&text, AngleReading::Radians).unwrap();
+    assert_eq!(back.covariance.as_ref(), Some(&cov));
+    // ... and predicts as the file with the current names.
+    let model = ErrorModel::new(ErrorModelKind::Link6, &Machine::links_nominal()).unwrap();
+    let x = model.nominal().to_vec();
+    let a = back.covariance.unwrap().block(&model, &x).unwrap();
+    let b = cov.block(&model, &x).unwrap();
+    assert_eq!(a, b);
+    assert!(a.left_out.is_empty());
+}
+
+#[test]
 fn a_bad_covariance_names_its_field() {
     let (machine, cov) = calibrated(3);
     let cases: Vec<(ParameterCovariance, &str)> = vec![
@@ -266,7 +286,8 @@ fn a_bad_covariance_names_its_field() {
             c.matrix[2][2] = -1.0;
             (
                 c,
-                "`covariance.matrix[2][2]` (the variance of `L2_2`) must be finite and not negative",
+                "`covariance.matrix[2][2]` (the variance of `link3.length`) must be finite and not \
+                 negative",
             )
         },
         {
@@ -276,8 +297,14 @@ fn a_bad_covariance_names_its_field() {
         },
         {
             let mut c = cov.clone();
+            c.parameters[1] = "link1.length".into();
+            (c, "`covariance.parameters[1]` repeats \"link1.length\"")
+        },
+        {
+            // `L1`, link 1's length under its name before the renaming, is that one too.
+            let mut c = cov.clone();
             c.parameters[1] = "L1".into();
-            (c, "`covariance.parameters[1]` repeats \"L1\"")
+            (c, "`covariance.parameters[1]` repeats \"link1.length\"")
         },
         {
             let mut c = cov.clone();

@@ -68,7 +68,7 @@ pub use noise::{NoiseEstimate, NoiseSource};
 pub use robust::{GrossMeasurement, OutlierAction};
 pub use run::identify;
 
-use crate::model::{ErrorModel, ErrorModelKind, ModelError, ResidualKind};
+use crate::model::{ErrorModel, ErrorModelKind, ModelError, Renames, ResidualKind};
 use crate::simulate::Noise;
 use serde::{Deserialize, Serialize};
 use std::fmt;
@@ -411,6 +411,21 @@ impl Calibration {
             }
         }
         Some(c)
+    }
+
+    /// The parameters and the fixed parameters of a calibration read from a file under their
+    /// current names ([`crate::model::renamed`]), for the machine `machine` (the nominal
+    /// 6-link machine's link arrangement when `None`); whether a name changed.
+    pub fn rename_old_parameters(&mut self, machine: Option<&Machine>) -> bool {
+        let renames = Renames::new(self.error_model, machine);
+        let mut changed = false;
+        for p in &mut self.parameters {
+            changed |= renames.rename(&mut p.name);
+        }
+        for f in &mut self.fixed {
+            changed |= renames.rename(&mut f.name);
+        }
+        changed
     }
 
     /// The calibrated machine: `model.apply(estimate)`.

@@ -5,7 +5,7 @@
 //! |---|---|---|
 //! | `thesis3` | thesis model | `L1`, `L2_1`, `L3_1` |
 //! | `arm3` | 6-link | `L1`, `L2`, `L3`: one length per arm, shared by the links of a cluster |
-//! | `link6` | 6-link | `L1`, `L2_1`, `L2_2`, `L3_1`, `L3_2`, `L3_3` |
+//! | `link6` | 6-link | `link1.length` .. `link6.length` (in link order, as `full` names them) |
 //! | `link6-enc` | 6-link | `link6` and `track1.encoder_offset` .. `track3.encoder_offset` |
 //! | `full` | 6-link | every length, joint coordinate, track origin, track direction (2 angles) and encoder offset: 60 |
 //!
@@ -23,12 +23,15 @@
 //!
 //! # Names
 //!
-//! The `full` names are those of the raw geometry: `link{j}.length`, `link{j}.base.{x,y,z}`,
-//! `link{j}.platform.{x,y,z}` for j = 1..6, then per track a = 1..3 `track{a}.origin.{x,y,z}`,
-//! `track{a}.dir.a`, `track{a}.dir.b`, `track{a}.encoder_offset`. The link names of `link6`
-//! are `L{arm}` for an arm with one link and `L{arm}_{k}` for the k-th link of an arm with
-//! several, in link order (`L1, L2_1, L2_2, L3_1, L3_2, L3_3` for the 3-2-1 machine); `arm3`'s
-//! are `L1`, `L2`, `L3`.
+//! The 6-link parameters have one name in every model that has them, the raw geometry's:
+//! `link{j}.length`, `link{j}.base.{x,y,z}`, `link{j}.platform.{x,y,z}` for j = 1..6, then per
+//! track a = 1..3 `track{a}.origin.{x,y,z}`, `track{a}.dir.a`, `track{a}.dir.b`,
+//! `track{a}.encoder_offset` (`full` has them all; `link6` the lengths; `link6-enc` the
+//! lengths and the encoder offsets). `arm3`'s parameters are arm lengths, `L1`, `L2`, `L3`,
+//! and `thesis3` keeps the thesis's names `L1`, `L2_1`, `L3_1`. Files written when `link6`
+//! and `link6-enc` named the lengths by arm (`L1`, `L2_1`, ... `L3_3`) read under the current
+//! names: [`renamed`] is the one table of old names, and every reader of parameter names
+//! from a file applies it.
 //!
 //! # The measurement frame
 //!
@@ -38,8 +41,11 @@
 //! each measured TCP into the machine frame before its residual is taken.
 
 mod kinds;
+mod renamed;
 pub mod residual;
 pub use kinds::ErrorModelKind;
+pub(crate) use renamed::Renames;
+pub use renamed::{current_name, renamed};
 pub(crate) use residual::{RawJacobian, residual_jacobian};
 pub use residual::{ResidualKind, residual};
 
@@ -503,6 +509,12 @@ impl ErrorModel {
     /// Index of the parameter called `name`.
     pub fn index_of(&self, name: &str) -> Option<usize> {
         self.names.iter().position(|n| n == name)
+    }
+
+    /// The current name of the parameter a file of this model calls `name` (a name from
+    /// before a rename, [`renamed`], read as its new one).
+    pub fn current_name(&self, name: &str) -> String {
+        current_name(self.kind, Some(&self.nominal_kin), name)
     }
 
     fn check(&self, x: &[f64]) -> Result<(), ModelError> {

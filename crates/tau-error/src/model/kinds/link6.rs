@@ -1,6 +1,8 @@
-//! `link6`: the six link lengths, named by arm: `L{a}` for the one link of an arm, `L{a}_{k}`
-//! for the k-th link (in link order) of an arm with several; on the Gantry-Tau's 3-2-1
-//! arrangement `L1`, `L2_1`, `L2_2`, `L3_1`, `L3_2`, `L3_3`.
+//! `link6`: the six link lengths, under the raw geometry's names as `full` names them,
+//! `link1.length` .. `link6.length` in link order.
+//!
+//! Files written before named them by arm ([`old_names`]); [`crate::model::renamed`] reads
+//! those names as these.
 
 use super::{Build, Spec};
 use crate::model::{Params, raw};
@@ -12,16 +14,18 @@ pub(super) const SPEC: Spec = Spec {
 };
 
 /// The six lengths, in link order.
-pub(super) fn lengths(g: &LinkGeometry, p: &mut Params) {
-    let arms: Vec<usize> = g.links.iter().map(|l| l.arm).collect();
-    for (j, name) in names(&arms).into_iter().enumerate() {
-        p.shift(name, g.links[j].length, vec![raw::link_length(j)]);
+pub(super) fn lengths(_: &LinkGeometry, p: &mut Params) {
+    for j in 0..N_LINKS {
+        p.raw(raw::link_length(j));
     }
 }
 
-/// The names of the lengths of links on arms `arms`, in link order.
-fn names(arms: &[usize]) -> Vec<String> {
-    (0..N_LINKS)
+/// The names `link6` and `link6-enc` gave the lengths of links on arms `arms` (link order)
+/// before they took the raw geometry's: `L{a}` for the one link of an arm, `L{a}_{k}` for
+/// the k-th link (in link order) of an arm with several; on the Gantry-Tau's 3-2-1
+/// arrangement `L1`, `L2_1`, `L2_2`, `L3_1`, `L3_2`, `L3_3`.
+pub(in crate::model) fn old_names(arms: &[usize]) -> Vec<String> {
+    (0..arms.len())
         .map(|j| {
             let arm = arms[j];
             if arms.iter().filter(|&&a| a == arm).count() == 1 {
@@ -39,13 +43,13 @@ mod tests {
     use super::*;
 
     #[test]
-    fn names_are_by_arm_in_link_order() {
+    fn old_names_are_by_arm_in_link_order() {
         assert_eq!(
-            names(&[1, 2, 2, 3, 3, 3]),
+            old_names(&[1, 2, 2, 3, 3, 3]),
             ["L1", "L2_1", "L2_2", "L3_1", "L3_2", "L3_3"]
         );
         assert_eq!(
-            names(&[1, 2, 3, 1, 2, 3]),
+            old_names(&[1, 2, 3, 1, 2, 3]),
             ["L1_1", "L2_1", "L3_1", "L1_2", "L2_2", "L3_2"]
         );
     }

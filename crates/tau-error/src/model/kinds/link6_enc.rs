@@ -1,5 +1,6 @@
-//! `link6-enc`: the six link lengths of `link6` and the three encoder offsets,
-//! `track1.encoder_offset` .. `track3.encoder_offset` (the zero points of the carts).
+//! `link6-enc`: the six link lengths of `link6` (`link1.length` .. `link6.length`) and the
+//! three encoder offsets, `track1.encoder_offset` .. `track3.encoder_offset` (the zero points
+//! of the carts).
 
 use super::{Build, Spec, link6};
 use crate::model::{Params, raw};

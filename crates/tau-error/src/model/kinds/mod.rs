@@ -97,7 +97,7 @@ impl<'de> Deserialize<'de> for ErrorModelKind {
 /// model's [`Spec`].
 macro_rules! error_models {
     ($($(#[$doc:meta])* $variant:ident => $module:ident,)+) => {
-        $(mod $module;)+
+        $(pub(super) mod $module;)+
 
         /// The error models (the table in [`crate::model`]), one file each in `model/kinds/`.
         #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
