@@ -405,23 +405,12 @@ fn compare_names_the_parameters_changed_by_more_than_three_sigma() {
 /// The names `link6` gave the link lengths before they took the raw geometry's, by link.
 const OLD_LINK_NAMES: [&str; 6] = ["L1", "L2_1", "L2_2", "L3_1", "L3_2", "L3_3"];
 
-/// `name` as `link6` called it before the renaming.
-fn old_name(name: &Value) -> Value {
-    let name = name.as_str().unwrap();
-    match (1..=6).find(|j| name == format!("link{j}.length")) {
-        Some(j) => Value::from(OLD_LINK_NAMES[j - 1]),
-        None => Value::from(name),
-    }
-}
-
-/// `result` with its link lengths under their names from before the renaming: a result file
-/// as an older tau wrote it.
-fn with_old_names(result: &Value) -> Value {
-    let mut old = result.clone();
-    for list in ["parameters", "fixed"] {
-        for p in old[list].as_array_mut().unwrap() {
-            p["name"] = old_name(&p["name"]);
-        }
+/// `text` (a result or geometry file of `link6`) with the link lengths under their names from
+/// before the renaming: the file as an older tau wrote it (the names are all that changed).
+fn with_old_names(text: &str) -> String {
+    let mut old = text.to_string();
+    for (j, name) in OLD_LINK_NAMES.iter().enumerate() {
+        old = old.replace(&format!("link{}.length", j + 1), name);
     }
     old
 }
@@ -470,8 +459,7 @@ fn a_result_written_before_the_renaming_reports_and_compares_under_the_current_n
             "link6.length"
         ]
     );
-    let old = with_old_names(&new);
-    let text = serde_json::to_string_pretty(&old).unwrap();
+    let text = with_old_names(&read(&d.path().join("a/result-link6.json")));
     assert!(text.contains("\"L2_1\"") && !text.contains("link2.length"));
     write(d.path(), "old.json", &text);
 
@@ -509,32 +497,33 @@ fn a_result_written_before_the_renaming_reports_and_compares_under_the_current_n
     }
     assert!(!html.contains("L2_1"), "{html}");
 
-    // Its report is the new file's, but for the name of the file.
+    // Its report is the new file's, byte for byte (page and figures).
     for (file, out) in [("old.json", "rep-old"), ("a/result-link6.json", "rep-new")] {
         let r = tau(d.path(), &["report", file, "--out", out]);
         assert_eq!(r.code, 0, "{r:?}");
     }
-    let page_old = read(&d.path().join("rep-old/report.html"));
-    let page_new = read(&d.path().join("rep-new/report.html"));
-    assert!(page_old.contains("link2.length") && !page_old.contains("L2_1"));
-    assert_eq!(
-        page_old
-            .lines()
-            .filter(|l| l.contains("length"))
-            .collect::<Vec<_>>(),
-        page_new
-            .lines()
-            .filter(|l| l.contains("length"))
-            .collect::<Vec<_>>()
-    );
+    let page = read(&d.path().join("rep-old/report.html"));
+    assert!(page.contains("link2.length") && !page.contains("L2_1"));
+    let mut pages = std::fs::read_dir(d.path().join("rep-new"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect::<Vec<_>>();
+    pages.sort();
+    assert!(pages.len() > 1, "{pages:?}");
+    for f in &pages {
+        let (old, new) = (
+            d.path().join("rep-old").join(f),
+            d.path().join("rep-new").join(f),
+        );
+        assert!(
+            std::fs::read(&old).unwrap() == std::fs::read(&new).unwrap(),
+            "{f:?} differs"
+        );
+    }
 
     // A calibrated geometry whose covariance names the lengths the old way predicts as the
     // new one.
-    let mut geometry = json(&d.path().join("a/calibrated-link6.json"));
-    for p in geometry["covariance"]["parameters"].as_array_mut().unwrap() {
-        *p = old_name(p);
-    }
-    let text = geometry.to_string();
+    let text = with_old_names(&read(&d.path().join("a/calibrated-link6.json")));
     assert!(text.contains("\"L3_3\""), "{text}");
     write(d.path(), "old-geometry.json", &text);
     let validate = |geometry: &str| {

@@ -413,9 +413,10 @@ impl Calibration {
         Some(c)
     }
 
-    /// The parameters and the fixed parameters of a calibration read from a file under their
-    /// current names ([`crate::model::renamed`]), for the machine `machine` (the nominal
-    /// 6-link machine's link arrangement when `None`); whether a name changed.
+    /// A calibration read from a file under the current parameter names
+    /// ([`crate::model::renamed`]) for the machine `machine` (the nominal 6-link machine's
+    /// link arrangement when `None`): its parameters, its fixed parameters and their reasons,
+    /// and the names in its warnings; whether a name changed.
     pub fn rename_old_parameters(&mut self, machine: Option<&Machine>) -> bool {
         let renames = Renames::new(self.error_model, machine);
         let mut changed = false;
@@ -424,6 +425,10 @@ impl Calibration {
         }
         for f in &mut self.fixed {
             changed |= renames.rename(&mut f.name);
+            changed |= renames.rename_in_text(&mut f.reason);
+        }
+        for w in &mut self.warnings {
+            changed |= renames.rename_in_text(w);
         }
         changed
     }

@@ -69,6 +69,31 @@ impl Renames {
             .map_or(name, |(_, new)| new.as_str())
     }
 
+    /// The old names in a text written with them (a warning, a fixed parameter's reason)
+    /// replaced by the new ones, in place: each maximal run of letters, digits and `_` that
+    /// is an old name; whether it changed.
+    pub(crate) fn rename_in_text(&self, text: &mut String) -> bool {
+        if self.0.is_empty() {
+            return false;
+        }
+        let word = |c: char| c.is_ascii_alphanumeric() || c == '_';
+        let mut out = String::with_capacity(text.len() + 16);
+        let mut rest = text.as_str();
+        while let Some(start) = rest.find(word) {
+            out.push_str(&rest[..start]);
+            let run = &rest[start..];
+            let end = run.find(|c: char| !word(c)).unwrap_or(run.len());
+            out.push_str(self.current(&run[..end]));
+            rest = &run[end..];
+        }
+        out.push_str(rest);
+        if out == *text {
+            return false;
+        }
+        *text = out;
+        true
+    }
+
     /// `name` renamed in place; whether it changed.
     pub(crate) fn rename(&self, name: &mut String) -> bool {
         let new = self.current(name);
@@ -118,6 +143,31 @@ mod tests {
         let thesis = Machine::thesis(AngleReading::Radians);
         let names = ErrorModel::new(ErrorModelKind::Thesis3, &thesis).unwrap();
         assert_eq!(names.param_names(), ["L1", "L2_1", "L3_1"]);
+    }
+
+    #[test]
+    fn texts_written_with_the_old_names_take_the_new_ones() {
+        let renames = Renames::new(ErrorModelKind::Link6, None);
+        let mut w =
+            "`L2_1` is poorly determined: standard deviation 1.12e-3 m exceeds 1e-3".to_string();
+        assert!(renames.rename_in_text(&mut w));
+        assert_eq!(
+            w,
+            "`link2.length` is poorly determined: standard deviation 1.12e-3 m exceeds 1e-3"
+        );
+        let mut r =
+            "linear combination of L1 (0.5), L3_3 (-1), track1.encoder_offset (1)".to_string();
+        assert!(renames.rename_in_text(&mut r));
+        assert_eq!(
+            r,
+            "linear combination of link1.length (0.5), link6.length (-1), \
+             track1.encoder_offset (1)"
+        );
+        let mut current = r.clone();
+        assert!(!renames.rename_in_text(&mut current));
+        assert_eq!(current, r);
+        let mut thesis = "`L2_1` is poorly determined".to_string();
+        assert!(!Renames::new(ErrorModelKind::Thesis3, None).rename_in_text(&mut thesis));
     }
 
     #[test]
