@@ -402,6 +402,184 @@ fn compare_names_the_parameters_changed_by_more_than_three_sigma() {
     assert!(html.contains("not computed: old.json carries no validation measurements"));
 }
 
+/// The names `link6` gave the link lengths before they took the raw geometry's, by link.
+const OLD_LINK_NAMES: [&str; 6] = ["L1", "L2_1", "L2_2", "L3_1", "L3_2", "L3_3"];
+
+/// `text` (a result or geometry file of `link6`) with the link lengths under their names from
+/// before the renaming: the file as an older tau wrote it (the names are all that changed).
+fn with_old_names(text: &str) -> String {
+    let mut old = text.to_string();
+    for (j, name) in OLD_LINK_NAMES.iter().enumerate() {
+        old = old.replace(&format!("link{}.length", j + 1), name);
+    }
+    old
+}
+
+/// The page's parameter-change rows: (name, a, b).
+fn change_rows(html: &str) -> Vec<(String, String, String)> {
+    let table = &html[at(html, "<table class=\"changes\">")..];
+    let table = &table[..table.find("</table>").unwrap()];
+    table
+        .lines()
+        .filter(|l| l.starts_with("<tr") && l.contains("<td"))
+        .map(|l| {
+            let cells: Vec<&str> = l
+                .split("<td")
+                .skip(1)
+                .map(|c| {
+                    let c = &c[c.find('>').unwrap() + 1..];
+                    &c[..c.find("</td>").unwrap()]
+                })
+                .collect();
+            (cells[0].into(), cells[1].into(), cells[2].into())
+        })
+        .collect()
+}
+
+#[test]
+fn a_result_written_before_the_renaming_reports_and_compares_under_the_current_names() {
+    let d = temp_dir();
+    demo(d.path(), "a", "2026");
+    let new = json(&d.path().join("a/result-link6.json"));
+    assert_eq!(new["error_model"], "link6");
+    let names: Vec<&str> = new["parameters"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p["name"].as_str().unwrap())
+        .collect();
+    assert_eq!(
+        names[..6],
+        [
+            "link1.length",
+            "link2.length",
+            "link3.length",
+            "link4.length",
+            "link5.length",
+            "link6.length"
+        ]
+    );
+    let text = with_old_names(&read(&d.path().join("a/result-link6.json")));
+    assert!(text.contains("\"L2_1\"") && !text.contains("link2.length"));
+    write(d.path(), "old.json", &text);
+
+    // The old file compares with the new one name by name: every parameter in one row, equal.
+    let r = tau(
+        d.path(),
+        &[
+            "report",
+            "--compare",
+            "old.json",
+            "a/result-link6.json",
+            "--out",
+            "cmp",
+        ],
+    );
+    assert_eq!(r.code, 0, "{r:?}");
+    let html = read(&d.path().join("cmp/compare.html"));
+    assert!(
+        !html.contains("Estimated in one calibration only"),
+        "{html}"
+    );
+    let rows = change_rows(&html);
+    let estimated = new["parameters"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|p| !p["fixed"].as_bool().unwrap() && p["std"].is_f64())
+        .count();
+    assert_eq!(rows.len(), estimated);
+    for j in 1..=6 {
+        let name = format!("link{j}.length");
+        let row = rows.iter().find(|r| r.0 == name);
+        let row = row.unwrap_or_else(|| panic!("{name} not compared: {rows:?}"));
+        assert_eq!(row.1, row.2, "{row:?}");
+    }
+    assert!(!html.contains("L2_1"), "{html}");
+
+    // Its report is the new file's, byte for byte (page and figures).
+    for (file, out) in [("old.json", "rep-old"), ("a/result-link6.json", "rep-new")] {
+        let r = tau(d.path(), &["report", file, "--out", out]);
+        assert_eq!(r.code, 0, "{r:?}");
+    }
+    let page = read(&d.path().join("rep-old/report.html"));
+    assert!(page.contains("link2.length") && !page.contains("L2_1"));
+    let mut pages = std::fs::read_dir(d.path().join("rep-new"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect::<Vec<_>>();
+    pages.sort();
+    assert!(pages.len() > 1, "{pages:?}");
+    for f in &pages {
+        let (old, new) = (
+            d.path().join("rep-old").join(f),
+            d.path().join("rep-new").join(f),
+        );
+        assert!(
+            std::fs::read(&old).unwrap() == std::fs::read(&new).unwrap(),
+            "{f:?} differs"
+        );
+    }
+
+    // A calibrated geometry whose covariance names the lengths the old way predicts as the
+    // new one.
+    let text = with_old_names(&read(&d.path().join("a/calibrated-link6.json")));
+    assert!(text.contains("\"L3_3\""), "{text}");
+    write(d.path(), "old-geometry.json", &text);
+    let validate = |geometry: &str| {
+        let r = tau(
+            d.path(),
+            &[
+                "validate",
+                "--geometry",
+                geometry,
+                "--measurements",
+                "a/validation.csv",
+                "--frame",
+                "a/frame-link6.json",
+                "--format",
+                "json",
+            ],
+        );
+        assert_eq!(r.code, 0, "{r:?}");
+        r.stdout
+    };
+    let predicted = validate("a/calibrated-link6.json");
+    assert!(predicted.contains("predicted_rms_um"), "{predicted}");
+    assert_eq!(validate("old-geometry.json"), predicted);
+
+    // link6 and full now name the lengths alike: a length both estimate is compared, and no
+    // length is listed as estimated by one calibration only unless the other holds it fixed.
+    let full = json(&d.path().join("a/result-full.json"));
+    let r = tau(
+        d.path(),
+        &[
+            "report",
+            "--compare",
+            "old.json",
+            "a/result-full.json",
+            "--out",
+            "cmp-full",
+        ],
+    );
+    assert_eq!(r.code, 0, "{r:?}");
+    let html = read(&d.path().join("cmp-full/compare.html"));
+    let rows = change_rows(&html);
+    for j in 1..=6 {
+        let name = format!("link{j}.length");
+        let free_in_full = full["parameters"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|p| p["name"] == name.as_str() && !p["fixed"].as_bool().unwrap());
+        let compared = rows.iter().any(|r| r.0 == name);
+        assert_eq!(compared, free_in_full, "{name}: {rows:?}");
+        let only = format!("<li>{name} (only old.json)</li>");
+        assert_eq!(html.contains(&only), !free_in_full, "{name}");
+    }
+    assert!(!html.contains("L2_1"), "{html}");
+}
+
 #[test]
 fn compare_refuses_bad_input_with_exit_2() {
     let d = temp_dir();

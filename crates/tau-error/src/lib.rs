@@ -23,7 +23,8 @@ pub use identify::{
     NoiseSource, OutlierAction, ParameterEstimate, SolverKind, SolverStats, identify, weights,
 };
 pub use model::{
-    ErrorModel, ErrorModelKind, FRAME_PARAM_NAMES, ModelError, ResidualKind, residual,
+    ErrorModel, ErrorModelKind, FRAME_PARAM_NAMES, ModelError, ResidualKind, current_name, renamed,
+    residual,
 };
 pub use perturb::{Perturbation, perturbed_machine};
 pub use simulate::{

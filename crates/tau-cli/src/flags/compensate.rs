@@ -55,7 +55,7 @@ program's targets given to the nominal controller as they are and compensated, R
 pub enum ProgramFormat {
     /// G-code: G0/G1 moves with X Y Z words.
     Gcode,
-    /// CSV of targets: x,y,z[,c1,c2,c3] and other columns.
+    /// CSV of targets: `x,y,z[,c1,c2,c3]` and other columns.
     Csv,
 }
 

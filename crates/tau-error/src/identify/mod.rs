@@ -68,7 +68,7 @@ pub use noise::{NoiseEstimate, NoiseSource};
 pub use robust::{GrossMeasurement, OutlierAction};
 pub use run::identify;
 
-use crate::model::{ErrorModel, ErrorModelKind, ModelError, ResidualKind};
+use crate::model::{ErrorModel, ErrorModelKind, ModelError, Renames, ResidualKind};
 use crate::simulate::Noise;
 use serde::{Deserialize, Serialize};
 use std::fmt;
@@ -411,6 +411,26 @@ impl Calibration {
             }
         }
         Some(c)
+    }
+
+    /// A calibration read from a file under the current parameter names
+    /// ([`crate::renamed`]) for the machine `machine` (the nominal 6-link machine's
+    /// link arrangement when `None`): its parameters, its fixed parameters and their reasons,
+    /// and the names in its warnings; whether a name changed.
+    pub fn rename_old_parameters(&mut self, machine: Option<&Machine>) -> bool {
+        let renames = Renames::new(self.error_model, machine);
+        let mut changed = false;
+        for p in &mut self.parameters {
+            changed |= renames.rename(&mut p.name);
+        }
+        for f in &mut self.fixed {
+            changed |= renames.rename(&mut f.name);
+            changed |= renames.rename_in_text(&mut f.reason);
+        }
+        for w in &mut self.warnings {
+            changed |= renames.rename_in_text(w);
+        }
+        changed
     }
 
     /// The calibrated machine: `model.apply(estimate)`.
