@@ -23,10 +23,7 @@ use tau_data::{
     input_name, is_stdin, read_frame, read_input_text, read_measurements_in, read_pose_rows_in,
     sha256_hex,
 };
-use tau_error::{
-    ErrorModel, ErrorModelKind, GeometryFile, IdentifyOptions, Noise, ParameterCovariance,
-    parse_geometry,
-};
+use tau_error::{ErrorModel, ErrorModelKind, IdentifyOptions, Noise};
 use tau_kin::{AngleReading, Family, Machine, ThesisModel};
 use tau_pipeline::fault::{self, Fault};
 use tau_pipeline::{
@@ -34,6 +31,7 @@ use tau_pipeline::{
     default_error_model, default_nominal, default_table_box,
 };
 use tau_plan::Placement;
+use tau_plan::{GeometryFile, ParameterCovariance, parse_geometry};
 
 /// Reads a geometry file (either format) or the built-in 6-link nominal geometry. `--angles`
 /// is refused unless the geometry is a thesis geometry, the only one it applies to.
@@ -653,7 +651,7 @@ impl CompensateJob {
         }
         let text = read_input_text(&a.geometry)?;
         let geometry = input_name(&a.geometry);
-        let calibrated = tau_error::parse_geometry(&text, AngleReading::Radians)
+        let calibrated = tau_plan::parse_geometry(&text, AngleReading::Radians)
             .with_context(|| format!("{geometry}: unusable geometry"))?
             .machine;
         let checksum = format!("sha256:{}", sha256_hex(text.as_bytes()));

@@ -1,8 +1,6 @@
 #![doc = include_str!("../README.md")]
 
-mod covariance;
 mod frame_fit;
-mod geometry_file;
 mod identify;
 mod model;
 mod perturb;
@@ -11,11 +9,7 @@ pub mod sensitivity;
 mod simulate;
 pub mod workspace;
 
-pub use covariance::{CovarianceBlock, CovarianceError, ParameterCovariance, machine_parameters};
 pub use frame_fit::{FrameFit, fit_frame};
-pub use geometry_file::{
-    COVARIANCE_FIELD, GeometryFile, GeometryFileError, geometry_json, geometry_text, parse_geometry,
-};
 pub use identify::minimum::needed as measurements_needed;
 pub use identify::stats::singular_values;
 pub use identify::{

@@ -27,10 +27,10 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use tau_data::{Measurement, PoseSpec};
 use tau_error::Noise;
-use tau_error::ParameterCovariance;
-use tau_error::geometry_json;
 use tau_error::{DEFAULT_MAX_CONDITION, Region};
 use tau_kin::{Config, KinError, Machine, Vec3};
+use tau_plan::ParameterCovariance;
+use tau_plan::geometry_json;
 use tau_plan::{TcpPrediction, ValidationPrediction, pose_sensitivity, predict_validation};
 
 /// Columns (x) of each slice of the workspace map.

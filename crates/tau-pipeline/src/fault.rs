@@ -179,7 +179,7 @@ mod tests {
 
     #[test]
     fn a_covariance_that_does_not_fit_is_input_and_no_poses_a_job() {
-        let bad = PredictError::Covariance(tau_error::CovarianceError {
+        let bad = PredictError::Covariance(tau_plan::CovarianceError {
             field: "covariance.matrix".into(),
             reason: "is not symmetric".into(),
         });

@@ -206,7 +206,7 @@ impl ResultFile {
             .as_ref()
             .filter(|a| !a.calibrated_geometry.is_null())
             .and_then(|a| {
-                tau_error::parse_geometry(&a.calibrated_geometry.to_string(), AngleReading::Radians)
+                tau_plan::parse_geometry(&a.calibrated_geometry.to_string(), AngleReading::Radians)
                     .ok()
             })
             .map(|g| g.machine);

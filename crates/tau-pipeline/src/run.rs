@@ -9,13 +9,13 @@ use crate::frame::{FrameMode, FramedModel};
 use tau_data::Measurement;
 use tau_data::{Frame, FrameFile};
 use tau_data::{RangeFlag, readings_out_of_range};
-use tau_error::ParameterCovariance;
 use tau_error::TrackerNoise;
-use tau_error::geometry_json;
 use tau_error::{Calibration, IdentifyError, IdentifyOptions, identify};
 use tau_error::{ErrorModel, ModelError};
 use tau_kin::{Machine, Vec3};
 use tau_opt::Bounds;
+use tau_plan::ParameterCovariance;
+use tau_plan::geometry_json;
 use tau_plan::{ValidateError, ValidationReport, validate};
 
 /// Why a calibration run failed: the stage and its own error.
@@ -54,7 +54,7 @@ pub struct CalibrationRun {
 
 impl CalibrationRun {
     /// The calibrated geometry's file: the geometry and the covariance of the estimated
-    /// parameters, when the identification has one ([`tau_error::geometry_json`]). The frame's
+    /// parameters, when the identification has one ([`tau_plan::geometry_json`]). The frame's
     /// parameters are left out (marginalised): they belong to the tracker set-up, not to the
     /// machine (the frame file carries them, `--output-frame`); a distance-dependent tracker
     /// noise is recorded with the tracker's position in the machine frame.

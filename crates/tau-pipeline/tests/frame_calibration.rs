@@ -465,8 +465,9 @@ fn without_frame_undoes_with_frame() {
 fn a_tracker_mpe_weights_by_distance_and_travels_with_the_geometry_to_the_prediction() {
     // A tracker 4-9 m from the poses whose noise grows with distance: sigma = (15 um + 6 um/m
     // d) / 2, as --tracker-mpe 15um+6um/m states it; the shots in the tracker's frame.
-    use tau_error::{TrackerMpe, TrackerNoise, parse_geometry};
+    use tau_error::{TrackerMpe, TrackerNoise};
     use tau_pipeline::CalibrateSettings;
+    use tau_plan::parse_geometry;
     let f = Frame::from_rpy(0.0, 0.0, 2.2, Vec3::new(-4.0, 5.5, 0.3));
     let truth = links(perturbed_machine(9, &all_errors()));
     let nominal = Machine::links_nominal();

@@ -1,13 +1,19 @@
 #![doc = include_str!("../README.md")]
 
+mod covariance;
 mod error;
+mod geometry_file;
 mod observability;
 mod predict;
 mod select;
 mod target;
 mod validate;
 
+pub use covariance::{CovarianceBlock, CovarianceError, ParameterCovariance, machine_parameters};
 pub use error::PlanError;
+pub use geometry_file::{
+    COVARIANCE_FIELD, GeometryFile, GeometryFileError, geometry_json, geometry_text, parse_geometry,
+};
 pub use observability::{Observability, indices, observability, observability_of};
 pub use predict::{
     DEFAULT_GRID_COUNTS, Placement, PredictError, TcpPrediction, TcpSensitivity,

@@ -30,6 +30,7 @@
 //! box, and [`plan_to_target`] on them.
 
 use crate::PlanError;
+use crate::machine_parameters;
 use crate::observability::{Observability, observability_of};
 use crate::predict::{DEFAULT_GRID_COUNTS, pose_sensitivity, workspace_grid};
 use nalgebra::{DMatrix, Matrix3};
@@ -38,7 +39,6 @@ use serde::{Deserialize, Serialize};
 use tau_data::PoseSpec;
 use tau_error::Noise;
 use tau_error::PathError;
-use tau_error::machine_parameters;
 use tau_error::sensitivity::{base_of, nominal_measurements, scaled_jacobian};
 use tau_error::weights;
 use tau_error::workspace::{Region, random};

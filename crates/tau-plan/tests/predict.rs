@@ -8,16 +8,15 @@ use tau_error::Perturbation;
 use tau_error::Region;
 use tau_error::identify;
 use tau_error::simulate;
-use tau_error::{CovarianceBlock, machine_parameters};
-use tau_error::{
-    ErrorModel, ErrorModelKind, IdentifyOptions, Noise, ParameterCovariance, perturbed_machine,
-};
-use tau_error::{geometry_json, geometry_text, parse_geometry};
+use tau_error::{ErrorModel, ErrorModelKind, IdentifyOptions, Noise, perturbed_machine};
 use tau_kin::links::LinkModel;
 use tau_kin::{AngleReading, Config, Machine, Vec3};
+use tau_plan::ParameterCovariance;
 use tau_plan::validate;
+use tau_plan::{CovarianceBlock, machine_parameters};
 use tau_plan::{DEFAULT_GRID_COUNTS, pose_sensitivity, workspace_grid};
 use tau_plan::{PlanError, plan_to_target, predict_validation, predict_workspace};
+use tau_plan::{geometry_json, geometry_text, parse_geometry};
 
 fn poses(kin: &Machine, n: usize, seed: u64) -> Vec<PoseSpec> {
     tau_error::workspace::random(

@@ -14,11 +14,10 @@ use tau_error::Perturbation;
 use tau_error::Region;
 use tau_error::identify;
 use tau_error::simulate;
-use tau_error::{
-    ErrorModel, ErrorModelKind, IdentifyOptions, Noise, ParameterCovariance, perturbed_machine,
-};
+use tau_error::{ErrorModel, ErrorModelKind, IdentifyOptions, Noise, perturbed_machine};
 use tau_kin::links::LinkModel;
 use tau_kin::{Config, Machine};
+use tau_plan::ParameterCovariance;
 use tau_plan::validate;
 use tau_plan::{DEFAULT_GRID_COUNTS, workspace_grid};
 use tau_plan::{predict_validation, predict_workspace};

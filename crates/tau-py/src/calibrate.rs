@@ -249,7 +249,7 @@ impl PyCalibration {
     #[getter]
     fn calibrated(&self) -> PyResult<PyMachine> {
         let text = self.run.geometry_json();
-        let file = tau_error::parse_geometry(&text, tau_kin::AngleReading::Radians)
+        let file = tau_plan::parse_geometry(&text, tau_kin::AngleReading::Radians)
             .map_err(|e| raise(Fault::Input, Job::Calibration, e.to_string()))?;
         Ok(PyMachine {
             file,

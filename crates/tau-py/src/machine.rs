@@ -8,8 +8,8 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
 use std::path::PathBuf;
 use tau_data::{input_name, read_input_text};
-use tau_error::{GeometryFile, parse_geometry};
 use tau_kin::{AngleReading, Config, KinError, Machine, Vec3};
+use tau_plan::{GeometryFile, parse_geometry};
 
 /// Where a machine came from: how a result's inputs name it, and its file for the checksum.
 #[derive(Clone, Debug)]
@@ -136,7 +136,7 @@ impl PyMachine {
 
     /// The geometry in its file format (with the covariance, if it carries one).
     fn to_json(&self) -> String {
-        tau_error::geometry_json(self.machine(), self.file.covariance.as_ref())
+        tau_plan::geometry_json(self.machine(), self.file.covariance.as_ref())
     }
 
     /// The geometry file as a dict.

@@ -85,7 +85,8 @@ pub use validation::{
     predict_calibrated_validation_in, predict_validation, predict_validation_in,
 };
 
-use tau_error::{CovarianceError, ModelError};
+use crate::CovarianceError;
+use tau_error::ModelError;
 use tau_kin::KinError;
 
 /// Why a prediction cannot be made.

@@ -2,11 +2,11 @@
 //! and over the workspace (see the module docs of `predict/mod.rs`).
 
 use super::PredictError;
+use crate::CovarianceBlock;
 use nalgebra::DMatrix;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use tau_data::{Measurement, PoseSpec};
-use tau_error::CovarianceBlock;
 use tau_error::{ErrorModel, ResidualKind};
 use tau_kin::{KinError, Machine, Mat3, Vec3};
 

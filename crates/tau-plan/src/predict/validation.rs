@@ -3,13 +3,13 @@
 
 use super::PredictError;
 use super::tcp::tcp_sensitivity;
+use crate::{CovarianceBlock, ParameterCovariance};
 use nalgebra::DMatrix;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use tau_data::Measurement;
 use tau_error::ErrorModel;
 use tau_error::Noise;
-use tau_error::{CovarianceBlock, ParameterCovariance};
 use tau_kin::{Machine, Vec3};
 
 /// The predicted RMS TCP error of a validation set.

@@ -14,9 +14,9 @@
 //! or calibrated without a validation set) is said to lack them, and the rest is compared.
 
 use serde::{Deserialize, Serialize};
-use tau_error::parse_geometry;
 use tau_kin::AngleReading;
 use tau_pipeline::{Accuracy, ResultFile};
+use tau_plan::parse_geometry;
 use tau_plan::validate;
 
 /// Changes above this many standard deviations are significant.

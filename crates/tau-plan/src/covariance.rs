@@ -1,11 +1,9 @@
 //! The covariance of a calibration's estimated parameters, by parameter name: what a
 //! calibrated geometry file carries ([`crate::geometry_file`]) and the prediction reads.
 
-use crate::identify::Calibration;
-use crate::model::{ErrorModel, ErrorModelKind, Renames};
-use crate::simulate::Noise;
 use nalgebra::DMatrix;
 use serde::{Deserialize, Serialize};
+use tau_error::{Calibration, ErrorModel, ErrorModelKind, Noise, current_name};
 use tau_kin::Machine;
 
 /// The raw parameters of a machine (the thesis model's three lengths, the 6-link model's
@@ -139,13 +137,16 @@ impl ParameterCovariance {
     }
 
     /// The parameters of a covariance read from a file under their current names
-    /// ([`crate::renamed`]) for the machine `machine` it belongs to; whether a name
+    /// ([`tau_error::renamed`]) for the machine `machine` it belongs to; whether a name
     /// changed.
     pub fn rename_old_parameters(&mut self, machine: &Machine) -> bool {
-        let renames = Renames::new(self.error_model, Some(machine));
         let mut changed = false;
         for p in &mut self.parameters {
-            changed |= renames.rename(p);
+            let current = current_name(self.error_model, Some(machine), p);
+            if current != *p {
+                *p = current;
+                changed = true;
+            }
         }
         changed
     }
