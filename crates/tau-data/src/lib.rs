@@ -4,6 +4,7 @@ mod atomic;
 mod checksum;
 mod frame;
 mod measurement;
+mod nests;
 mod screen;
 mod session;
 mod table;
@@ -20,6 +21,10 @@ pub use measurement::{
     parse_measurements_in, parse_pose_rows, parse_pose_rows_in, parse_poses, read_measurements,
     read_measurements_in, read_pose_rows, read_pose_rows_in, read_poses, write_measurements,
     write_poses,
+};
+pub use nests::{
+    GROSS_SIGMAS, NestFrame, NestResidual, REFERENCE_COLUMNS, ReferencePoint,
+    parse_reference_points_in, read_reference_points_in, register_nests,
 };
 pub use screen::{
     RangeFlag, TypedUnitError, check_measurement_units, check_pose_units, check_reading_units,
