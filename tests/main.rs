@@ -11,6 +11,7 @@ mod flags;
 mod frame;
 mod large;
 mod layers;
+mod nests;
 mod outliers;
 mod planning;
 mod predict;

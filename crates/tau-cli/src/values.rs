@@ -19,9 +19,9 @@ use anyhow::Context;
 use std::path::{Path, PathBuf};
 use tau_compensate::{CsvOptions, GcodeOptions, LengthUnit as ProgramUnit, OnUnreachable};
 use tau_data::{
-    Declared, Frame, LengthUnit, Measurement, PoseRows, check_measurement_units, check_pose_units,
-    input_name, is_stdin, read_frame, read_input_text, read_measurements_in, read_pose_rows_in,
-    sha256_hex,
+    DEFAULT_NEST_SIGMA_UM, Declared, Frame, LengthUnit, Measurement, NestFrame, PoseRows,
+    check_measurement_units, check_pose_units, input_name, is_stdin, read_frame, read_input_text,
+    read_measurements_in, read_pose_rows_in, read_reference_points_in, register_nests, sha256_hex,
 };
 use tau_error::{
     ErrorModel, ErrorModelKind, GeometryFile, IdentifyOptions, Noise, ParameterCovariance,
@@ -30,8 +30,8 @@ use tau_error::{
 use tau_kin::{AngleReading, Family, Machine, ThesisModel};
 use tau_pipeline::fault::{self, Fault};
 use tau_pipeline::{
-    CalibrateSettings, FramedModel, MachineMap, ResultFile, Source, Sources, Verification,
-    default_error_model, default_nominal, default_table_box,
+    CalibrateSettings, FrameMode, FramedModel, MachineMap, ResultFile, Source, Sources,
+    Verification, default_error_model, default_nominal, default_table_box,
 };
 use tau_plan::Placement;
 
@@ -233,6 +233,28 @@ pub struct CalibrateJob {
     pub format: SummaryFormat,
     /// No progress spinner.
     pub quiet: bool,
+    /// The tracker frame given by reference nests, when given: the measurements and the
+    /// validation set are already mapped into the machine frame by it.
+    pub nests: Option<NestFrame>,
+}
+
+/// The tracker frame of `--reference-points` and `--reference-shots` (both in `unit`), with
+/// the shots' noise `sigma_um` (default [`DEFAULT_NEST_SIGMA_UM`]); `None` without the flags.
+pub fn nest_frame(
+    points: Option<&Path>,
+    shots: Option<&Path>,
+    unit: LengthUnit,
+    sigma_um: Option<f64>,
+) -> anyhow::Result<Option<NestFrame>> {
+    let (Some(points), Some(shots)) = (points, shots) else {
+        return Ok(None);
+    };
+    let known = read_reference_points_in(points, unit)?;
+    let shot = read_reference_points_in(shots, unit)?;
+    let sigma = sigma_um.unwrap_or(DEFAULT_NEST_SIGMA_UM) * 1e-6;
+    let nests = register_nests(&known, &shot, sigma)
+        .map_err(|e| anyhow::anyhow!("{} and {}: {e}", input_name(points), input_name(shots)))?;
+    Ok(Some(nests))
 }
 
 impl CalibrateJob {
@@ -242,13 +264,26 @@ impl CalibrateJob {
         settings.check()?;
         let nominal = machine(a.geometry.as_deref(), a.angles)?;
         let model = settings.error_model(&nominal)?;
-        let frame = settings.frame_mode(&model)?;
+        let nests = nest_frame(
+            a.reference_points.as_deref(),
+            a.reference_shots.as_deref(),
+            a.units,
+            a.reference_sigma_um,
+        )?;
+        let frame = settings.frame_mode_for(&model, nests.is_some())?;
         let units = declared(a.units);
-        let measurements = measurements(&a.measurements, model.nominal_kinematics(), &units)?;
-        let validation = match &a.validation {
+        let mut measurements = measurements(&a.measurements, model.nominal_kinematics(), &units)?;
+        let mut validation = match &a.validation {
             Some(p) => Some(self::measurements(p, model.nominal_kinematics(), &units)?),
             None => None,
         };
+        if let Some(n) = &nests {
+            // The nests' frame maps this session's shots into the machine frame; the
+            // validation set is taken in the same tracker frame.
+            let f = n.frame();
+            measurements = f.map_measurements(&measurements);
+            validation = validation.map(|v| f.map_measurements(&v));
+        }
         let framed = FramedModel::new(model, frame, &measurements).map_err(|e| {
             let message = format!("{}: {e}", input_name(&a.measurements));
             match fault::frame_fault(&e) {
@@ -262,7 +297,29 @@ impl CalibrateJob {
             geometry: a.geometry.as_deref().map(Source::File),
             validation: a.validation.as_deref().map(Source::File),
         };
-        let inputs = settings.inputs(&sources, framed.model(), frame);
+        let mut inputs = settings.inputs(&sources, framed.model(), frame);
+        if nests.is_some() {
+            for (k, v) in inputs.iter_mut() {
+                if k == "frame" {
+                    *v = "machine (the tracker frame from reference points)".to_string();
+                }
+            }
+            let files = [
+                ("reference points", a.reference_points.as_deref()),
+                ("reference shots", a.reference_shots.as_deref()),
+            ];
+            for (label, p) in files {
+                inputs.push((label.to_string(), path_or(p, "")));
+            }
+            inputs.push((
+                "reference sigma".to_string(),
+                format!(
+                    "{} um",
+                    a.reference_sigma_um.unwrap_or(DEFAULT_NEST_SIGMA_UM)
+                ),
+            ));
+            inputs.extend(checksums(&files));
+        }
         Ok(CalibrateJob {
             model: framed,
             options,
@@ -276,6 +333,7 @@ impl CalibrateJob {
             force: a.force,
             format: a.format,
             quiet: a.quiet,
+            nests,
         })
     }
 }
@@ -327,6 +385,9 @@ pub struct ValidateJob {
     pub format: SummaryFormat,
     /// The figures' file, or standard output.
     pub output: Option<PathBuf>,
+    /// The tracker frame given by reference nests, when given (the measurements are mapped
+    /// by it).
+    pub nests: Option<NestFrame>,
 }
 
 impl ValidateJob {
@@ -357,9 +418,16 @@ impl ValidateJob {
         let noise = a
             .tracker_sigma_um
             .map(|s| noise_from_um(s, a.encoder_sigma_um.unwrap_or(0.0), 0.0));
-        let frame = match &a.frame {
-            Some(p) => Some(read_frame(p)?.frame()),
-            None => None,
+        let nests = nest_frame(
+            a.reference_points.as_deref(),
+            a.reference_shots.as_deref(),
+            a.units,
+            a.reference_sigma_um,
+        )?;
+        let frame = match (&a.frame, &nests) {
+            (Some(p), _) => Some(validate_frame_file(p)?.frame()),
+            (None, Some(n)) => Some(n.frame()),
+            (None, None) => None,
         };
         let mut measurements = measurements(&a.measurements, &file.machine, &declared(a.units))?;
         if let Some(f) = frame {
@@ -379,8 +447,21 @@ impl ValidateJob {
             },
             format: a.format,
             output: a.output.clone(),
+            nests,
         })
     }
+}
+
+/// The frame file of `tau validate --frame`: a frame choice of `tau calibrate` (`machine`,
+/// `auto`, `estimate`) that is not a file is refused with what `--frame` means here.
+fn validate_frame_file(p: &Path) -> anyhow::Result<tau_data::FrameFile> {
+    let name = p.to_string_lossy();
+    if !p.exists() && FrameMode::ALL.iter().any(|m| m.as_str() == name) {
+        anyhow::bail!(
+            "--frame {name}: tau validate's --frame takes a frame file (machine = R tracker +              t, as tau calibrate --output-frame writes it), not a frame choice; shots already              in the machine frame need no --frame, shots of an unknown tracker set-up take              --register, and shots of a set-up with reference nests take --reference-points              and --reference-shots"
+        );
+    }
+    Ok(read_frame(p)?)
 }
 
 /// What `tau report` draws: one result, or two compared.
@@ -1017,6 +1098,8 @@ pub(crate) fn files(command: &Command) -> Files {
             .input("--geometry", a.geometry.as_deref())
             .input("--bounds", a.bounds.as_deref())
             .input("--validation", a.validation.as_deref())
+            .input("--reference-points", a.reference_points.as_deref())
+            .input("--reference-shots", a.reference_shots.as_deref())
             .output("--output", a.output.as_deref())
             .output(
                 "--output (its per-pose residuals file)",
@@ -1032,6 +1115,8 @@ pub(crate) fn files(command: &Command) -> Files {
             .input("--geometry", a.geometry.as_deref())
             .input("--measurements", Some(&a.measurements))
             .input("--frame", a.frame.as_deref())
+            .input("--reference-points", a.reference_points.as_deref())
+            .input("--reference-shots", a.reference_shots.as_deref())
             .output("--output", a.output.as_deref()),
         Command::Report(a) => match &a.compare {
             Some(pair) => f

@@ -23,8 +23,8 @@ pub use measurement::{
     write_poses,
 };
 pub use nests::{
-    GROSS_SIGMAS, NestFrame, NestResidual, REFERENCE_COLUMNS, ReferencePoint,
-    parse_reference_points_in, read_reference_points_in, register_nests,
+    DEFAULT_NEST_SIGMA_UM, GROSS_SIGMAS, NestFrame, NestResidual, REFERENCE_COLUMNS,
+    ReferencePoint, parse_reference_points_in, read_reference_points_in, register_nests,
 };
 pub use screen::{
     RangeFlag, TypedUnitError, check_measurement_units, check_pose_units, check_reading_units,

@@ -45,6 +45,10 @@ pub const REFERENCE_COLUMNS: [Column; 4] = [
     Column::required("z"),
 ];
 
+/// The noise of a reference shot when none is given, micrometres per axis: a single shot's
+/// (averaged static shots are better, and may be given).
+pub const DEFAULT_NEST_SIGMA_UM: f64 = 10.0;
+
 /// A nest is gross when its leave-one-out distance exceeds this many per-axis sigmas.
 pub const GROSS_SIGMAS: f64 = 6.0;
 

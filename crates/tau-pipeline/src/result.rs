@@ -5,6 +5,7 @@ use crate::accuracy::Accuracy;
 use crate::run::CalibrationRun;
 use serde::{Deserialize, Serialize};
 use tau_data::FrameFile;
+use tau_data::NestFrame;
 use tau_data::RangeFlag;
 use tau_error::Calibration;
 use tau_plan::ValidationReport;
@@ -31,6 +32,12 @@ pub struct ResultFile {
     /// parameters, when it was estimated; its parameters also appear as `frame.*` parameters.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub frame: Option<FrameFile>,
+    /// The tracker frame given by reference nests (`--reference-points`), with its
+    /// covariance, the nests used and left out; the calibration then ran in the machine frame
+    /// on the shots mapped by it. Left out when no nests were given (and in files written
+    /// before it existed).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reference_points: Option<NestFrame>,
     /// What a report needs beyond the identification: noise floor, predicted accuracy over
     /// the validation set and the workspace, the poses, the calibrated geometry and the
     /// validation measurements ([`crate::accuracy()`]);
@@ -79,6 +86,7 @@ impl ResultFile {
             validation_after: run.validation.as_ref().map(|v| v.1.clone()),
             measurements_out_of_range: run.out_of_range.clone(),
             frame: run.frame.clone(),
+            reference_points: None,
             accuracy: None,
             residuals_file: None,
         }
@@ -181,6 +189,12 @@ impl ResultFile {
             a.calibration_tcp_m = tcp;
         }
         Ok(())
+    }
+
+    /// The same document with the tracker frame of the reference nests it was calibrated in.
+    pub fn with_reference_points(mut self, nests: Option<NestFrame>) -> ResultFile {
+        self.reference_points = nests;
+        self
     }
 
     /// The same document with its accuracy section ([`crate::accuracy()`]).

@@ -191,6 +191,33 @@ impl CalibrateSettings {
     /// for thesis3; auto or estimate with thesis3, and writing the frame without estimating
     /// it, are refused.
     pub fn frame_mode(&self, model: &ErrorModel) -> Result<FrameMode, SettingsError> {
+        self.frame_mode_for(model, false)
+    }
+
+    /// [`CalibrateSettings::frame_mode`] when `nests` says whether the tracker frame is given
+    /// by reference points: the measurements are then mapped into the machine frame before
+    /// the calibration, so the mode is machine; `--frame auto` or `estimate` is refused, and
+    /// the frame may be written (it is the nests').
+    pub fn frame_mode_for(
+        &self,
+        model: &ErrorModel,
+        nests: bool,
+    ) -> Result<FrameMode, SettingsError> {
+        if nests {
+            if let Some(mode @ (FrameMode::Auto | FrameMode::Estimate)) = self.frame {
+                return Err(refused(format!(
+                    "--frame {} estimates the tracker frame, but --reference-points and                      --reference-shots give it: the measurements are mapped into the machine                      frame the nests define and calibrated there (drop --frame {}, or the                      reference flags)",
+                    mode.as_str(),
+                    mode.as_str()
+                )));
+            }
+            if let Some(mpe) = &self.tracker_mpe {
+                return Err(refused(format!(
+                    "--tracker-mpe {mpe} is not available with reference points yet: give                      --tracker-sigma-um"
+                )));
+            }
+            return Ok(FrameMode::Machine);
+        }
         let thesis = model.kind() == ErrorModelKind::Thesis3;
         let mode = self.frame.unwrap_or(if thesis {
             FrameMode::Machine
@@ -403,6 +430,35 @@ mod tests {
         assert!(
             e.starts_with("--output-frame needs the frame estimated"),
             "{e}"
+        );
+    }
+
+    #[test]
+    fn with_reference_points_the_frame_is_the_machine_frame_and_estimating_it_is_refused() {
+        let s = CalibrateSettings {
+            output_frame: true,
+            ..CalibrateSettings::default()
+        };
+        assert_eq!(
+            s.frame_mode_for(&link6(), true).unwrap(),
+            FrameMode::Machine
+        );
+        for mode in [FrameMode::Auto, FrameMode::Estimate] {
+            let s = CalibrateSettings {
+                frame: Some(mode),
+                ..CalibrateSettings::default()
+            };
+            let e = s.frame_mode_for(&link6(), true).unwrap_err().to_string();
+            let want = format!("--frame {} estimates the tracker frame", mode.as_str());
+            assert!(e.starts_with(&want), "{e}");
+        }
+        let machine = CalibrateSettings {
+            frame: Some(FrameMode::Machine),
+            ..CalibrateSettings::default()
+        };
+        assert_eq!(
+            machine.frame_mode_for(&link6(), true).unwrap(),
+            FrameMode::Machine
         );
     }
 

@@ -12,6 +12,11 @@ use tau_pipeline::{ResultFile, calibrate, per_pose_path};
 
 /// `tau calibrate`.
 pub fn run(job: CalibrateJob) -> anyhow::Result<ExitCode> {
+    if let Some(n) = &job.nests {
+        for w in n.warnings() {
+            eprintln!("warning: {w}");
+        }
+    }
     let bar = spinner(
         job.quiet,
         &format!("calibrating {}", job.model.model().name()),
@@ -36,7 +41,9 @@ pub fn run(job: CalibrateJob) -> anyhow::Result<ExitCode> {
         job.validation.as_deref(),
         job.options.noise.as_ref(),
     );
-    let result = ResultFile::from_run(&run, job.inputs).with_accuracy(accuracy);
+    let result = ResultFile::from_run(&run, job.inputs)
+        .with_accuracy(accuracy)
+        .with_reference_points(job.nests.clone());
     let json = result.to_json_string()? + "\n";
     if let Some(p) = &job.output {
         // Past INLINE_POSES poses the per-pose residuals go to a CSV file beside it.
@@ -62,7 +69,9 @@ pub fn run(job: CalibrateJob) -> anyhow::Result<ExitCode> {
     if let Some(p) = &job.output_geometry {
         write_atomic(p, run.geometry_json().as_bytes())?;
     }
-    if let (Some(p), Some(frame)) = (&job.output_frame, &run.frame) {
+    // The frame written is the estimated one, or the nests' (the run then has none).
+    let frame = run.frame.as_ref().or(job.nests.as_ref().map(|n| &n.frame));
+    if let (Some(p), Some(frame)) = (&job.output_frame, frame) {
         write_atomic(p, frame.to_json_string().as_bytes())?;
     }
     if let Some(dir) = &job.report {
@@ -71,7 +80,16 @@ pub fn run(job: CalibrateJob) -> anyhow::Result<ExitCode> {
     }
     match job.format {
         SummaryFormat::Json => emit(None, &json)?,
-        SummaryFormat::Text => emit(None, &summary_text(&run))?,
+        SummaryFormat::Text => {
+            let mut text = summary_text(&run);
+            if let Some(n) = &job.nests {
+                text += &format!(
+                    "tracker frame {}; calibrated in the machine frame the nests define\n",
+                    n.describe()
+                );
+            }
+            emit(None, &text)?
+        }
     }
     Ok(ExitCode::SUCCESS)
 }

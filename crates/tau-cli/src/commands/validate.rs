@@ -83,6 +83,11 @@ fn registration_text(fit: Option<&FrameFit>) -> String {
 
 /// `tau validate`.
 pub fn run(job: &ValidateJob) -> anyhow::Result<ExitCode> {
+    if let Some(n) = &job.nests {
+        for w in n.warnings() {
+            eprintln!("warning: {w}");
+        }
+    }
     for flag in readings_out_of_range(&job.machine, &job.measurements) {
         eprintln!("warning: {}", flag.message);
     }
@@ -110,6 +115,9 @@ pub fn run(job: &ValidateJob) -> anyhow::Result<ExitCode> {
         }))?,
         SummaryFormat::Text => {
             let mut s = registration_text(fit.as_ref());
+            if let Some(n) = &job.nests {
+                s += &format!("tracker frame {}\n", n.describe());
+            }
             s += &format!(
                 "{} poses: rms_um {:.3}, max_um {:.3}, mean_um {:.3}\nper axis rms_um x {:.3} y {:.3} z {:.3}; max_um x {:.3} y {:.3} z {:.3}\n",
                 v.poses,

@@ -188,9 +188,24 @@ pub struct CalibrateArgs {
     #[arg(long, value_parser = super::parse::frame())]
     pub frame: Option<FrameMode>,
     /// Write the estimated frame (rotation, translation, covariance of its 6 parameters) to
-    /// FILE, for `tau validate --frame`; needs the frame estimated.
+    /// FILE, for `tau validate --frame`; needs the frame estimated or given by reference
+    /// points.
     #[arg(long, value_name = "FILE")]
     pub output_frame: Option<PathBuf>,
+    /// Reference points: CSV `id,x,y,z`, the nests' positions in the machine frame (in
+    /// --units). With --reference-shots the tracker frame is computed from the nests and the
+    /// calibration runs in the machine frame they define (not with --frame auto or estimate).
+    #[arg(long, value_name = "FILE", requires = "reference_shots")]
+    pub reference_points: Option<PathBuf>,
+    /// Reference shots: CSV `id,x,y,z`, the tracker's shots of the reference points in this
+    /// session's tracker frame (in --units).
+    #[arg(long, value_name = "FILE", requires = "reference_points")]
+    pub reference_shots: Option<PathBuf>,
+    /// Noise of a reference shot, standard deviation per axis, micrometres (default 10): the
+    /// frame's standard deviations scale with it, and a nest farther than 6 of it from where
+    /// the other nests put it is left out.
+    #[arg(long, value_parser = positive, requires = "reference_shots")]
+    pub reference_sigma_um: Option<f64>,
     /// Solver.
     #[arg(long, default_value = "lm", value_parser = solver)]
     pub solver: SolverKind,
@@ -283,6 +298,18 @@ pub struct ValidateArgs {
     /// --output-frame`: the same tracker set-up); they are mapped into the machine frame.
     #[arg(long, value_name = "FILE", conflicts_with = "register")]
     pub frame: Option<PathBuf>,
+    /// Reference points: CSV `id,x,y,z`, nests in the machine frame (in --units); with
+    /// --reference-shots the measurements are mapped into the machine frame by the frame the
+    /// nests give (this set-up's tracker frame).
+    #[arg(long, value_name = "FILE", requires = "reference_shots", conflicts_with_all = ["frame", "register"])]
+    pub reference_points: Option<PathBuf>,
+    /// Reference shots: CSV `id,x,y,z`, this set-up's tracker shots of the reference points
+    /// (in --units).
+    #[arg(long, value_name = "FILE", requires = "reference_points")]
+    pub reference_shots: Option<PathBuf>,
+    /// Noise of a reference shot, standard deviation per axis, micrometres (default 10).
+    #[arg(long, value_parser = positive, requires = "reference_shots")]
+    pub reference_sigma_um: Option<f64>,
     /// The measurements are in an unknown tracker frame (the tracker was moved): fit the
     /// frame's 6 parameters to them with the geometry fixed and report it.
     #[arg(long)]
