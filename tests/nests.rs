@@ -199,6 +199,20 @@ fn with_reference_nests_the_machine_frame_is_the_true_one() {
         .parse()
         .unwrap();
     eprintln!("validate of another set-up through its nests: rms {rms:.1} um");
+    assert!(
+        v.stdout.contains("tracker frame from 6 reference nests"),
+        "{}",
+        v.stdout
+    );
+    args.extend(["--format", "json"]);
+    let v = tau(&other, &args);
+    assert_eq!(v.code, 0, "{v:?}");
+    let doc: serde_json::Value = serde_json::from_str(&v.stdout).unwrap();
+    assert_eq!(
+        doc["reference_points"]["used"].as_array().unwrap().len(),
+        6,
+        "{doc}"
+    );
     assert!(rms < 3.0 * with.rms_um + 30.0, "{}", v.stdout);
 }
 

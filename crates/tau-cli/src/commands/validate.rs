@@ -45,6 +45,9 @@ struct Extra<'a> {
     prediction: Option<&'a ValidationPrediction>,
     #[serde(skip_serializing_if = "Option::is_none")]
     registration: Option<&'a FrameFit>,
+    /// The tracker frame the reference nests gave, when given.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    reference_points: Option<&'a tau_data::NestFrame>,
 }
 
 /// The registered frame, for the text summary: translation, angles, their standard
@@ -112,6 +115,7 @@ pub fn run(job: &ValidateJob) -> anyhow::Result<ExitCode> {
         SummaryFormat::Json => v.to_json_string_with(Some(&Extra {
             prediction: predicted.as_ref(),
             registration: fit.as_ref(),
+            reference_points: job.nests.as_ref(),
         }))?,
         SummaryFormat::Text => {
             let mut s = registration_text(fit.as_ref());
