@@ -45,6 +45,9 @@ struct Extra<'a> {
     prediction: Option<&'a ValidationPrediction>,
     #[serde(skip_serializing_if = "Option::is_none")]
     registration: Option<&'a FrameFit>,
+    /// The tracker frame the reference nests gave, when given.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    reference_points: Option<&'a tau_data::NestFrame>,
 }
 
 /// The registered frame, for the text summary: translation, angles, their standard
@@ -83,6 +86,11 @@ fn registration_text(fit: Option<&FrameFit>) -> String {
 
 /// `tau validate`.
 pub fn run(job: &ValidateJob) -> anyhow::Result<ExitCode> {
+    if let Some(n) = &job.nests {
+        for w in n.warnings() {
+            eprintln!("warning: {w}");
+        }
+    }
     for flag in readings_out_of_range(&job.machine, &job.measurements) {
         eprintln!("warning: {}", flag.message);
     }
@@ -107,9 +115,13 @@ pub fn run(job: &ValidateJob) -> anyhow::Result<ExitCode> {
         SummaryFormat::Json => v.to_json_string_with(Some(&Extra {
             prediction: predicted.as_ref(),
             registration: fit.as_ref(),
+            reference_points: job.nests.as_ref(),
         }))?,
         SummaryFormat::Text => {
             let mut s = registration_text(fit.as_ref());
+            if let Some(n) = &job.nests {
+                s += &format!("tracker frame {}\n", n.describe());
+            }
             s += &format!(
                 "{} poses: rms_um {:.3}, max_um {:.3}, mean_um {:.3}\nper axis rms_um x {:.3} y {:.3} z {:.3}; max_um x {:.3} y {:.3} z {:.3}\n",
                 v.poses,
