@@ -412,6 +412,14 @@ fn result_file(path: &Path) -> anyhow::Result<(ResultFile, serde_json::Value)> {
             e.line()
         )
     };
+    tau_kin::json_keys::unique_keys(&text).map_err(|e| {
+        anyhow::anyhow!(
+            "{}:{}: not a calibration result: `{}` is given twice; a key is given once",
+            input_name(path),
+            e.line,
+            e.path
+        )
+    })?;
     let mut result = ResultFile::from_json_str(&text).map_err(bad)?;
     let document = serde_json::from_str(&text).map_err(bad)?;
     if let Some(name) = result.residuals_file.clone() {

@@ -409,6 +409,10 @@ impl FrameFile {
             field,
             reason,
         };
+        tau_kin::json_keys::unique_keys(text).map_err(|e| FrameError::File {
+            file: format!("{file}:{}", e.line),
+            reason: format!("`{}` is given twice; a key is given once", e.path),
+        })?;
         let value: serde_json::Value =
             serde_json::from_str(text).map_err(|e| FrameError::File {
                 file: format!("{file}:{}", e.line()),

@@ -57,6 +57,8 @@ pub fn geometry_text(text: &str) -> Cow<'_, str> {
 /// Parses a geometry file (see the module docs): the machine as [`Machine::from_json_str`]
 /// reads it (with `angles` for a thesis geometry), and the checked covariance if present.
 pub fn parse_geometry(text: &str, angles: AngleReading) -> Result<GeometryFile, GeometryFileError> {
+    // Before the split, which reads the text as a map and would keep the last of a key.
+    tau_kin::json_keys::unique_keys(text).map_err(KinError::from)?;
     let (rest, cov) = split(text);
     let machine = Machine::from_json_str(&rest, angles)?;
     let covariance = match cov {

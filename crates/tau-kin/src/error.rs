@@ -166,3 +166,13 @@ pub enum KinError {
         limit: f64,
     },
 }
+
+/// A number for a message: as Rust prints it, but in exponent form beyond a million (or
+/// below a millionth) so an absurd value reads `1e308`, not its 309 digits.
+pub fn shown(v: f64) -> String {
+    if v != 0.0 && v.is_finite() && !(1e-6..1e6).contains(&v.abs()) {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
+}

@@ -2,6 +2,7 @@
 
 pub mod branch;
 pub mod error;
+pub mod json_keys;
 pub mod linalg;
 pub mod links;
 mod machine;
@@ -9,6 +10,10 @@ pub mod thesis;
 mod tool;
 
 pub use branch::Config;
+
+/// The largest coordinate or length a geometry file may give, metres: a machine of a
+/// kilometre is a unit error, and beyond it the kinematics leave `f64`'s useful range.
+pub const MAX_GEOMETRY_M: f64 = 1000.0;
 pub use error::{KinError, Point};
 pub use machine::{Family, Machine, MachineJoints, MachinePose, PLAUSIBLE_SIZES};
 pub use thesis::{AngleReading, FkSolution, ThesisGeometry, ThesisModel};

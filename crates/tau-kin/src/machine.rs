@@ -89,6 +89,7 @@ impl Machine {
     /// Parses a geometry file's text: the 6-link format when the top-level object has a
     /// `tracks` field, the thesis format otherwise (read with `angles`). Errors name the field.
     pub fn from_json_str(text: &str, angles: AngleReading) -> Result<Machine, KinError> {
+        crate::json_keys::unique_keys(text)?;
         let value: serde_json::Value = match serde_json::from_str(text) {
             Ok(v) => v,
             // Not JSON: the reader of the format the text names gives the error, with the

@@ -1,7 +1,8 @@
 //! The 6-link geometry: tracks, links, validation and the flat parameter vector.
 
 use super::json;
-use crate::{KinError, Vec3};
+use crate::error::shown;
+use crate::{KinError, MAX_GEOMETRY_M, Vec3};
 
 /// The nominal geometry compiled into the crate (`geometries/links.json`, identical to
 /// `data/gantry-tau-links.json`).
@@ -64,11 +65,17 @@ fn invalid(field: String, reason: String) -> KinError {
 }
 
 fn fmt3(v: &Vec3) -> String {
-    format!("[{}, {}, {}]", v.x, v.y, v.z)
+    format!("[{}, {}, {}]", shown(v.x), shown(v.y), shown(v.z))
 }
 
+/// Whether every coordinate is finite and within [`MAX_GEOMETRY_M`] of zero.
 fn finite3(v: &Vec3) -> bool {
-    v.iter().all(|c| c.is_finite())
+    v.iter().all(|c| c.abs() <= MAX_GEOMETRY_M)
+}
+
+/// Whether a length is positive and at most [`MAX_GEOMETRY_M`].
+fn length_ok(v: f64) -> bool {
+    v > 0.0 && v <= MAX_GEOMETRY_M
 }
 
 impl LinkGeometry {
@@ -82,6 +89,7 @@ impl LinkGeometry {
     /// Parses and validates a geometry file's text; unknown fields are an error, and every error
     /// names the field (a JSON path such as `links[3].length`, 0-based) and the value.
     pub fn from_json_str(s: &str) -> Result<LinkGeometry, KinError> {
+        crate::json_keys::unique_keys(s)?;
         let g = json::parse(s)?;
         g.validate()?;
         Ok(g)
@@ -102,7 +110,10 @@ impl LinkGeometry {
             if !finite3(&tr.origin) {
                 return Err(invalid(
                     at("origin"),
-                    format!("must be finite, got {}", fmt3(&tr.origin)),
+                    format!(
+                        "must be finite, within {MAX_GEOMETRY_M} m, got {}",
+                        fmt3(&tr.origin)
+                    ),
                 ));
             }
             if !finite3(&tr.direction) {
@@ -120,17 +131,23 @@ impl LinkGeometry {
                 ));
             }
             if let Some([lo, hi]) = tr.range
-                && !(lo.is_finite() && hi.is_finite() && lo < hi)
+                && !(lo.abs() <= MAX_GEOMETRY_M && hi.abs() <= MAX_GEOMETRY_M && lo < hi)
             {
                 return Err(invalid(
                     at("range"),
-                    format!("must be finite with min < max, got [{lo}, {hi}] m"),
+                    format!(
+                        "must be finite, within {MAX_GEOMETRY_M} m, with min < max, got \
+                         [{lo}, {hi}] m"
+                    ),
                 ));
             }
-            if !tr.encoder_offset.is_finite() {
+            if tr.encoder_offset.abs() > MAX_GEOMETRY_M || tr.encoder_offset.is_nan() {
                 return Err(invalid(
                     at("encoder_offset"),
-                    format!("must be finite, got {}", tr.encoder_offset),
+                    format!(
+                        "must be finite, within {MAX_GEOMETRY_M} m, got {}",
+                        tr.encoder_offset
+                    ),
                 ));
             }
         }
@@ -146,19 +163,28 @@ impl LinkGeometry {
             if !finite3(&l.base) {
                 return Err(invalid(
                     at("base"),
-                    format!("must be finite, got {} {which}", fmt3(&l.base)),
+                    format!(
+                        "must be finite, within {MAX_GEOMETRY_M} m, got {} {which}",
+                        fmt3(&l.base)
+                    ),
                 ));
             }
             if !finite3(&l.platform) {
                 return Err(invalid(
                     at("platform"),
-                    format!("must be finite, got {} {which}", fmt3(&l.platform)),
+                    format!(
+                        "must be finite, within {MAX_GEOMETRY_M} m, got {} {which}",
+                        fmt3(&l.platform)
+                    ),
                 ));
             }
-            if !(l.length.is_finite() && l.length > 0.0) {
+            if !length_ok(l.length) {
                 return Err(invalid(
                     at("length"),
-                    format!("must be positive and finite, got {} m {which}", l.length),
+                    format!(
+                        "must be positive and at most {MAX_GEOMETRY_M} m, got {} m {which}",
+                        shown(l.length)
+                    ),
                 ));
             }
         }

@@ -77,6 +77,7 @@ impl ThesisGeometry {
 
     /// Parses and validates a geometry file's text.
     pub fn from_json_str(text: &str) -> Result<ThesisGeometry, KinError> {
+        crate::json_keys::unique_keys(text)?;
         let g: ThesisGeometry =
             serde_json::from_str(text).map_err(|e| KinError::InvalidGeometry {
                 field: json_error_field(&e),
@@ -113,10 +114,14 @@ impl ThesisGeometry {
             ("L3_3", self.l3_3),
         ];
         for (name, v) in lengths {
-            if !v.is_finite() || v <= 0.0 {
+            if !(v > 0.0 && v <= crate::MAX_GEOMETRY_M) {
                 return Err(invalid(
                     name,
-                    format!("must be a positive length, found {v}"),
+                    format!(
+                        "must be a positive length of at most {} m, found {}",
+                        crate::MAX_GEOMETRY_M,
+                        crate::error::shown(v)
+                    ),
                 ));
             }
         }
@@ -130,10 +135,14 @@ impl ThesisGeometry {
         ];
         for (name, p) in pins {
             for (k, v) in p.iter().enumerate() {
-                if !v.is_finite() {
+                if v.is_nan() || v.abs() > crate::MAX_GEOMETRY_M {
                     return Err(invalid(
                         &format!("{name}[{k}]"),
-                        format!("is not finite: {v}"),
+                        format!(
+                            "must be finite and within {} m, found {}",
+                            crate::MAX_GEOMETRY_M,
+                            crate::error::shown(*v)
+                        ),
                     ));
                 }
             }
