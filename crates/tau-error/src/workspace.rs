@@ -32,6 +32,16 @@ pub enum PathError {
         /// The least allowed.
         least: usize,
     },
+    /// A count above the most poses a path holds ([`MAX_PATH_POSES`]).
+    #[error("{what}: {value} is too many; at most {limit} are drawn")]
+    TooMany {
+        /// What is counted.
+        what: &'static str,
+        /// The count given (for a grid, the product of its counts).
+        value: u128,
+        /// The most allowed.
+        limit: usize,
+    },
     /// An argument that cannot be used.
     #[error("{name} {reason}")]
     InvalidArgument {
@@ -105,12 +115,23 @@ impl Region {
     }
 }
 
+/// The most poses one path holds: the paths are built in memory, and ten million poses is
+/// far beyond any measuring campaign.
+pub const MAX_PATH_POSES: usize = 10_000_000;
+
 fn count(what: &'static str, n: usize, least: usize) -> Result<(), PathError> {
     if n < least {
         return Err(PathError::InvalidCount {
             what,
             value: n,
             least,
+        });
+    }
+    if n > MAX_PATH_POSES {
+        return Err(PathError::TooMany {
+            what,
+            value: n as u128,
+            limit: MAX_PATH_POSES,
         });
     }
     Ok(())
@@ -164,6 +185,8 @@ pub fn line(a: Vec3, b: Vec3, n: usize, config: Config) -> Result<Vec<PoseSpec>,
     count("points", n, 2)?;
     finite("start", &a)?;
     finite("end", &b)?;
+    // A span beyond f64 (ends near +-1e308) would give infinite and NaN points.
+    finite("end minus start", &(b - a))?;
     Ok((0..n)
         .map(|i| PoseSpec::new(a + (b - a) * (i as f64 / (n - 1) as f64), config))
         .collect())
@@ -232,7 +255,15 @@ pub fn grid(
             i as f64 / (k - 1) as f64
         }
     };
-    let mut out = Vec::with_capacity(counts.iter().product());
+    let nodes: u128 = counts.iter().map(|&c| c as u128).product();
+    if nodes > MAX_PATH_POSES as u128 {
+        return Err(PathError::TooMany {
+            what: "grid points",
+            value: nodes,
+            limit: MAX_PATH_POSES,
+        });
+    }
+    let mut out = Vec::with_capacity(nodes as usize);
     for iz in 0..counts[2] {
         for iy in 0..counts[1] {
             for ix in 0..counts[0] {

@@ -132,3 +132,35 @@ fn the_default_box_is_well_conditioned() {
     );
     assert!(c[499] < DEFAULT_MAX_CONDITION);
 }
+
+#[test]
+fn counts_beyond_the_path_limit_and_spans_beyond_f64_are_refused_before_allocating() {
+    let region = Region::links_default();
+    // 10^18 nodes, each axis below the limit: refused on the product, nothing allocated.
+    let n = 1_000_000usize;
+    match grid(&region, [n, n, n], C111) {
+        Err(PathError::TooMany { value, limit, .. }) => {
+            assert_eq!(value, 1_000_000_000_000_000_000);
+            assert_eq!(limit, tau_error::workspace::MAX_PATH_POSES);
+        }
+        other => panic!("{other:?}"),
+    }
+    let a = Vec3::new(1.0, 0.0, 1.0);
+    let b = Vec3::new(1.6, 0.3, 1.3);
+    assert!(matches!(
+        line(a, b, usize::MAX, C111),
+        Err(PathError::TooMany { .. })
+    ));
+    // Ends near +-1e308: b - a is infinite, so the points would be inf and NaN.
+    let e = line(
+        Vec3::new(1e308, 0.0, 1.0),
+        Vec3::new(-1e308, 0.3, 1.3),
+        3,
+        C111,
+    )
+    .unwrap_err();
+    assert!(
+        e.to_string().contains("end minus start must be finite"),
+        "{e}"
+    );
+}

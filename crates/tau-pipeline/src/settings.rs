@@ -176,6 +176,12 @@ impl CalibrateSettings {
                     .to_string(),
             ));
         }
+        if self.tracker_sigma_um == Some(0.0) && self.encoder_sigma_um.unwrap_or(0.0) == 0.0 {
+            return Err(refused(
+                "--tracker-sigma-um 0 with no encoder noise states noiseless measurements,                  which give the residuals no weight; give the tracker's noise (> 0), or an                  --encoder-sigma-um above 0 for encoder noise alone, or leave both out to                  estimate the noise"
+                    .to_string(),
+            ));
+        }
         Ok(())
     }
 

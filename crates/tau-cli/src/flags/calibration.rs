@@ -1,7 +1,10 @@
 //! Flags of `tau simulate`, `tau calibrate`, `tau validate`, `tau report` and `tau demo`.
 
 use super::SummaryFormat;
-use super::parse::{error_model, non_negative, outliers, positive, residual, solver};
+use super::parse::{
+    demo_poses, demo_validation_poses, error_model, outliers, positive, residual, restarts,
+    sigma_um, solver,
+};
 use clap::Args;
 use std::path::PathBuf;
 use tau_data::LengthUnit;
@@ -34,17 +37,19 @@ pub struct DemoArgs {
     /// Seed of the machine's errors, the poses and the noise.
     #[arg(long, default_value_t = 2026)]
     pub seed: u64,
-    /// Number of calibration poses.
-    #[arg(long, default_value_t = 60, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(10..))]
+    /// Number of calibration poses (10 to 1,000,000).
+    #[arg(long, default_value_t = 60, value_parser = demo_poses)]
     pub poses: usize,
-    /// Number of validation poses.
-    #[arg(long, default_value_t = 40, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..))]
+    /// Number of validation poses (1 to 1,000,000).
+    #[arg(long, default_value_t = 40, value_parser = demo_validation_poses)]
     pub validation_poses: usize,
     /// Tracker noise, standard deviation per axis, micrometres.
-    #[arg(long, default_value_t = 10.0, value_parser = non_negative)]
+    /// Limits: 0, or 1e-6 to 1e6 um.
+    #[arg(long, default_value_t = 10.0, value_parser = sigma_um)]
     pub tracker_sigma_um: f64,
     /// Encoder noise, standard deviation, micrometres.
-    #[arg(long, default_value_t = 1.0, value_parser = non_negative)]
+    /// Limits: 0, or 1e-6 to 1e6 um.
+    #[arg(long, default_value_t = 1.0, value_parser = sigma_um)]
     pub encoder_sigma_um: f64,
     /// Overwrite an existing demo in DIR.
     #[arg(long)]
@@ -134,17 +139,20 @@ pub struct SimulateArgs {
     #[arg(long, value_parser = super::parse::unit(), default_value = "m")]
     pub units: LengthUnit,
     /// Tracker noise, standard deviation per axis, micrometres.
-    #[arg(long, default_value_t = 10.0, value_parser = non_negative)]
+    /// Limits: 0, or 1e-6 to 1e6 um.
+    #[arg(long, default_value_t = 10.0, value_parser = sigma_um)]
     pub tracker_sigma_um: f64,
     /// Tracker noise from a data sheet instead, `A um + B um/m` (sigma = MPE / 2 per axis at
     /// the distance from the tracker, which stands at the origin of --tracker-frame).
     #[arg(long, conflicts_with = "tracker_sigma_um", requires = "tracker_frame")]
     pub tracker_mpe: Option<TrackerMpe>,
     /// Encoder noise, standard deviation, micrometres.
-    #[arg(long, default_value_t = 1.0, value_parser = non_negative)]
+    /// Limits: 0, or 1e-6 to 1e6 um.
+    #[arg(long, default_value_t = 1.0, value_parser = sigma_um)]
     pub encoder_sigma_um: f64,
     /// Encoder resolution the readings are rounded to, micrometres (0: none).
-    #[arg(long, default_value_t = 0.0, value_parser = non_negative)]
+    /// Limits: 0, or 1e-6 to 1e6 um.
+    #[arg(long, default_value_t = 0.0, value_parser = sigma_um)]
     pub encoder_resolution_um: f64,
     /// Seed of the noise.
     #[arg(long, default_value_t = 1)]
@@ -198,8 +206,8 @@ pub struct CalibrateArgs {
     #[arg(long, default_value = "joint", value_parser = residual)]
     pub residual: ResidualKind,
     /// Independent runs: of the global solver (complex, hybrid); for lm, runs 2..N start from
-    /// seeded uniform points of the bounds.
-    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(usize))]
+    /// seeded uniform points of the bounds (1 to 10,000).
+    #[arg(long, default_value_t = 1, value_parser = restarts)]
     pub restarts: usize,
     /// Master seed of the runs (default 0); not for lm with one run, which uses no seed.
     #[arg(long)]
@@ -216,7 +224,8 @@ pub struct CalibrateArgs {
     /// encoder noise are estimated from the residuals (variance components). For complex,
     /// whose thesis fitness is unweighted, the noise sets the base set and the standard
     /// deviations.
-    #[arg(long, value_parser = non_negative)]
+    /// Limits: 0, or 1e-6 to 1e6 um.
+    #[arg(long, value_parser = sigma_um)]
     pub tracker_sigma_um: Option<f64>,
     /// Weight the residuals by the tracker's data-sheet error instead, `A um + B um/m`
     /// (`15um+6um/m`: the maximum permissible error at distance d from the tracker, which
@@ -226,7 +235,8 @@ pub struct CalibrateArgs {
     pub tracker_mpe: Option<TrackerMpe>,
     /// Encoder noise for the weighting, micrometres (default 0); only with --tracker-sigma-um
     /// or --tracker-mpe (give --tracker-sigma-um 0 for encoder noise alone).
-    #[arg(long, value_parser = non_negative)]
+    /// Limits: 0, or 1e-6 to 1e6 um.
+    #[arg(long, value_parser = sigma_um)]
     pub encoder_sigma_um: Option<f64>,
     /// Gross measurements (a test on each pose's whitened residual, one removed at a time and
     /// re-fitted): off, flag (report, keep in the fit) or remove (report, leave out of the
@@ -273,11 +283,13 @@ pub struct ValidateArgs {
     /// Tracker noise of the validation shots for the predicted RMS, standard deviation per
     /// axis, micrometres (default: the noise the calibration was weighted with, as the
     /// geometry's covariance records it); only for a geometry with a covariance.
-    #[arg(long, value_parser = non_negative)]
+    /// Limits: 0, or 1e-6 to 1e6 um.
+    #[arg(long, value_parser = sigma_um)]
     pub tracker_sigma_um: Option<f64>,
     /// Encoder noise of the validation shots, micrometres (default 0); only with
     /// --tracker-sigma-um.
-    #[arg(long, value_parser = non_negative)]
+    /// Limits: 0, or 1e-6 to 1e6 um.
+    #[arg(long, value_parser = sigma_um)]
     pub encoder_sigma_um: Option<f64>,
     /// The measurements are in the tracker frame of this frame file (`tau calibrate
     /// --output-frame`: the same tracker set-up); they are mapped into the machine frame.

@@ -35,6 +35,30 @@ pub(super) fn positive(s: &str) -> Result<f64, String> {
     Ok(v)
 }
 
+/// The largest noise or resolution a `*-sigma-um` / `*-resolution-um` flag takes, micrometres
+/// (1 m): a tracker or encoder worse than that measures nothing on a machine of a few metres.
+pub const MAX_SIGMA_UM: f64 = 1e6;
+
+/// The smallest non-zero noise or resolution, micrometres (1 pm): below it the weights
+/// `1 / sigma^2` leave the range the solvers work in.
+pub const MIN_SIGMA_UM: f64 = 1e-6;
+
+/// A noise or resolution, micrometres: 0, or [`MIN_SIGMA_UM`] to [`MAX_SIGMA_UM`].
+pub(super) fn sigma_um(s: &str) -> Result<f64, String> {
+    let v = non_negative(s)?;
+    if v > MAX_SIGMA_UM {
+        return Err(format!(
+            "{s} um is above the limit of {MAX_SIGMA_UM:e} um (1 m)"
+        ));
+    }
+    if v > 0.0 && v < MIN_SIGMA_UM {
+        return Err(format!(
+            "{s} um is below the least non-zero value, {MIN_SIGMA_UM:e} um (1 pm); give 0 for none"
+        ));
+    }
+    Ok(v)
+}
+
 /// Three finite numbers `X,Y,Z`.
 pub(super) fn triple(s: &str) -> Result<[f64; 3], String> {
     let parts: Vec<&str> = s.split(',').map(str::trim).collect();
@@ -48,7 +72,55 @@ pub(super) fn triple(s: &str) -> Result<[f64; 3], String> {
     Ok(v)
 }
 
-/// Three counts `NX,NY,NZ`.
+/// The most independent runs of a solver (`--restarts`): far above any useful number (each
+/// run is a whole calibration), low enough that the runs' bookkeeping always fits in memory.
+pub const MAX_RESTARTS: usize = 10_000;
+
+/// The most poses or candidates a command generates (`--poses`, `--count`, `--candidates`):
+/// a million poses is hours of measuring on a real machine.
+pub const MAX_POSES: usize = 1_000_000;
+
+/// The most nodes of `path grid` (the product of `--counts`).
+pub const MAX_GRID_NODES: usize = 10_000_000;
+
+/// A count `s` of at least `min` and at most `max`; clap names the flag and the value in
+/// its error (exit code 2).
+fn count_in(s: &str, min: usize, max: usize) -> Result<usize, String> {
+    let n: u128 = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("{s:?} is not a count (a whole number, 0 or more)"))?;
+    if n < min as u128 {
+        return Err(format!("{n} is below the least, {min}"));
+    }
+    if n > max as u128 {
+        return Err(format!("{n} is above the limit of {max}"));
+    }
+    Ok(n as usize)
+}
+
+/// `--restarts`: 1 to [`MAX_RESTARTS`].
+pub(super) fn restarts(s: &str) -> Result<usize, String> {
+    count_in(s, 1, MAX_RESTARTS)
+}
+
+/// A number of poses or candidates: 0 to [`MAX_POSES`] (the commands refuse too few with
+/// their own reason).
+pub(super) fn pose_count(s: &str) -> Result<usize, String> {
+    count_in(s, 0, MAX_POSES)
+}
+
+/// `demo --poses`: 10 to [`MAX_POSES`].
+pub(super) fn demo_poses(s: &str) -> Result<usize, String> {
+    count_in(s, 10, MAX_POSES)
+}
+
+/// `demo --validation-poses`: 1 to [`MAX_POSES`].
+pub(super) fn demo_validation_poses(s: &str) -> Result<usize, String> {
+    count_in(s, 1, MAX_POSES)
+}
+
+/// Three counts `NX,NY,NZ` whose product is at most [`MAX_GRID_NODES`].
 pub(super) fn counts3(s: &str) -> Result<[usize; 3], String> {
     let parts: Vec<&str> = s.split(',').map(str::trim).collect();
     if parts.len() != 3 {
@@ -56,7 +128,13 @@ pub(super) fn counts3(s: &str) -> Result<[usize; 3], String> {
     }
     let mut v = [0usize; 3];
     for (k, p) in parts.iter().enumerate() {
-        v[k] = p.parse().map_err(|_| format!("{p:?} is not a count"))?;
+        v[k] = count_in(p, 0, MAX_GRID_NODES)?;
+    }
+    let nodes = v.iter().map(|&n| n as u128).product::<u128>();
+    if nodes > MAX_GRID_NODES as u128 {
+        return Err(format!(
+            "{s}: {nodes} grid nodes, above the limit of {MAX_GRID_NODES}"
+        ));
     }
     Ok(v)
 }
@@ -150,6 +228,42 @@ mod tests {
         for f in Family::ALL {
             assert_eq!(parse(family(), f.as_str()).unwrap(), f);
         }
+    }
+
+    #[test]
+    fn counts_above_their_limit_are_refused_with_the_value_and_the_limit() {
+        assert_eq!(restarts("10000"), Ok(10_000));
+        let e = restarts("18446744073709551615").unwrap_err();
+        assert!(
+            e.contains("18446744073709551615") && e.contains("10000"),
+            "{e}"
+        );
+        assert!(restarts("0").unwrap_err().contains("below the least, 1"));
+        assert!(restarts("99999999999999999999999").is_err());
+        assert_eq!(pose_count("1000000"), Ok(1_000_000));
+        assert!(
+            pose_count("1000001")
+                .unwrap_err()
+                .contains("limit of 1000000")
+        );
+        assert!(pose_count("-1").unwrap_err().contains("not a count"));
+        assert_eq!(counts3("100,100,1000"), Ok([100, 100, 1000]));
+        let e = counts3("4294967296,4294967296,4294967296").unwrap_err();
+        assert!(e.contains("limit of 10000000"), "{e}");
+        let e = counts3("1000,1000,11").unwrap_err();
+        assert!(e.contains("11000000 grid nodes"), "{e}");
+    }
+
+    #[test]
+    fn a_sigma_beyond_its_limits_is_refused_with_the_value() {
+        assert_eq!(sigma_um("0"), Ok(0.0));
+        assert_eq!(sigma_um("1e6"), Ok(1e6));
+        assert_eq!(sigma_um("1e-6"), Ok(1e-6));
+        let e = sigma_um("1e308").unwrap_err();
+        assert!(e.contains("1e308 um is above the limit of 1e6 um"), "{e}");
+        let e = sigma_um("1e-300").unwrap_err();
+        assert!(e.contains("1e-300 um is below"), "{e}");
+        assert!(sigma_um("-1").unwrap_err().contains("negative"));
     }
 
     #[test]

@@ -1,7 +1,9 @@
 //! Flags of `tau path`, `tau plan` and `tau observability`.
 
 use super::SummaryFormat;
-use super::parse::{config, counts3, error_model, non_negative, positive, residual, triple};
+use super::parse::{
+    config, counts3, error_model, pose_count, positive, residual, sigma_um, triple,
+};
 use clap::{Args, Subcommand};
 use std::path::PathBuf;
 use tau_data::LengthUnit;
@@ -70,8 +72,8 @@ pub enum PathKind {
         /// End, metres.
         #[arg(long, value_name = "X,Y,Z", value_parser = triple, allow_hyphen_values = true)]
         to: [f64; 3],
-        /// Number of points (at least 2).
-        #[arg(long, default_value_t = 10)]
+        /// Number of points (at least 2, at most 1,000,000).
+        #[arg(long, default_value_t = 10, value_parser = pose_count)]
         count: usize,
     },
     /// `count` points on a circle.
@@ -85,8 +87,8 @@ pub enum PathKind {
         /// Normal of the circle's plane.
         #[arg(long, value_name = "X,Y,Z", value_parser = triple, allow_hyphen_values = true, default_value = "0,0,1")]
         normal: [f64; 3],
-        /// Number of points (at least 3).
-        #[arg(long, default_value_t = 12)]
+        /// Number of points (at least 3, at most 1,000,000).
+        #[arg(long, default_value_t = 12, value_parser = pose_count)]
         count: usize,
     },
     /// A grid over a box.
@@ -97,7 +99,7 @@ pub enum PathKind {
         /// Upper corner, metres.
         #[arg(long, value_name = "X,Y,Z", value_parser = triple, allow_hyphen_values = true)]
         max: [f64; 3],
-        /// Points per axis.
+        /// Points per axis (at most 10,000,000 nodes in all).
         #[arg(long, value_name = "NX,NY,NZ", value_parser = counts3)]
         counts: [usize; 3],
     },
@@ -109,8 +111,8 @@ pub enum PathKind {
         /// Upper corner, metres.
         #[arg(long, value_name = "X,Y,Z", value_parser = triple, allow_hyphen_values = true, default_value = "1.9,0.4,1.4")]
         max: [f64; 3],
-        /// Number of poses.
-        #[arg(long, default_value_t = 60)]
+        /// Number of poses (at most 1,000,000).
+        #[arg(long, default_value_t = 60, value_parser = pose_count)]
         count: usize,
         /// Seed.
         #[arg(long, default_value_t = 1)]
@@ -125,8 +127,8 @@ pub enum PathKind {
     },
     /// The thesis's line path (appendix `optimalpath`), configurations by its rule.
     ThesisLine {
-        /// Number of points (the printed path has 10).
-        #[arg(long, default_value_t = 10)]
+        /// Number of points (the printed path has 10; at most 1,000,000).
+        #[arg(long, default_value_t = 10, value_parser = pose_count)]
         count: usize,
         /// Angle reading of the thesis model.
         #[arg(long, value_parser = super::parse::angles(), default_value = "thesis-degrees")]
@@ -148,11 +150,12 @@ pub struct PlanArgs {
     /// thesis3 for a thesis geometry).
     #[arg(long, value_parser = error_model)]
     pub error_model: Option<ErrorModelKind>,
-    /// Number of random candidate poses.
-    #[arg(long, default_value_t = 400)]
+    /// Number of random candidate poses (at most 1,000,000).
+    #[arg(long, default_value_t = 400, value_parser = pose_count)]
     pub candidates: usize,
-    /// Number of poses to choose (not with --target-um, which chooses the number).
-    #[arg(long, default_value_t = 40)]
+    /// Number of poses to choose (not with --target-um, which chooses the number; at most
+    /// 1,000,000).
+    #[arg(long, default_value_t = 40, value_parser = pose_count)]
     pub count: usize,
     /// Choose poses until the predicted RMS TCP error over the workspace grid is at most this,
     /// micrometres (the estimation part).
@@ -160,11 +163,13 @@ pub struct PlanArgs {
     pub target_um: Option<f64>,
     /// Tracker noise the calibration will be weighted with, standard deviation per axis,
     /// micrometres (default 10); only with --target-um.
-    #[arg(long, value_parser = non_negative, requires = "target_um")]
+    /// Limits: 0, or 1e-6 to 1e6 um.
+    #[arg(long, value_parser = sigma_um, requires = "target_um")]
     pub tracker_sigma_um: Option<f64>,
     /// Encoder noise the calibration will be weighted with, micrometres (default 1); only
     /// with --target-um.
-    #[arg(long, value_parser = non_negative, requires = "target_um")]
+    /// Limits: 0, or 1e-6 to 1e6 um.
+    #[arg(long, value_parser = sigma_um, requires = "target_um")]
     pub encoder_sigma_um: Option<f64>,
     /// Seed of the candidates.
     #[arg(long, default_value_t = 1)]
