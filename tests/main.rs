@@ -9,6 +9,7 @@ mod demo;
 mod determinism;
 mod flags;
 mod frame;
+mod hostile;
 mod large;
 mod layers;
 mod outliers;

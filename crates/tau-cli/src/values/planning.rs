@@ -32,6 +32,37 @@ fn plausible_region(kin: &Machine, region: &Region) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// Refuses a point of `flag` that can only be millimetres or is absurdly far (exit 2): the
+/// rule the poses file's reader applies, checked before the file is written.
+fn plausible_point(kin: &Machine, flag: &str, p: [f64; 3]) -> anyhow::Result<()> {
+    kin.check_plausible_tcp(&v3(p)).context(flag.to_string())
+}
+
+/// Refuses a circle with a point the poses file's reader would refuse (exit 2, `--center`,
+/// `--radius`): the centre, then the point of the circle's sphere farthest from the
+/// machine's centre, which no point of the circle exceeds.
+fn plausible_circle(kin: &Machine, center: [f64; 3], radius: f64) -> anyhow::Result<()> {
+    plausible_point(kin, "--center", center)?;
+    let c = v3(center);
+    let away = c - kin.centre();
+    let dir = if away.norm() > 0.0 {
+        away.normalize()
+    } else {
+        Vec3::x()
+    };
+    let far = c + dir * radius;
+    if kin.check_plausible_tcp(&far).is_err() {
+        anyhow::bail!(
+            "--radius {}: the circle reaches too far from the machine, more than {} times its \
+             size ({:.3} m) from its centre: it looks like millimetres; tau reads metres",
+            tau_kin::error::shown(radius),
+            tau_kin::PLAUSIBLE_SIZES,
+            kin.size_m()
+        );
+    }
+    Ok(())
+}
+
 /// The path `tau path` writes, in library values (metres).
 pub enum PathSpec {
     /// `line`: `count` points from `from` to `to`.
@@ -119,29 +150,41 @@ impl PathJob {
         }
         let config = a.config.unwrap_or_default();
         let path = match &a.kind {
-            PathKind::Line { from, to, count } => PathSpec::Line {
-                from: v3(*from),
-                to: v3(*to),
-                count: *count,
-                config,
-            },
+            PathKind::Line { from, to, count } => {
+                let kin = machine(None, None)?;
+                plausible_point(&kin, "--from", *from)?;
+                plausible_point(&kin, "--to", *to)?;
+                PathSpec::Line {
+                    from: v3(*from),
+                    to: v3(*to),
+                    count: *count,
+                    config,
+                }
+            }
             PathKind::Circle {
                 center,
                 radius,
                 normal,
                 count,
-            } => PathSpec::Circle {
-                center: v3(*center),
-                radius: *radius,
-                normal: v3(*normal),
-                count: *count,
-                config,
-            },
-            PathKind::Grid { min, max, counts } => PathSpec::Grid {
-                region: region(*min, *max)?,
-                counts: *counts,
-                config,
-            },
+            } => {
+                plausible_circle(&machine(None, None)?, *center, *radius)?;
+                PathSpec::Circle {
+                    center: v3(*center),
+                    radius: *radius,
+                    normal: v3(*normal),
+                    count: *count,
+                    config,
+                }
+            }
+            PathKind::Grid { min, max, counts } => {
+                let region = region(*min, *max)?;
+                plausible_region(&machine(None, None)?, &region)?;
+                PathSpec::Grid {
+                    region,
+                    counts: *counts,
+                    config,
+                }
+            }
             PathKind::Random {
                 min,
                 max,

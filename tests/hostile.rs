@@ -1,0 +1,477 @@
+//! End-to-end tests of issue 32's hostile inputs: huge counts, absurd noise and positions,
+//! and JSON files with a key given twice are refused (exit 2) naming the flag or field and
+//! its value, and nothing is written.
+
+use tau_tests::{Run, files, random_measurements, tau, temp_dir, thesis_geometry_json, write};
+
+/// The repository's nominal 6-link geometry file.
+fn links_geometry_json() -> String {
+    std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../crates/tau-kin/geometries/links.json"
+    ))
+    .expect("crates/tau-kin/geometries/links.json")
+}
+
+/// A refusal: exit code 2, `error: ` and every piece of `expect` on stderr, nothing on stdout.
+fn refused(r: &Run, expect: &[&str]) {
+    assert_eq!(r.code, 2, "{r:?}");
+    assert!(r.stderr.starts_with("error: "), "{}", r.stderr);
+    for e in expect {
+        assert!(r.stderr.contains(e), "{e:?} not in {}", r.stderr);
+    }
+    assert!(r.stdout.is_empty(), "{}", r.stdout);
+}
+
+/// Runs every case in a folder holding `given`, each refused with its texts and leaving the
+/// folder as it was.
+fn all_refused(given: &[(&str, &str)], cases: &[(Vec<&str>, Vec<&str>)]) {
+    let d = temp_dir();
+    for (name, text) in given {
+        write(d.path(), name, text);
+    }
+    let before = files(d.path());
+    for (args, expect) in cases {
+        let r = tau(d.path(), args);
+        refused(&r, expect);
+        assert_eq!(files(d.path()), before, "{args:?} wrote a file");
+    }
+}
+
+const MEASUREMENTS: &str = "x,y,z,q1,q2,q3,c1,c2,c3\n1.4,0.15,1.15,0.6,0.7,0.8,1,1,1\n";
+
+#[test]
+fn counts_above_their_limits_are_refused_naming_the_flag_value_and_limit() {
+    let max = "18446744073709551615";
+    let mut cases = Vec::new();
+    let restarts: [&[&str]; 4] = [
+        &[
+            "calibrate",
+            "--measurements",
+            "m.csv",
+            "--restarts",
+            max,
+            "--output",
+            "r.json",
+        ],
+        &[
+            "calibrate",
+            "--measurements",
+            "m.csv",
+            "--solver",
+            "hybrid",
+            "--restarts",
+            max,
+            "--output",
+            "r.json",
+        ],
+        &[
+            "calibrate",
+            "--measurements",
+            "m.csv",
+            "--solver",
+            "complex",
+            "--restarts",
+            max,
+            "--output",
+            "r.json",
+        ],
+        &[
+            "calibrate",
+            "--measurements",
+            "m.csv",
+            "--solver",
+            "hybrid",
+            "--restarts",
+            "1000000000",
+            "--output",
+            "r.json",
+        ],
+    ];
+    for args in restarts {
+        cases.push((args.to_vec(), vec!["--restarts", "limit of 10000"]));
+    }
+    cases.push((
+        vec![
+            "calibrate",
+            "--measurements",
+            "m.csv",
+            "--solver",
+            "hybrid",
+            "--restarts",
+            "1000000000",
+        ],
+        vec!["'1000000000'", "--restarts"],
+    ));
+    cases.push((
+        vec!["demo", "--out", "d", "--poses", max, "--quiet"],
+        vec!["--poses", max, "limit of 1000000"],
+    ));
+    cases.push((
+        vec!["path", "random", "--count", max, "--output", "p.csv"],
+        vec!["--count", max, "limit of 1000000"],
+    ));
+    cases.push((
+        vec![
+            "path",
+            "line",
+            "--from",
+            "1,0,1",
+            "--to",
+            "1.8,0.3,1.3",
+            "--count",
+            max,
+            "--output",
+            "p.csv",
+        ],
+        vec!["--count", max, "limit of 1000000"],
+    ));
+    cases.push((
+        vec!["plan", "--candidates", max, "--output", "p.csv"],
+        vec!["--candidates", max, "limit of 1000000"],
+    ));
+    cases.push((
+        vec![
+            "path",
+            "grid",
+            "--min",
+            "0.9,-0.1,0.9",
+            "--max",
+            "1.9,0.4,1.4",
+            "--counts",
+            "4294967296,4294967296,4294967296",
+            "--output",
+            "p.csv",
+        ],
+        vec![
+            "--counts",
+            "4294967296,4294967296,4294967296",
+            "limit of 10000000",
+        ],
+    ));
+    cases.push((
+        vec![
+            "path",
+            "grid",
+            "--min",
+            "0.9,-0.1,0.9",
+            "--max",
+            "1.9,0.4,1.4",
+            "--counts",
+            "1000,1000,11",
+            "--output",
+            "p.csv",
+        ],
+        vec!["--counts", "11000000 grid nodes", "limit of 10000000"],
+    ));
+    all_refused(&[("m.csv", MEASUREMENTS)], &cases);
+}
+
+#[test]
+fn counts_at_their_limit_are_taken() {
+    let d = temp_dir();
+    let r = tau(
+        d.path(),
+        &[
+            "path",
+            "grid",
+            "--min",
+            "0.9,-0.1,0.9",
+            "--max",
+            "1.9,0.4,1.4",
+            "--counts",
+            "2,2,2",
+            "--output",
+            "p.csv",
+        ],
+    );
+    assert_eq!(r.code, 0, "{r:?}");
+    let text = std::fs::read_to_string(d.path().join("p.csv")).unwrap();
+    assert_eq!(text.lines().count(), 9, "{text}");
+}
+
+#[test]
+fn absurd_noise_and_resolution_are_refused_naming_the_flag() {
+    let poses = "x,y,z\n1.4,0.15,1.15\n";
+    let mut cases = Vec::new();
+    for (flag, value, why) in [
+        ("--tracker-sigma-um", "1e308", "above the limit of 1e6 um"),
+        (
+            "--tracker-sigma-um",
+            "1e-300",
+            "below the least non-zero value",
+        ),
+        ("--encoder-sigma-um", "1e308", "above the limit of 1e6 um"),
+        (
+            "--encoder-resolution-um",
+            "1e308",
+            "above the limit of 1e6 um",
+        ),
+    ] {
+        cases.push((
+            vec![
+                "simulate", "--poses", "p.csv", flag, value, "--output", "m2.csv",
+            ],
+            vec![flag, value, why],
+        ));
+    }
+    for value in ["1e308", "1e-300"] {
+        cases.push((
+            vec![
+                "calibrate",
+                "--measurements",
+                "m.csv",
+                "--tracker-sigma-um",
+                value,
+            ],
+            vec!["--tracker-sigma-um", value],
+        ));
+    }
+    all_refused(&[("p.csv", poses), ("m.csv", MEASUREMENTS)], &cases);
+}
+
+#[test]
+fn a_zero_tracker_sigma_without_encoder_noise_is_refused_as_input() {
+    let d = temp_dir();
+    random_measurements(d.path(), ("20", "3", "poses.csv"), ("3", &[]), "m.csv");
+    let before = files(d.path());
+    let r = tau(
+        d.path(),
+        &[
+            "calibrate",
+            "--measurements",
+            "m.csv",
+            "--tracker-sigma-um",
+            "0",
+            "--output",
+            "r.json",
+        ],
+    );
+    refused(
+        &r,
+        &["--tracker-sigma-um 0", "no weight", "--encoder-sigma-um"],
+    );
+    assert_eq!(files(d.path()), before);
+    // Encoder noise alone stays a usable weighting.
+    let r = tau(
+        d.path(),
+        &[
+            "calibrate",
+            "--measurements",
+            "m.csv",
+            "--tracker-sigma-um",
+            "0",
+            "--encoder-sigma-um",
+            "1",
+            "--quiet",
+            "--output",
+            "r.json",
+        ],
+    );
+    assert_ne!(r.code, 2, "{r:?}");
+}
+
+#[test]
+fn paths_refuse_points_that_can_only_be_millimetres_or_are_not_finite() {
+    let out = ["--output", "p.csv"];
+    let cases: Vec<(Vec<&str>, Vec<&str>)> = vec![
+        (
+            vec![
+                "path",
+                "line",
+                "--from",
+                "1e308,0,1",
+                "--to",
+                "-1e308,0.3,1.3",
+            ],
+            vec!["--from", "TCP position"],
+        ),
+        (
+            vec![
+                "path",
+                "line",
+                "--from",
+                "1000,0,1000",
+                "--to",
+                "1800,300,1300",
+            ],
+            vec![
+                "--from",
+                "TCP position",
+                "(1000.000, 0.000, 1000.000)",
+                "millimetres",
+            ],
+        ),
+        (
+            vec!["path", "line", "--from", "1,0,1", "--to", "1800,300,1300"],
+            vec!["--to", "TCP position"],
+        ),
+        (
+            vec![
+                "path",
+                "circle",
+                "--center",
+                "1.4,0.15,1.15",
+                "--radius",
+                "1e308",
+            ],
+            vec!["--radius 1e308", "too far"],
+        ),
+        (
+            vec![
+                "path",
+                "circle",
+                "--center",
+                "1400,150,1150",
+                "--radius",
+                "200",
+            ],
+            vec!["--center", "TCP position"],
+        ),
+        (
+            vec![
+                "path",
+                "grid",
+                "--min",
+                "900,-100,900",
+                "--max",
+                "1900,400,1400",
+                "--counts",
+                "2,2,2",
+            ],
+            vec!["--min", "TCP position"],
+        ),
+    ];
+    let d = temp_dir();
+    for (mut args, expect) in cases {
+        args.extend(out);
+        let r = tau(d.path(), &args);
+        refused(&r, &expect);
+        assert!(files(d.path()).is_empty(), "{args:?} wrote a file");
+    }
+    // The same paths in metres are written.
+    for args in [
+        &["path", "line", "--from", "1,0,1", "--to", "1.8,0.3,1.3"][..],
+        &[
+            "path",
+            "circle",
+            "--center",
+            "1.4,0.15,1.15",
+            "--radius",
+            "0.2",
+        ][..],
+    ] {
+        let r = tau(d.path(), args);
+        assert_eq!(r.code, 0, "{r:?}");
+    }
+}
+
+#[test]
+fn a_thesis_geometry_with_an_absurd_length_is_refused_naming_it() {
+    let text = thesis_geometry_json().replace("\"L1\": 1.25", "\"L1\": 1e308");
+    assert!(text.contains("1e308"));
+    all_refused(
+        &[("g.json", &text)],
+        &[(
+            vec![
+                "ik",
+                "--model",
+                "thesis",
+                "--geometry",
+                "g.json",
+                "1.4",
+                "0.15",
+                "1.15",
+            ],
+            vec!["`L1`", "1e308", "at most 1000 m"],
+        )],
+    );
+}
+
+#[test]
+fn json_files_with_a_key_given_twice_are_refused_naming_key_and_line() {
+    let links = links_geometry_json().replacen(
+        "\"length\": 1.25 }",
+        "\"length\": 1.25, \"length\": 9.0 }",
+        1,
+    );
+    assert!(links.contains("\"length\": 9.0"));
+    let thesis = thesis_geometry_json().replacen("\"L1\": 1.25,", "\"L1\": 1.25, \"L1\": 9.0,", 1);
+    assert!(thesis.contains("\"L1\": 9.0"));
+    let frame = "{\"rotation\":[[1,0,0],[0,1,0],[0,0,1]],\n\"translation_m\":[0,0,0],\n\"translation_m\":[8,0,0]}";
+    all_refused(
+        &[
+            ("g.json", &links),
+            ("t.json", &thesis),
+            ("f.json", frame),
+            ("m.csv", MEASUREMENTS),
+        ],
+        &[
+            (
+                vec!["ik", "--geometry", "g.json", "1.4", "0.15", "1.15"],
+                vec!["`links[0].length`", "given twice", "line 10"],
+            ),
+            (
+                vec![
+                    "validate",
+                    "--geometry",
+                    "g.json",
+                    "--measurements",
+                    "m.csv",
+                ],
+                vec!["`links[0].length`", "given twice", "line 10"],
+            ),
+            (
+                vec![
+                    "ik",
+                    "--model",
+                    "thesis",
+                    "--geometry",
+                    "t.json",
+                    "1.4",
+                    "0.15",
+                    "1.15",
+                ],
+                vec!["`L1`", "given twice", "line 4"],
+            ),
+            (
+                vec![
+                    "validate",
+                    "--measurements",
+                    "m.csv",
+                    "--frame",
+                    "f.json",
+                    "--output",
+                    "v.txt",
+                ],
+                vec!["f.json:3", "`translation_m` is given twice"],
+            ),
+        ],
+    );
+}
+
+#[test]
+fn a_result_file_with_a_key_given_twice_is_refused_and_no_report_is_written() {
+    let d = temp_dir();
+    random_measurements(d.path(), ("20", "5", "poses.csv"), ("5", &[]), "m.csv");
+    let r = tau(
+        d.path(),
+        &[
+            "calibrate",
+            "--measurements",
+            "m.csv",
+            "--quiet",
+            "--output",
+            "r.json",
+        ],
+    );
+    assert_eq!(r.code, 0, "{r:?}");
+    let text = std::fs::read_to_string(d.path().join("r.json")).unwrap();
+    let (head, rest) = text.split_once('\n').unwrap();
+    assert_eq!(head, "{");
+    let twice = format!("{head}\n  \"tau_version\": \"0\",\n  \"tau_version\": \"1\",\n{rest}");
+    write(d.path(), "r2.json", &twice);
+    let r = tau(d.path(), &["report", "r2.json", "--out", "rep"]);
+    refused(&r, &["r2.json:3", "`tau_version` is given twice"]);
+    assert!(!d.path().join("rep").exists());
+}
