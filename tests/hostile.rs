@@ -168,7 +168,7 @@ fn counts_above_their_limits_are_refused_naming_the_flag_value_and_limit() {
 }
 
 #[test]
-fn counts_at_their_limit_are_taken() {
+fn a_small_grid_is_still_written() {
     let d = temp_dir();
     let r = tau(
         d.path(),
