@@ -31,12 +31,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         c.rank
     );
     println!(
-        "{:<8} {:>12} {:>12} {:>10} {:>8}",
+        "{:<14} {:>12} {:>12} {:>10} {:>8}",
         "name", "nominal_m", "estimate_m", "change_um", "std_um"
     );
     for p in &c.parameters {
         println!(
-            "{:<8} {:>12.6} {:>12.6} {:>10.1} {:>8.1}",
+            "{:<14} {:>12.6} {:>12.6} {:>10.1} {:>8.1}",
             p.name,
             p.nominal,
             p.estimate,
