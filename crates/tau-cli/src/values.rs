@@ -19,9 +19,10 @@ use anyhow::Context;
 use std::path::{Path, PathBuf};
 use tau_compensate::{CsvOptions, GcodeOptions, LengthUnit as ProgramUnit, OnUnreachable};
 use tau_data::{
-    DEFAULT_NEST_SIGMA_UM, Declared, Frame, LengthUnit, Measurement, NestFrame, PoseRows,
-    check_measurement_units, check_pose_units, input_name, is_stdin, read_frame, read_input_text,
-    read_measurements_in, read_pose_rows_in, read_reference_points_in, register_nests, sha256_hex,
+    ColumnMap, DEFAULT_NEST_SIGMA_UM, Declared, Dialect, Frame, IdRule, LengthUnit, Measurement,
+    MergeOptions, NestFrame, PoseRows, UnitFlag, check_measurement_units, check_pose_units,
+    input_name, is_stdin, read_frame, read_input_text, read_measurements_as, read_pose_rows_in,
+    read_reference_points_in, register_nests, sha256_hex,
 };
 use tau_error::{ErrorModel, ErrorModelKind, IdentifyOptions, Noise};
 use tau_kin::{AngleReading, Family, Machine, ThesisModel};
@@ -110,19 +111,51 @@ fn no_rows(path: &Path) -> anyhow::Error {
     anyhow::anyhow!("{}: 0 data rows, at least 1 needed", input_name(path))
 }
 
-/// Reads a measurement file that must have at least one row, in the declared unit, checked
-/// for `machine` (a value the unit cannot explain is refused, [`check_measurement_units`]).
+/// How a command reads its measurement files: the unit flag, the column map and `--strict`.
+pub struct MeasurementReading {
+    /// The unit `--units` gives, if any.
+    pub unit: UnitFlag,
+    /// The column map and `--strict`.
+    pub dialect: Dialect,
+}
+
+impl MeasurementReading {
+    /// The reading of `--units`, `--columns` and `--strict`.
+    pub fn new(units: Option<LengthUnit>, columns: Option<&ColumnMap>, strict: bool) -> Self {
+        MeasurementReading {
+            unit: UnitFlag::new(units, "--units"),
+            dialect: Dialect {
+                columns: columns.cloned().unwrap_or_default(),
+                strict,
+                flag: "--columns",
+            },
+        }
+    }
+}
+
+/// Prints the notes of a reader on stderr, one a line.
+pub fn print_notes(notes: &[String]) {
+    for n in notes {
+        eprintln!("note: {n}");
+    }
+}
+
+/// Reads a measurement file that must have at least one row, in the unit `reading` gives
+/// (the flag's, else the file's own, else metres), its header read as other software writes
+/// it, checked for `machine` (a value the unit cannot explain is refused,
+/// [`check_measurement_units`]); its notes go to stderr.
 pub fn measurements(
     path: &Path,
     machine: &Machine,
-    declared: &Declared,
+    reading: &MeasurementReading,
 ) -> anyhow::Result<Vec<Measurement>> {
-    let ms = read_measurements_in(path, declared.unit)?;
-    if ms.is_empty() {
+    let read = read_measurements_as(path, reading.unit, &reading.dialect)?;
+    if read.rows.is_empty() {
         return Err(no_rows(path));
     }
-    check_measurement_units(machine, &ms, declared)?;
-    Ok(ms)
+    check_measurement_units(machine, &read.rows, &read.declared)?;
+    print_notes(&read.notes);
+    Ok(read.rows)
 }
 
 /// Reads a poses file that must have at least one row, in the declared unit, checked for
@@ -265,14 +298,15 @@ impl CalibrateJob {
         let nests = nest_frame(
             a.reference_points.as_deref(),
             a.reference_shots.as_deref(),
-            a.units,
+            a.units.unwrap_or_default(),
             a.reference_sigma_um,
         )?;
         let frame = settings.frame_mode_for(&model, nests.is_some())?;
-        let units = declared(a.units);
-        let mut measurements = measurements(&a.measurements, model.nominal_kinematics(), &units)?;
+        let reading = MeasurementReading::new(a.units, a.columns.as_ref(), a.strict);
+        let mut measurements =
+            measurements(&a.measurements, model.nominal_kinematics(), &reading)?;
         let mut validation = match &a.validation {
-            Some(p) => Some(self::measurements(p, model.nominal_kinematics(), &units)?),
+            Some(p) => Some(self::measurements(p, model.nominal_kinematics(), &reading)?),
             None => None,
         };
         if let Some(n) = &nests {
@@ -419,7 +453,7 @@ impl ValidateJob {
         let nests = nest_frame(
             a.reference_points.as_deref(),
             a.reference_shots.as_deref(),
-            a.units,
+            a.units.unwrap_or_default(),
             a.reference_sigma_um,
         )?;
         let frame = match (&a.frame, &nests) {
@@ -427,7 +461,8 @@ impl ValidateJob {
             (None, Some(n)) => Some(n.frame()),
             (None, None) => None,
         };
-        let mut measurements = measurements(&a.measurements, &file.machine, &declared(a.units))?;
+        let reading = MeasurementReading::new(a.units, a.columns.as_ref(), a.strict);
+        let mut measurements = measurements(&a.measurements, &file.machine, &reading)?;
         if let Some(f) = frame {
             measurements = f.map_measurements(&measurements);
         }
@@ -580,31 +615,53 @@ impl DemoJob {
 }
 
 /// `tau measurements merge`: the machine the units are checked on, the two files of a
-/// session with their declared units, and where the measurements go.
+/// session with their unit flags and column maps, how ids are joined, and where the
+/// measurements go.
 pub struct MergeJob {
     /// The machine of `--geometry` (or the built-in nominal one).
     pub machine: Machine,
-    /// The tracker export and its unit (declared by `--tracker-units`).
-    pub tracker: (PathBuf, Declared),
-    /// The controller log and its unit (declared by `--encoder-units`).
-    pub encoders: (PathBuf, Declared),
+    /// The tracker export and its unit flag (`--tracker-units`).
+    pub tracker: (PathBuf, UnitFlag),
+    /// The controller log and its unit flag (`--encoder-units`).
+    pub encoders: (PathBuf, UnitFlag),
+    /// How the tracker export's header is read (`--tracker-columns`, `--strict`).
+    pub tracker_dialect: Dialect,
+    /// How the controller log's header is read (`--encoder-columns`, `--strict`).
+    pub encoder_dialect: Dialect,
+    /// The tracker export's form and the id rule.
+    pub options: MergeOptions,
     /// The measurements file, or standard output.
     pub output: Option<PathBuf>,
 }
 
 impl MergeJob {
-    /// Reads the geometry; the files are read by the command.
+    /// Reads the geometry and compiles the id pattern; the files are read by the command.
     pub fn new(a: &MergeArgs) -> anyhow::Result<MergeJob> {
+        let ids = match &a.id_pattern {
+            Some(p) => IdRule::pattern(p).map_err(|e| anyhow::anyhow!(e))?,
+            None => IdRule::exact(),
+        };
+        let dialect = |columns: &Option<ColumnMap>, flag| Dialect {
+            columns: columns.clone().unwrap_or_default(),
+            strict: a.strict,
+            flag,
+        };
         Ok(MergeJob {
             machine: machine(a.geometry.as_deref(), None)?,
             tracker: (
                 a.tracker.clone(),
-                Declared::new(a.tracker_units, "--tracker-units"),
+                UnitFlag::new(a.tracker_units, "--tracker-units"),
             ),
             encoders: (
                 a.encoders.clone(),
-                Declared::new(a.encoder_units, "--encoder-units"),
+                UnitFlag::new(a.encoder_units, "--encoder-units"),
             ),
+            tracker_dialect: dialect(&a.tracker_columns, "--tracker-columns"),
+            encoder_dialect: dialect(&a.encoder_columns, "--encoder-columns"),
+            options: MergeOptions {
+                tracker_format: a.tracker_format,
+                ids,
+            },
             output: a.output.clone(),
         })
     }

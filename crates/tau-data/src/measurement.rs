@@ -17,8 +17,9 @@
 //! caller writes files atomically); numbers are written in the shortest form that reads back
 //! to the same `f64`, so a write-read round trip is exact.
 
+use crate::dialect::{Dialect, UnitFlag, parse_table};
 use crate::table::{Column, DataError, Row, Table, input_name, read_input};
-use crate::units::LengthUnit;
+use crate::units::{Declared, LengthUnit};
 use rayon::prelude::*;
 use std::fmt::Write as _;
 use std::path::Path;
@@ -135,15 +136,50 @@ pub const MEASUREMENT_COLUMNS: [Column; 11] = [
     Column::required("x"),
     Column::required("y"),
     Column::required("z"),
-    Column::required("q1"),
-    Column::required("q2"),
-    Column::required("q3"),
+    Column::required("q1").or(&Q1_ALIASES),
+    Column::required("q2").or(&Q2_ALIASES),
+    Column::required("q3").or(&Q3_ALIASES),
     Column::optional("c1"),
     Column::optional("c2"),
     Column::optional("c3"),
-    Column::optional("id"),
+    Column::optional("id").or(&ID_ALIASES),
     Column::optional("weight"),
 ];
+
+/// Other names of the point id in tracker software and controller logs (normal forms: lower
+/// case, no spaces or `_`): `Point`, `Name`, `Point Name`, `Point ID`, `Pt`, `Pt ID`.
+pub const ID_ALIASES: [&str; 6] = ["point", "name", "pointname", "pointid", "pt", "ptid"];
+
+/// The other names of an encoder reading of axis `n` (normal forms): `axis1`, `cart1`,
+/// `joint1`, `j1`, `enc1`, `encoder1`, and ABB RAPID's `rax_1` (a `jointtarget`'s axis 1).
+const fn axis_aliases(n: usize) -> [&'static str; 7] {
+    const ALL: [[&str; 7]; 3] = [
+        ["axis1", "cart1", "joint1", "j1", "enc1", "encoder1", "rax1"],
+        ["axis2", "cart2", "joint2", "j2", "enc2", "encoder2", "rax2"],
+        ["axis3", "cart3", "joint3", "j3", "enc3", "encoder3", "rax3"],
+    ];
+    ALL[n - 1]
+}
+
+/// The other names of `q1` in controller logs (see [`axis_aliases`]).
+pub const Q1_ALIASES: [&str; 7] = axis_aliases(1);
+/// The other names of `q2` in controller logs.
+pub const Q2_ALIASES: [&str; 7] = axis_aliases(2);
+/// The other names of `q3` in controller logs.
+pub const Q3_ALIASES: [&str; 7] = axis_aliases(3);
+
+/// Rows read from another software's file by a [`Dialect`]: the rows, the unit they were read
+/// in (the flag's or the file's own) and the notes for the user (the unit's source, the
+/// columns passed over).
+#[derive(Clone, Debug)]
+pub struct Read<T> {
+    /// The rows, lengths in metres.
+    pub rows: T,
+    /// The unit the file was read in and how it is declared.
+    pub declared: Declared,
+    /// One-line notes, each starting with the file's name.
+    pub notes: Vec<String>,
+}
 
 /// The configuration bits `c1..c3` of `row` (default `1,1,1`).
 pub(crate) fn config_of(t: &Table, row: &Row) -> Result<Config, DataError> {
@@ -237,7 +273,40 @@ pub fn parse_measurements_in(
     unit: LengthUnit,
 ) -> Result<Vec<Measurement>, DataError> {
     let t = Table::parse(file, bytes, &MEASUREMENT_COLUMNS)?;
-    parse_rows(&t, |row| {
+    measurements_of(&t, file, unit)
+}
+
+/// Parses a measurements file's bytes as other software writes them ([`Dialect`]): in the
+/// unit of `unit`'s flag, else the file's own, else metres.
+pub fn parse_measurements_as(
+    file: &str,
+    bytes: &[u8],
+    unit: UnitFlag,
+    dialect: &Dialect,
+) -> Result<Read<Vec<Measurement>>, DataError> {
+    let d = parse_table(file, bytes, &MEASUREMENT_COLUMNS, dialect)?;
+    let (declared, note) = unit.resolve(file, d.unit.as_ref())?;
+    let rows = measurements_of(&d.table, file, declared.unit)?;
+    Ok(Read {
+        rows,
+        declared,
+        notes: note.into_iter().chain(d.notes).collect(),
+    })
+}
+
+/// Reads a measurements file (standard input for `-`) as [`parse_measurements_as`].
+pub fn read_measurements_as(
+    path: &Path,
+    unit: UnitFlag,
+    dialect: &Dialect,
+) -> Result<Read<Vec<Measurement>>, DataError> {
+    let bytes = read_input(path)?;
+    parse_measurements_as(&input_name(path), &bytes, unit, dialect)
+}
+
+/// The measurements of the rows of `t` (read from `file`) in `unit`.
+fn measurements_of(t: &Table, file: &str, unit: LengthUnit) -> Result<Vec<Measurement>, DataError> {
+    parse_rows(t, |row| {
         let weight = t.number(row, "weight", Some(1.0))?;
         if weight <= 0.0 {
             return Err(t.invalid(row, "weight", "must be positive"));
@@ -247,9 +316,9 @@ pub fn parse_measurements_in(
             Some(s) => Some(s.to_string()),
         };
         Ok(Measurement {
-            tcp: vec3(&t, row, ["x", "y", "z"], unit)?,
-            q: vec3(&t, row, ["q1", "q2", "q3"], unit)?,
-            config: config_of(&t, row)?,
+            tcp: vec3(t, row, ["x", "y", "z"], unit)?,
+            q: vec3(t, row, ["q1", "q2", "q3"], unit)?,
+            config: config_of(t, row)?,
             id,
             weight,
             origin: Some(Origin {

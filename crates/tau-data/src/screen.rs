@@ -338,31 +338,115 @@ pub fn check_reading_units(
 }
 
 /// Refuses measurements with a TCP position or an encoder reading that cannot be in the
-/// declared unit (see the module docs); the error names file, line, column and value.
+/// declared unit (see the module docs): the encoder readings row by row, the TCP positions,
+/// which may be in a tracker's frame anywhere, by their spread ([`check_tcp_spread`]). The
+/// error names file, line, column and value.
 pub fn check_measurement_units(
     machine: &Machine,
     measurements: &[Measurement],
     declared: &Declared,
 ) -> Result<(), DataError> {
-    for (i, m) in measurements.iter().enumerate() {
-        tcp_rows(
-            machine,
-            std::iter::once((i, m.tcp, m.origin.as_ref())),
-            declared,
-        )?;
-        reading_rows(
-            machine,
-            std::iter::once((i, m.q, m.origin.as_ref())),
-            declared,
-        )?;
-    }
-    let located = || {
+    reading_rows(
+        machine,
         measurements
             .iter()
             .enumerate()
-            .map(|(i, m)| (i, m.tcp, m.origin.as_ref()))
+            .map(|(i, m)| (i, m.q, m.origin.as_ref())),
+        declared,
+    )?;
+    spread_rows(
+        machine,
+        measurements
+            .iter()
+            .enumerate()
+            .map(|(i, m)| (i, m.tcp, m.origin.as_ref())),
+        declared,
+    )
+}
+
+/// Refuses TCP positions in a tracker's frame (metres, read in the declared unit) whose
+/// spread the unit cannot explain, each with where it was read.
+///
+/// A tracker's frame may stand anywhere (30 m or 300 m from the machine, or in plant
+/// coordinates), so the distance from the machine says nothing of the unit; the size of the
+/// cloud does. With `c` the mean of the points and `r` the largest distance of a point from
+/// `c`: `r` above [`PLAUSIBLE_SIZES`](tau_kin::PLAUSIBLE_SIZES) times the machine's size is no
+/// cloud of one machine's workspace (millimetres read as metres spread a thousand times too
+/// wide), and the error names the point farthest from `c`; for a file declared in
+/// millimetres, `r` read as metres (1000 times larger) within that limit is a file in metres
+/// (a workspace in millimetres spreads hundreds to thousands). Fewer than two distinct points
+/// say nothing of the unit and pass.
+pub fn check_tcp_spread(
+    machine: &Machine,
+    rows: &[(Vec3, Option<Origin>)],
+    declared: &Declared,
+) -> Result<(), DataError> {
+    spread_rows(
+        machine,
+        rows.iter().enumerate().map(|(i, (t, o))| (i, *t, o.as_ref())),
+        declared,
+    )
+}
+
+fn spread_rows<'a>(
+    machine: &Machine,
+    rows: impl Iterator<Item = Located<'a>> + Clone,
+    declared: &Declared,
+) -> Result<(), DataError> {
+    let n = rows.clone().count();
+    if n < 2 {
+        return Ok(());
+    }
+    let c = rows.clone().map(|(_, t, _)| t).sum::<Vec3>() / n as f64;
+    let Some((i, t, origin)) = rows.max_by(|a, b| (a.1 - c).norm().total_cmp(&(b.1 - c).norm()))
+    else {
+        return Ok(());
     };
-    not_metres(machine, located(), Held::Tcp, declared)
+    let r = (t - c).norm();
+    let size = machine.size_m();
+    let limit = tau_kin::PLAUSIBLE_SIZES * size;
+    let k = (0..3)
+        .max_by(|&a, &b| (t[a] - c[a]).abs().total_cmp(&(t[b] - c[b]).abs()))
+        .unwrap_or(0);
+    let raw = declared.unit.from_metres(t[k]);
+    let position = {
+        let p = t.map(|v| declared.unit.from_metres(v));
+        format!("({:.3}, {:.3}, {:.3})", p.x, p.y, p.z)
+    };
+    if r > limit {
+        return Err(field_error(
+            origin,
+            i,
+            ["x", "y", "z"][k],
+            raw,
+            format!(
+                "is part of TCP position {position}, {r:.1} m from the centre of the file's {n} \
+                 points, more than {} times the machine's size ({size:.3} m): no cloud of one \
+                 workspace; {}",
+                tau_kin::PLAUSIBLE_SIZES,
+                verdict(declared)
+            ),
+        ));
+    }
+    let raw_r = r / declared.unit.metres_per_unit();
+    if declared.unit != LengthUnit::Metre && r > 0.0 && raw_r <= limit {
+        return Err(field_error(
+            origin,
+            i,
+            ["x", "y", "z"][k],
+            raw,
+            format!(
+                "is part of TCP position {position}, the farthest of the file's {n} points from \
+                 their centre; the file is declared in {}, but read as metres its points spread \
+                 only {raw_r:.3} m, within {} times the machine's size ({size:.3} m): the file \
+                 looks like metres; {}",
+                declared.unit.name(),
+                tau_kin::PLAUSIBLE_SIZES,
+                declared.fix(LengthUnit::Metre)
+            ),
+        ));
+    }
+    Ok(())
 }
 
 /// The measurements whose encoder readings put a cart outside its track's range on `machine`

@@ -13,18 +13,25 @@
 //! controller log's order, carry their id (so every later message names the point the operator
 //! recorded) and the tracker row as their origin.
 
-use crate::measurement::{Measurement, Origin, config_of, csv_text, parse_rows, vec3};
-use crate::screen::{check_reading_units, check_tcp_units};
+use crate::dialect::{Dialect, UnitFlag, parse_table};
+use crate::ids::{IdRule, join};
+use crate::measurement::{
+    ID_ALIASES, Measurement, Origin, Q1_ALIASES, Q2_ALIASES, Q3_ALIASES, Read, config_of,
+    csv_text, parse_rows, vec3,
+};
+use crate::sa_ascii::{looks_like_point_list, parse_point_export, uncertainty_weights};
+use crate::screen::{check_reading_units, check_tcp_spread};
 use crate::table::{Column, DataError, Row, Table, UnknownColumns, input_name, read_input};
-use crate::units::{Declared, LengthUnit};
+use crate::units::LengthUnit;
 use std::collections::HashMap;
 use std::fmt;
 use std::path::Path;
 use tau_kin::{Config, Machine, Vec3};
 
+
 /// The columns of a tracker export that tau reads (others are ignored).
 pub const TRACKER_COLUMNS: [Column; 4] = [
-    Column::required("id"),
+    Column::required("id").or(&ID_ALIASES),
     Column::required("x"),
     Column::required("y"),
     Column::required("z"),
@@ -32,10 +39,10 @@ pub const TRACKER_COLUMNS: [Column; 4] = [
 
 /// The columns of a controller log.
 pub const CONTROLLER_COLUMNS: [Column; 7] = [
-    Column::required("id"),
-    Column::required("q1"),
-    Column::required("q2"),
-    Column::required("q3"),
+    Column::required("id").or(&ID_ALIASES),
+    Column::required("q1").or(&Q1_ALIASES),
+    Column::required("q2").or(&Q2_ALIASES),
+    Column::required("q3").or(&Q3_ALIASES),
     Column::optional("c1"),
     Column::optional("c2"),
     Column::optional("c3"),
@@ -48,8 +55,43 @@ pub struct TrackerPoint {
     pub id: String,
     /// The reflector's centre, metres.
     pub tcp: Vec3,
+    /// The weight of the point's measurement: 1, or from the uncertainties of a point export
+    /// (see [`crate::sa_ascii`]).
+    pub weight: f64,
     /// Where the row was read.
     pub origin: Origin,
+}
+
+/// The form of a tracker export.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TrackerFormat {
+    /// CSV with a header (`id,x,y,z` and the forms of [`Dialect`]).
+    Csv,
+    /// The metrology software's ASCII point export, `Collection::Group::Target x y z`.
+    SaAscii,
+}
+
+impl TrackerFormat {
+    /// Every form, in the order offered.
+    pub const ALL: [TrackerFormat; 2] = [TrackerFormat::Csv, TrackerFormat::SaAscii];
+
+    /// The name on the command line: `csv` or `sa-ascii`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            TrackerFormat::Csv => "csv",
+            TrackerFormat::SaAscii => "sa-ascii",
+        }
+    }
+}
+
+impl std::str::FromStr for TrackerFormat {
+    type Err = String;
+    fn from_str(s: &str) -> Result<TrackerFormat, String> {
+        TrackerFormat::ALL
+            .into_iter()
+            .find(|f| f.as_str() == s)
+            .ok_or_else(|| format!("unknown tracker format {s:?}: expected csv or sa-ascii"))
+    }
 }
 
 /// One row of a controller log: the encoder readings of a point, metres.
@@ -81,6 +123,35 @@ pub enum SessionError {
     /// A file cannot be read, or a row of it does not parse.
     #[error(transparent)]
     Data(#[from] DataError),
+    /// An id the `--id-pattern` does not match.
+    #[error("{at}: id `{id}` does not match --id-pattern '{pattern}'")]
+    IdNoMatch {
+        /// The id.
+        id: String,
+        /// Its row.
+        at: Origin,
+        /// The pattern.
+        pattern: String,
+    },
+    /// Two ids of one file give one key under the `--id-pattern`.
+    #[error(
+        "{at}: id `{id}` reads as `{key}` under --id-pattern '{pattern}', as line {first_line}'s \
+         `{first}` does; every point needs a key of its own"
+    )]
+    SameKey {
+        /// The second id.
+        id: String,
+        /// The first id.
+        first: String,
+        /// The key both give.
+        key: String,
+        /// The second row.
+        at: Origin,
+        /// The line of the first.
+        first_line: u64,
+        /// The pattern.
+        pattern: String,
+    },
     /// An id stands on two rows of one file.
     #[error(
         "{at}: id `{id}` appears twice in the file (first on line {first_line}); every point \
@@ -95,8 +166,11 @@ pub enum SessionError {
         first_line: u64,
     },
     /// Ids found in one file only.
-    #[error("{}", unmatched_message(.tracker_file, .encoder_file, .tracker_only, .encoder_only))]
+    #[error("{}{hint}", unmatched_message(.tracker_file, .encoder_file, .tracker_only, .encoder_only))]
     Unmatched {
+        /// The first ids of each file side by side and the pattern that would join them,
+        /// where no id is shared or a pattern joins them all; else empty.
+        hint: String,
         /// The tracker export, as messages name it.
         tracker_file: String,
         /// The controller log, as messages name it.
@@ -167,12 +241,161 @@ pub fn parse_tracker_export(
     unit: LengthUnit,
 ) -> Result<Vec<TrackerPoint>, DataError> {
     let t = Table::parse_with(file, bytes, &TRACKER_COLUMNS, UnknownColumns::Ignore)?;
-    parse_rows(&t, |row| {
+    tracker_points(&t, unit)
+}
+
+fn tracker_points(t: &Table, unit: LengthUnit) -> Result<Vec<TrackerPoint>, DataError> {
+    parse_rows(t, |row| {
         Ok(TrackerPoint {
-            id: id_of(&t, row)?,
-            tcp: vec3(&t, row, ["x", "y", "z"], unit)?,
-            origin: origin(&t, row),
+            id: id_of(t, row)?,
+            tcp: vec3(t, row, ["x", "y", "z"], unit)?,
+            weight: 1.0,
+            origin: origin(t, row),
         })
+    })
+}
+
+/// Parses a tracker export's bytes as other software writes them: a CSV read by `dialect`,
+/// or the metrology software's ASCII point export ([`crate::sa_ascii`]), as `format` says or,
+/// where it is `None`, as the file's form says. In the unit of `unit`'s flag, else the file's
+/// own, else metres.
+pub fn parse_tracker_export_as(
+    file: &str,
+    bytes: &[u8],
+    unit: UnitFlag,
+    dialect: &Dialect,
+    format: Option<TrackerFormat>,
+) -> Result<Read<Vec<TrackerPoint>>, DataError> {
+    let format = format.unwrap_or(if looks_like_point_list(bytes) {
+        TrackerFormat::SaAscii
+    } else {
+        TrackerFormat::Csv
+    });
+    if format == TrackerFormat::Csv {
+        let d = parse_table(file, bytes, &TRACKER_COLUMNS, dialect)?;
+        let (declared, note) = unit.resolve(file, d.unit.as_ref())?;
+        return Ok(Read {
+            rows: tracker_points(&d.table, declared.unit)?,
+            declared,
+            notes: note.into_iter().chain(d.notes).collect(),
+        });
+    }
+    if let Some((key, value)) = dialect.columns.pairs().first() {
+        return Err(DataError::Header {
+            file: file.to_string(),
+            line: 1,
+            message: format!(
+                "{} {key}={value}: a point export has no header to map (its lines are `Name x \
+                 y z [uncertainty] [...]`); drop the flag",
+                dialect.flag
+            ),
+        });
+    }
+    let e = parse_point_export(file, bytes)?;
+    let (declared, note) = unit.resolve(file, e.unit.as_ref())?;
+    let line_error = |line: u64, message: String| DataError::Line {
+        file: file.to_string(),
+        line,
+        message,
+    };
+    if dialect.strict
+        && let Some(p) = e.points.iter().find(|p| p.extra > 0)
+    {
+        return Err(line_error(
+            p.line,
+            format!(
+                "{} fields after x y z and the uncertainty, which tau does not read (refused \
+                 with --strict)",
+                p.extra
+            ),
+        ));
+    }
+    let with_sigma = e.points.iter().filter(|p| p.sigma.is_some()).count();
+    let weights = if with_sigma == 0 {
+        None
+    } else {
+        if let (Some(a), Some(b)) = (
+            e.points.iter().find(|p| p.sigma.is_some()),
+            e.points.iter().find(|p| p.sigma.is_none()),
+        ) {
+            return Err(line_error(
+                b.line,
+                format!(
+                    "no uncertainty after x y z, but line {} has one: give every point's or none",
+                    a.line
+                ),
+            ));
+        }
+        let sigma: Vec<f64> = e.points.iter().map(|p| p.sigma.unwrap_or(0.0)).collect();
+        match uncertainty_weights(&sigma) {
+            Ok(w) => w,
+            Err(i) => {
+                let p = &e.points[i];
+                return Err(DataError::Field {
+                    file: file.to_string(),
+                    line: p.line,
+                    column: "uncertainty".to_string(),
+                    value: p.sigma.unwrap_or(0.0).to_string(),
+                    reason: "is zero, but other points have one: a point measured without \
+                             error cannot be weighed"
+                        .to_string(),
+                });
+            }
+        }
+    };
+    let mut notes: Vec<String> = note.into_iter().collect();
+    let mut said = vec![format!("{} points", e.points.len())];
+    if let Some(v) = &e.version {
+        said.push(format!("version {v}"));
+    }
+    if let Some(f) = &e.frame {
+        said.push(format!("frame `{f}`"));
+    }
+    let grouped = e.points.iter().any(|p| p.name != p.id);
+    let mut how = Vec::new();
+    if grouped {
+        how.push("the id is each name's last `::` part".to_string());
+    }
+    match &weights {
+        Some(_) => how.push(
+            "each point's uncertainty sets its weight (1/sigma^2, scaled to a mean of 1)"
+                .to_string(),
+        ),
+        None if with_sigma > 0 => {
+            how.push("the uncertainties are all 0 (not computed): weights 1".to_string())
+        }
+        None => {}
+    }
+    if e.points.iter().any(|p| p.extra > 0) {
+        how.push("fields after those (time stamps, comments) not read".to_string());
+    }
+    notes.push(format!(
+        "{file}: read as a metrology-software ASCII point export ({}){}",
+        said.join(", "),
+        if how.is_empty() {
+            String::new()
+        } else {
+            format!("; {}", how.join("; "))
+        }
+    ));
+    let rows = e
+        .points
+        .iter()
+        .enumerate()
+        .map(|(i, p)| TrackerPoint {
+            id: p.id.clone(),
+            tcp: Vec3::from(p.xyz.map(|v| declared.unit.to_metres(v))),
+            weight: weights.as_ref().map_or(1.0, |w| w[i]),
+            origin: Origin {
+                file: file.to_string(),
+                line: p.line,
+            },
+        })
+        .collect();
+    Ok(Read {
+        rows,
+        declared,
+        notes,
     })
 }
 
@@ -189,13 +412,34 @@ pub fn parse_controller_log(
     unit: LengthUnit,
 ) -> Result<Vec<EncoderRow>, DataError> {
     let t = Table::parse(file, bytes, &CONTROLLER_COLUMNS)?;
-    parse_rows(&t, |row| {
+    encoder_rows(&t, unit)
+}
+
+fn encoder_rows(t: &Table, unit: LengthUnit) -> Result<Vec<EncoderRow>, DataError> {
+    parse_rows(t, |row| {
         Ok(EncoderRow {
-            id: id_of(&t, row)?,
-            q: vec3(&t, row, ["q1", "q2", "q3"], unit)?,
-            config: config_of(&t, row)?,
-            origin: origin(&t, row),
+            id: id_of(t, row)?,
+            q: vec3(t, row, ["q1", "q2", "q3"], unit)?,
+            config: config_of(t, row)?,
+            origin: origin(t, row),
         })
+    })
+}
+
+/// Parses a controller log's bytes as other software writes them ([`Dialect`]), in the unit
+/// of `unit`'s flag, else the file's own, else metres.
+pub fn parse_controller_log_as(
+    file: &str,
+    bytes: &[u8],
+    unit: UnitFlag,
+    dialect: &Dialect,
+) -> Result<Read<Vec<EncoderRow>>, DataError> {
+    let d = parse_table(file, bytes, &CONTROLLER_COLUMNS, dialect)?;
+    let (declared, note) = unit.resolve(file, d.unit.as_ref())?;
+    Ok(Read {
+        rows: encoder_rows(&d.table, declared.unit)?,
+        declared,
+        notes: note.into_iter().chain(d.notes).collect(),
     })
 }
 
@@ -232,13 +476,85 @@ pub fn merge(
     tracker_file: &str,
     encoder_file: &str,
 ) -> Result<Vec<Measurement>, SessionError> {
-    let by_id = index(tracker.iter().map(|p| (p.id.as_str(), &p.origin)))?;
-    let logged = index(encoders.iter().map(|r| (r.id.as_str(), &r.origin)))?;
-    let position: HashMap<&str, &TrackerPoint> =
-        tracker.iter().map(|p| (p.id.as_str(), p)).collect();
+    Ok(merge_by(tracker, encoders, tracker_file, encoder_file, &IdRule::exact())?.0)
+}
+
+/// Refuses two ids of one side that give one key under `rule`'s pattern.
+fn distinct_keys<'a>(
+    ids: impl Iterator<Item = (&'a str, &'a Origin)>,
+    rule: &IdRule,
+) -> Result<(), SessionError> {
+    let Some(pattern) = rule.source() else {
+        return Ok(());
+    };
+    let mut seen: HashMap<&str, (&str, &Origin)> = HashMap::new();
+    for (id, at) in ids {
+        let Some(key) = rule.key(id) else {
+            return Err(SessionError::IdNoMatch {
+                id: id.to_string(),
+                at: at.clone(),
+                pattern: pattern.to_string(),
+            });
+        };
+        if let Some((first, first_at)) = seen.insert(key, (id, at)) {
+            return Err(SessionError::SameKey {
+                id: id.to_string(),
+                first: first.to_string(),
+                key: key.to_string(),
+                at: at.clone(),
+                first_line: first_at.line,
+                pattern: pattern.to_string(),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// [`merge`] with the ids joined by `rule` ([`crate::ids`]), and the note of how they were
+/// joined where it was not as they are.
+pub fn merge_by(
+    tracker: &[TrackerPoint],
+    encoders: &[EncoderRow],
+    tracker_file: &str,
+    encoder_file: &str,
+    rule: &IdRule,
+) -> Result<(Vec<Measurement>, Option<String>), SessionError> {
+    index(tracker.iter().map(|p| (p.id.as_str(), &p.origin)))?;
+    index(encoders.iter().map(|r| (r.id.as_str(), &r.origin)))?;
+    distinct_keys(tracker.iter().map(|p| (p.id.as_str(), &p.origin)), rule)?;
+    distinct_keys(encoders.iter().map(|r| (r.id.as_str(), &r.origin)), rule)?;
+    let file_of =
+        |rows: Option<&Origin>, given: &str| rows.map_or_else(|| given.to_string(), |o| o.file.clone());
+    let tracker_file = file_of(tracker.first().map(|p| &p.origin), tracker_file);
+    let encoder_file = file_of(encoders.first().map(|r| &r.origin), encoder_file);
+    let tids: Vec<&str> = tracker.iter().map(|p| p.id.as_str()).collect();
+    let eids: Vec<&str> = encoders.iter().map(|r| r.id.as_str()).collect();
+    let joined = join(&tids, &eids, rule, [&tracker_file, &encoder_file]);
+    let hint = match joined {
+        Ok(j) => {
+            let ms = encoders
+                .iter()
+                .zip(&j.tracker_of)
+                .map(|(r, &i)| {
+                    let p = &tracker[i];
+                    let mut m = Measurement::new(p.tcp, r.q, r.config);
+                    m.id = Some(r.id.clone());
+                    m.weight = p.weight;
+                    m.origin = Some(p.origin.clone());
+                    m
+                })
+                .collect();
+            return Ok((ms, j.note));
+        }
+        Err(h) => h,
+    };
+    // The ids as they are (through the pattern) that have no partner, listed with their rows.
+    let key = |id: &str| rule.key(id).unwrap_or(id).to_string();
+    let tkeys: std::collections::HashSet<String> = tids.iter().map(|i| key(i)).collect();
+    let ekeys: std::collections::HashSet<String> = eids.iter().map(|i| key(i)).collect();
     let tracker_only: Vec<IdAt> = tracker
         .iter()
-        .filter(|p| !logged.contains_key(p.id.as_str()))
+        .filter(|p| !ekeys.contains(&key(&p.id)))
         .map(|p| IdAt {
             id: p.id.clone(),
             origin: p.origin.clone(),
@@ -246,42 +562,57 @@ pub fn merge(
         .collect();
     let encoder_only: Vec<IdAt> = encoders
         .iter()
-        .filter(|r| !by_id.contains_key(r.id.as_str()))
+        .filter(|r| !tkeys.contains(&key(&r.id)))
         .map(|r| IdAt {
             id: r.id.clone(),
             origin: r.origin.clone(),
         })
         .collect();
-    if !tracker_only.is_empty() || !encoder_only.is_empty() {
-        let file_of = |rows: Option<&Origin>, given: &str| {
-            rows.map_or_else(|| given.to_string(), |o| o.file.clone())
-        };
-        return Err(SessionError::Unmatched {
-            tracker_file: file_of(tracker.first().map(|p| &p.origin), tracker_file),
-            encoder_file: file_of(encoders.first().map(|r| &r.origin), encoder_file),
-            tracker_only,
-            encoder_only,
-        });
-    }
-    Ok(encoders
-        .iter()
-        .map(|r| {
-            let p = position[r.id.as_str()];
-            let mut m = Measurement::new(p.tcp, r.q, r.config);
-            m.id = Some(r.id.clone());
-            m.origin = Some(p.origin.clone());
-            m
-        })
-        .collect())
+    // Side by side where nothing is shared or a pattern joins them all: a different way of
+    // writing ids, not points missing from one file.
+    let shared = tracker.len() - tracker_only.len();
+    let offers = hint.contains("--id-pattern '");
+    Err(SessionError::Unmatched {
+        hint: if shared == 0 || offers {
+            hint
+        } else {
+            String::new()
+        },
+        tracker_file,
+        encoder_file,
+        tracker_only,
+        encoder_only,
+    })
 }
 
-/// One file of a session: where it is and its declared unit.
+/// One file of a session: where it is, its unit flag and how it is read.
 #[derive(Clone, Copy, Debug)]
 pub struct SessionFile<'a> {
     /// The file (`-`: standard input).
     pub path: &'a Path,
-    /// Its unit and how it is declared.
-    pub declared: Declared,
+    /// Its unit flag (the unit given, if any, and the flag's name).
+    pub unit: UnitFlag,
+    /// How its header is read.
+    pub dialect: &'a Dialect,
+}
+
+/// How `tau measurements merge` reads the tracker export and joins the ids.
+#[derive(Clone, Debug, Default)]
+pub struct MergeOptions {
+    /// The tracker export's form; `None`: as the file's form says.
+    pub tracker_format: Option<TrackerFormat>,
+    /// How ids are joined.
+    pub ids: IdRule,
+}
+
+/// The measurements of a session, with the notes for the user (units from the files, columns
+/// passed over, how ids were joined).
+#[derive(Clone, Debug)]
+pub struct Merged {
+    /// The measurements, metres, in the controller log's order.
+    pub measurements: Vec<Measurement>,
+    /// One-line notes.
+    pub notes: Vec<String>,
 }
 
 fn no_rows(file: &str) -> SessionError {
@@ -294,30 +625,61 @@ fn no_rows(file: &str) -> SessionError {
 }
 
 /// Reads a tracker export and a controller log in their declared units, refuses values the
-/// unit cannot explain on `machine` ([`check_tcp_units`], [`check_reading_units`]) and an
-/// empty file, and joins them ([`merge`]): what `tau measurements merge` does before writing.
+/// unit cannot explain on `machine` (the tracker's by the spread of its points,
+/// [`check_tcp_spread`]; the encoders' by [`check_reading_units`]) and an empty file, and
+/// joins them ([`merge_by`]): what `tau measurements merge` does before writing.
 pub fn merge_files(
     machine: &Machine,
     tracker: SessionFile,
     encoders: SessionFile,
-) -> Result<Vec<Measurement>, SessionError> {
+    options: &MergeOptions,
+) -> Result<Merged, SessionError> {
     let (tracker_name, encoder_name) = (input_name(tracker.path), input_name(encoders.path));
-    let points = read_tracker_export(tracker.path, tracker.declared.unit)?;
-    if points.is_empty() {
+    let bytes = read_input(tracker.path)?;
+    let points = parse_tracker_export_as(
+        &tracker_name,
+        &bytes,
+        tracker.unit,
+        tracker.dialect,
+        options.tracker_format,
+    )?;
+    if points.rows.is_empty() {
         return Err(no_rows(&tracker_name));
     }
-    let rows = read_controller_log(encoders.path, encoders.declared.unit)?;
-    if rows.is_empty() {
+    let bytes = read_input(encoders.path)?;
+    let rows = parse_controller_log_as(&encoder_name, &bytes, encoders.unit, encoders.dialect)?;
+    if rows.rows.is_empty() {
         return Err(no_rows(&encoder_name));
     }
     let located: Vec<_> = points
+        .rows
         .iter()
         .map(|p| (p.tcp, Some(p.origin.clone())))
         .collect();
-    check_tcp_units(machine, &located, &tracker.declared)?;
-    let located: Vec<_> = rows.iter().map(|r| (r.q, Some(r.origin.clone()))).collect();
-    check_reading_units(machine, &located, &encoders.declared)?;
-    merge(&points, &rows, &tracker_name, &encoder_name)
+    check_tcp_spread(machine, &located, &points.declared)?;
+    let located: Vec<_> = rows
+        .rows
+        .iter()
+        .map(|r| (r.q, Some(r.origin.clone())))
+        .collect();
+    check_reading_units(machine, &located, &rows.declared)?;
+    let (measurements, note) = merge_by(
+        &points.rows,
+        &rows.rows,
+        &tracker_name,
+        &encoder_name,
+        &options.ids,
+    )?;
+    let notes = points
+        .notes
+        .into_iter()
+        .chain(rows.notes)
+        .chain(note)
+        .collect();
+    Ok(Merged {
+        measurements,
+        notes,
+    })
 }
 
 /// The id of measurement `index` (0-based) in a session file: its own, else `P1`, `P2`, ...

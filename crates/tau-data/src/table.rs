@@ -131,7 +131,15 @@ pub struct Table {
     header: Vec<String>,
     index: HashMap<String, usize>,
     rows: Vec<Row>,
+    /// How messages name a column where the header calls it otherwise (`Point Name` for
+    /// `id`).
+    labels: HashMap<String, String>,
 }
+
+/// How the header of a file is turned into the columns' positions: tau's own names exactly
+/// ([`Table::parse_with`]) or other software's names ([`crate::Dialect`]).
+pub(crate) type Resolve<'a> = dyn FnOnce(&[String], u64, &dyn Fn(String) -> DataError) -> Result<HashMap<String, usize>, DataError>
+    + 'a;
 
 /// One data line of a [`Table`].
 #[derive(Clone, Debug)]
@@ -150,13 +158,16 @@ pub enum UnknownColumns {
     Ignore,
 }
 
-/// A column's name and whether it must be present.
+/// A column's name, whether it must be present, and the other names other software gives it.
 #[derive(Clone, Copy, Debug)]
 pub struct Column {
     /// The header name.
     pub name: &'static str,
     /// Whether the header must have it.
     pub required: bool,
+    /// Other header names read as this column by the readers of other software's files
+    /// ([`crate::Dialect`]), in their normal form (lower case, without spaces, `_`, `-`, `.`).
+    pub aliases: &'static [&'static str],
 }
 
 impl Column {
@@ -165,6 +176,7 @@ impl Column {
         Column {
             name,
             required: true,
+            aliases: &[],
         }
     }
     /// A column the header may have.
@@ -172,7 +184,12 @@ impl Column {
         Column {
             name,
             required: false,
+            aliases: &[],
         }
+    }
+    /// The column, also read under `aliases` (normal forms) from other software's files.
+    pub const fn or(self, aliases: &'static [&'static str]) -> Column {
+        Column { aliases, ..self }
     }
 }
 
@@ -263,7 +280,7 @@ fn foreign_separator(field: &str) -> Option<Separator> {
 }
 
 /// The message for a header field that holds a `;` or a tab: the file is not comma-separated.
-fn separator_message(field: &str) -> Option<String> {
+pub(crate) fn separator_message(field: &str) -> Option<String> {
     let sep = foreign_separator(field)?;
     Some(format!(
         "the header is separated by {}, but tau reads comma-separated values with a decimal \
@@ -273,7 +290,45 @@ fn separator_message(field: &str) -> Option<String> {
     ))
 }
 
-struct Names<'a>(&'a [Column]);
+/// The positions of `columns` in a header of tau's own names, refusing a missing or repeated
+/// column and, unless `unknown` says to ignore them, a column not in `columns`.
+fn exact_index(
+    names: &[String],
+    columns: &[Column],
+    unknown: UnknownColumns,
+    header_error: &dyn Fn(String) -> DataError,
+) -> Result<HashMap<String, usize>, DataError> {
+    let mut index = HashMap::new();
+    for (i, name) in names.iter().enumerate() {
+        if !columns.iter().any(|c| c.name == name) {
+            if let Some(message) = separator_message(name) {
+                return Err(header_error(message));
+            }
+            if unknown == UnknownColumns::Ignore {
+                continue;
+            }
+            return Err(header_error(format!(
+                "unknown column `{name}` (the columns are {})",
+                Names(columns)
+            )));
+        }
+        if index.insert(name.clone(), i).is_some() {
+            return Err(header_error(format!("column `{name}` appears twice")));
+        }
+    }
+    for c in columns.iter().filter(|c| c.required) {
+        if !index.contains_key(c.name) {
+            return Err(header_error(format!(
+                "missing column `{}` (the columns are {})",
+                c.name,
+                Names(columns)
+            )));
+        }
+    }
+    Ok(index)
+}
+
+pub(crate) struct Names<'a>(pub(crate) &'a [Column]);
 
 impl fmt::Display for Names<'_> {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
@@ -312,10 +367,26 @@ impl Table {
         columns: &[Column],
         unknown: UnknownColumns,
     ) -> Result<Table, DataError> {
+        let resolve = |names: &[String], _: u64, header_error: &dyn Fn(String) -> DataError| {
+            exact_index(names, columns, unknown, header_error)
+        };
+        Table::parse_resolved(file, bytes, b',', columns, Box::new(resolve))
+    }
+
+    /// Parses the bytes of a file named `file`, fields separated by `delimiter`, the header's
+    /// columns placed by `resolve`.
+    pub(crate) fn parse_resolved(
+        file: &str,
+        bytes: &[u8],
+        delimiter: u8,
+        columns: &[Column],
+        resolve: Box<Resolve<'_>>,
+    ) -> Result<Table, DataError> {
         let bytes = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(bytes);
         let mut reader = csv::ReaderBuilder::new()
             .has_headers(false)
             .flexible(true)
+            .delimiter(delimiter)
             .trim(csv::Trim::All)
             .from_reader(bytes);
         let mut records = reader.records();
@@ -352,33 +423,7 @@ impl Table {
             line: header_line,
             message,
         };
-        let mut index = HashMap::new();
-        for (i, name) in names.iter().enumerate() {
-            if !columns.iter().any(|c| c.name == name) {
-                if let Some(message) = separator_message(name) {
-                    return Err(header_error(message));
-                }
-                if unknown == UnknownColumns::Ignore {
-                    continue;
-                }
-                return Err(header_error(format!(
-                    "unknown column `{name}` (the columns are {})",
-                    Names(columns)
-                )));
-            }
-            if index.insert(name.clone(), i).is_some() {
-                return Err(header_error(format!("column `{name}` appears twice")));
-            }
-        }
-        for c in columns.iter().filter(|c| c.required) {
-            if !index.contains_key(c.name) {
-                return Err(header_error(format!(
-                    "missing column `{}` (the columns are {})",
-                    c.name,
-                    Names(columns)
-                )));
-            }
-        }
+        let index = resolve(&names, header_line, &header_error)?;
         let mut rows = Vec::new();
         for r in records {
             let r = r.map_err(|e| line_error(&mut lines, e))?;
@@ -420,6 +465,7 @@ impl Table {
             header: names,
             index,
             rows,
+            labels: HashMap::new(),
         })
     }
 
@@ -465,11 +511,26 @@ impl Table {
         self.index.get(column).map(|&i| row.fields[i].as_str())
     }
 
+    /// Names the columns in messages as the header writes them, where it differs from tau's
+    /// name: `Point Name (id)`.
+    pub(crate) fn set_labels(&mut self) {
+        self.labels = self
+            .index
+            .iter()
+            .filter(|(name, i)| self.header[**i] != **name)
+            .map(|(name, i)| (name.clone(), format!("{} ({name})", self.header[*i])))
+            .collect();
+    }
+
     fn field_error(&self, row: &Row, column: &str, value: &str, reason: &str) -> DataError {
         DataError::Field {
             file: self.file.clone(),
             line: row.line,
-            column: column.to_string(),
+            column: self
+                .labels
+                .get(column)
+                .cloned()
+                .unwrap_or_else(|| column.to_string()),
             value: value.to_string(),
             reason: reason.to_string(),
         }

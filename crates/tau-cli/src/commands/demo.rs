@@ -23,7 +23,8 @@ use tau_compensate::{
 };
 use tau_data::sha256_hex;
 use tau_data::{
-    Declared, Frame, FrameFile, LengthUnit, Measurement, SessionFile, merge_files,
+    Dialect, Frame, FrameFile, LengthUnit, Measurement, MergeOptions, SessionFile, UnitFlag,
+    merge_files,
     read_measurements, write_atomic, write_controller_log, write_measurements, write_poses,
     write_tracker_export,
 };
@@ -81,17 +82,26 @@ fn session(
     write_text(dir, &tracker, &write_tracker_export(ms, SESSION_UNIT))?;
     write_text(dir, &log, &write_controller_log(ms, SESSION_UNIT))?;
     let (tracker, log) = (dir.join(tracker), dir.join(log));
+    // tau's own files: read strictly, as tau writes them.
+    let strict = Dialect {
+        strict: true,
+        ..Dialect::default()
+    };
     let joined = merge_files(
         machine,
         SessionFile {
             path: &tracker,
-            declared: Declared::new(SESSION_UNIT, "--tracker-units"),
+            unit: UnitFlag::new(Some(SESSION_UNIT), "--tracker-units"),
+            dialect: &strict,
         },
         SessionFile {
             path: &log,
-            declared: Declared::new(SESSION_UNIT, "--encoder-units"),
+            unit: UnitFlag::new(Some(SESSION_UNIT), "--encoder-units"),
+            dialect: &strict,
         },
-    )?;
+        &MergeOptions::default(),
+    )?
+    .measurements;
     write_text(dir, merged, &write_measurements(&joined))?;
     Ok(read_measurements(&dir.join(merged))?)
 }

@@ -1,7 +1,7 @@
 //! `tau measurements merge`.
 
 use crate::output::emit;
-use crate::values::MergeJob;
+use crate::values::{MergeJob, print_notes};
 use std::process::ExitCode;
 use tau_data::{SessionFile, input_name, merge_files, write_measurements};
 
@@ -10,13 +10,17 @@ use tau_data::{SessionFile, input_name, merge_files, write_measurements};
 pub fn merge(job: &MergeJob) -> anyhow::Result<ExitCode> {
     let tracker = SessionFile {
         path: &job.tracker.0,
-        declared: job.tracker.1,
+        unit: job.tracker.1,
+        dialect: &job.tracker_dialect,
     };
     let encoders = SessionFile {
         path: &job.encoders.0,
-        declared: job.encoders.1,
+        unit: job.encoders.1,
+        dialect: &job.encoder_dialect,
     };
-    let ms = merge_files(&job.machine, tracker, encoders)?;
+    let merged = merge_files(&job.machine, tracker, encoders, &job.options)?;
+    print_notes(&merged.notes);
+    let ms = merged.measurements;
     emit(job.output.as_deref(), &write_measurements(&ms))?;
     if job.output.is_some() {
         eprintln!(

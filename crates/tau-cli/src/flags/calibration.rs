@@ -7,7 +7,7 @@ use super::parse::{
 };
 use clap::Args;
 use std::path::PathBuf;
-use tau_data::LengthUnit;
+use tau_data::{ColumnMap, LengthUnit};
 use tau_error::{ErrorModelKind, OutlierAction, ResidualKind, SolverKind, TrackerMpe};
 use tau_kin::AngleReading;
 use tau_pipeline::FrameMode;
@@ -174,9 +174,18 @@ pub struct CalibrateArgs {
     #[arg(long, value_name = "FILE")]
     pub measurements: PathBuf,
     /// Unit of length of the --measurements and --validation files (positions and encoder
-    /// readings) (outputs are metres).
-    #[arg(long, value_parser = super::parse::unit(), default_value = "m")]
-    pub units: LengthUnit,
+    /// readings) (outputs are metres); default: the unit a file states (a `// units: mm`
+    /// comment, `X [mm]` columns), else m. A file that states another unit is refused.
+    #[arg(long, value_parser = super::parse::unit())]
+    pub units: Option<LengthUnit>,
+    /// Column map of the --measurements and --validation files, `COLUMN=HEADER,...`
+    /// (e.g. `id="Point Name",x=X,q1=Axis1`): the header column each of tau's columns is read
+    /// from, before names and aliases.
+    #[arg(long, value_name = "MAP", value_parser = super::parse::column_map)]
+    pub columns: Option<ColumnMap>,
+    /// Refuse columns tau does not read, instead of passing them over with a note.
+    #[arg(long)]
+    pub strict: bool,
     /// Nominal geometry (JSON; `-`: standard input); default: the built-in nominal 6-link
     /// geometry.
     #[arg(long, value_name = "FILE")]
@@ -326,9 +335,18 @@ pub struct ValidateArgs {
     /// frame's 6 parameters to them with the geometry fixed and report it.
     #[arg(long)]
     pub register: bool,
-    /// Unit of length of the --measurements file (positions and encoder readings) (outputs are metres).
-    #[arg(long, value_parser = super::parse::unit(), default_value = "m")]
-    pub units: LengthUnit,
+    /// Unit of length of the --measurements file (positions and encoder readings) (outputs
+    /// are metres); default: the unit the file states (a `// units: mm` comment, `X [mm]`
+    /// columns), else m. A file that states another unit is refused.
+    #[arg(long, value_parser = super::parse::unit())]
+    pub units: Option<LengthUnit>,
+    /// Column map of the --measurements file, `COLUMN=HEADER,...` (e.g.
+    /// `id="Point Name",x=X`): the header column each of tau's columns is read from.
+    #[arg(long, value_name = "MAP", value_parser = super::parse::column_map)]
+    pub columns: Option<ColumnMap>,
+    /// Refuse columns tau does not read, instead of passing them over with a note.
+    #[arg(long)]
+    pub strict: bool,
     /// Output format.
     #[arg(long, value_enum, default_value_t = SummaryFormat::Text)]
     pub format: SummaryFormat,

@@ -8,6 +8,11 @@ use tau_error::{ErrorModelKind, OutlierAction, ResidualKind, SolverKind};
 use tau_kin::{AngleReading, Config, Family};
 use tau_pipeline::FrameMode;
 
+/// A column map, `COLUMN=HEADER,...`.
+pub(super) fn column_map(s: &str) -> Result<tau_data::ColumnMap, String> {
+    s.parse()
+}
+
 /// A finite number.
 pub(super) fn finite(s: &str) -> Result<f64, String> {
     match s.parse::<f64>() {
@@ -197,6 +202,11 @@ where
 /// `--units`, `--tracker-units`, `--encoder-units`: a [`LengthUnit`] (`m`, `mm`).
 pub(super) fn unit() -> impl TypedValueParser<Value = LengthUnit> {
     library(LengthUnit::ALL.map(LengthUnit::symbol))
+}
+
+/// `--tracker-format`: a [`tau_data::TrackerFormat`] (`csv`, `sa-ascii`).
+pub(super) fn tracker_format() -> impl TypedValueParser<Value = tau_data::TrackerFormat> {
+    library(tau_data::TrackerFormat::ALL.map(tau_data::TrackerFormat::as_str))
 }
 
 /// `--frame`: a [`FrameMode`] (`auto`, `estimate`, `machine`).
