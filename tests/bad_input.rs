@@ -348,7 +348,7 @@ fn broken_measurement_files_for_calibrate_and_validate() {
         (
             "wrong column name",
             "x,y,z,q1,q2,q4,c1,c2,c3\n".to_string() + GOOD_ROW + "\n",
-            vec!["m.csv:1:", "unknown column `q4`"],
+            vec!["m.csv:1:", "missing column `q3`", "not read are `q4`"],
         ),
         (
             "non-numeric",

@@ -7,6 +7,7 @@ mod cli;
 mod compensate;
 mod demo;
 mod determinism;
+mod dialects;
 mod flags;
 mod frame;
 mod hostile;

@@ -50,7 +50,11 @@ fn a_session_in_millimetres_merges_into_the_measurements_it_came_from() {
     let (t, e, truth) = session(d.path());
     let r = merge_mm(d.path(), &t, &e, "M.csv");
     assert_eq!(r.code, 0, "{r:?}");
-    assert_eq!(r.stderr, "5 measurements: T.csv joined with E.csv by id\n");
+    assert_eq!(
+        r.stderr,
+        "note: T.csv: columns `time`, `temp_c` not read (tau reads id,x,y,z; --strict refuses \
+         such columns)\n5 measurements: T.csv joined with E.csv by id\n"
+    );
     let merged = std::fs::read_to_string(d.path().join("M.csv")).unwrap();
     let mut lines = merged.lines();
     assert_eq!(lines.next(), Some("x,y,z,q1,q2,q3,c1,c2,c3,id"));
@@ -175,12 +179,15 @@ fn wrong_units_are_named_with_the_fix_and_nothing_is_written() {
             ],
         )
     };
-    // A tracker export in mm read as metres: the first row, its farthest column, the fix.
+    // A tracker export in mm read as metres: its points spread a thousand times too wide;
+    // the point farthest from their centre (P2, line 4), its farthest column, the fix.
     let r = merge("m", "mm");
     assert_eq!(r.code, 2, "{r:?}");
     assert!(
-        r.stderr.starts_with("error: T.csv:2: column `x`: \"1400")
-            && r.stderr.contains("is part of TCP position (1400")
+        r.stderr.starts_with("error: T.csv:4: column `x`: \"1600")
+            && r.stderr.contains("is part of TCP position (1600")
+            && r.stderr
+                .contains("m from the centre of the file's 5 points")
             && r.stderr.ends_with(
                 "it looks like millimetres, but is read as metres: pass --tracker-units mm\n"
             ),
@@ -211,7 +218,7 @@ fn wrong_units_are_named_with_the_fix_and_nothing_is_written() {
     assert!(r.stderr.starts_with("error: truth.csv:"), "{}", r.stderr);
     assert!(
         r.stderr
-            .contains("is the largest value of a file declared in millimetres")
+            .contains("the file is declared in millimetres, but read as metres its points spread")
             && r.stderr
                 .ends_with("the file looks like metres; pass --units m\n"),
         "{}",

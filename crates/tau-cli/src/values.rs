@@ -303,8 +303,7 @@ impl CalibrateJob {
         )?;
         let frame = settings.frame_mode_for(&model, nests.is_some())?;
         let reading = MeasurementReading::new(a.units, a.columns.as_ref(), a.strict);
-        let mut measurements =
-            measurements(&a.measurements, model.nominal_kinematics(), &reading)?;
+        let mut measurements = measurements(&a.measurements, model.nominal_kinematics(), &reading)?;
         let mut validation = match &a.validation {
             Some(p) => Some(self::measurements(p, model.nominal_kinematics(), &reading)?),
             None => None,

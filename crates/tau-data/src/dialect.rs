@@ -222,8 +222,8 @@ pub(crate) fn strip_comments(bytes: &[u8]) -> (Cow<'_, [u8]>, Vec<Comment>) {
         let text = &bytes[start..end];
         let body = text.strip_suffix(b"\r").unwrap_or(text);
         let first = body.iter().position(|b| !matches!(b, b' ' | b'\t'));
-        let is_comment = !quoted
-            && first.is_some_and(|f| body[f] == b'#' || body[f..].starts_with(b"//"));
+        let is_comment =
+            !quoted && first.is_some_and(|f| body[f] == b'#' || body[f..].starts_with(b"//"));
         if is_comment {
             let raw = String::from_utf8_lossy(body).trim().to_string();
             let text = comment_text(&raw).unwrap_or("").trim().to_string();
@@ -258,8 +258,8 @@ pub(crate) fn unit_word(word: &str) -> Option<Result<LengthUnit, String>> {
             Some(Ok(LengthUnit::Millimetre))
         }
         "m" | "meter" | "meters" | "metre" | "metres" => Some(Ok(LengthUnit::Metre)),
-        "in" | "inch" | "inches" | "ft" | "feet" | "foot" | "cm" | "centimeter"
-        | "centimeters" | "centimetre" | "centimetres" | "um" | "micron" | "microns" => {
+        "in" | "inch" | "inches" | "ft" | "feet" | "foot" | "cm" | "centimeter" | "centimeters"
+        | "centimetre" | "centimetres" | "um" | "micron" | "microns" => {
             Some(Err(word.trim().to_string()))
         }
         _ => None,
@@ -276,7 +276,10 @@ pub(crate) fn comment_value<'a>(c: &'a Comment, key: &str) -> Option<&'a str> {
 
 /// The unit the comments state (`units: mm`); an unknown unit of length, or two comments
 /// that disagree, are refused with the line.
-pub(crate) fn comment_unit(file: &str, comments: &[Comment]) -> Result<Option<FileUnit>, DataError> {
+pub(crate) fn comment_unit(
+    file: &str,
+    comments: &[Comment],
+) -> Result<Option<FileUnit>, DataError> {
     let mut found: Option<FileUnit> = None;
     for c in comments {
         let Some(value) = comment_value(c, "unit") else {
@@ -361,7 +364,9 @@ fn distance(a: &str, b: &str) -> usize {
     for i in 1..=a.len() {
         for j in 1..=b.len() {
             let cost = usize::from(a[i - 1] != b[j - 1]);
-            let mut v = (d[i - 1][j] + 1).min(d[i][j - 1] + 1).min(d[i - 1][j - 1] + cost);
+            let mut v = (d[i - 1][j] + 1)
+                .min(d[i][j - 1] + 1)
+                .min(d[i - 1][j - 1] + cost);
             if i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1] {
                 v = v.min(d[i - 2][j - 2] + 1);
             }
@@ -479,6 +484,12 @@ pub(crate) fn resolve(
             .filter(free)
             .filter(|&i| bases[i] == c.name)
             .collect();
+        if own.len() > 1 && own.iter().all(|&i| names[i] == names[own[0]]) {
+            return Err(header_error(format!(
+                "column `{}` appears twice",
+                names[own[0]]
+            )));
+        }
         let found = if own.is_empty() {
             (0..names.len())
                 .filter(free)
@@ -494,9 +505,10 @@ pub(crate) fn resolve(
                 index.insert(c.name.to_string(), i);
             }
             _ => {
-                let listed: Vec<String> = found.iter().map(|&i| format!("`{}`", names[i])).collect();
+                let listed: Vec<String> =
+                    found.iter().map(|&i| format!("`{}`", names[i])).collect();
                 return Err(header_error(format!(
-                    "columns {} all read as `{}`: say which one with {} {}=\"{}\"",
+                    "columns {} would all be read as `{}`: say which one with {} {}=\"{}\"",
                     listed.join(" and "),
                     c.name,
                     dialect.flag,
@@ -537,7 +549,8 @@ pub(crate) fn resolve(
                 Names(columns)
             );
             if !unused.is_empty() {
-                let listed: Vec<String> = unused.iter().map(|&i| format!("`{}`", names[i])).collect();
+                let listed: Vec<String> =
+                    unused.iter().map(|&i| format!("`{}`", names[i])).collect();
                 message += &format!(
                     "; the header's columns not read are {}: map one with {} {}=NAME",
                     listed.join(", "),
@@ -631,8 +644,11 @@ mod tests {
     #[test]
     fn column_maps_parse_with_quoted_names() {
         let m: ColumnMap = "id=\"Point Name\",x=X, y = Y ,Z=\"a, b\"".parse().unwrap();
-        let pairs: Vec<(&str, &str)> =
-            m.pairs().iter().map(|(k, v)| (k.as_str(), v.as_str())).collect();
+        let pairs: Vec<(&str, &str)> = m
+            .pairs()
+            .iter()
+            .map(|(k, v)| (k.as_str(), v.as_str()))
+            .collect();
         assert_eq!(
             pairs,
             [("id", "Point Name"), ("x", "X"), ("y", "Y"), ("z", "a, b")]
@@ -664,7 +680,10 @@ mod tests {
         let u = comment_unit("f", &c).unwrap().unwrap();
         assert_eq!((u.unit, u.line), (LengthUnit::Millimetre, 2));
         let (_, c) = strip_comments(b"# unit = m\n");
-        assert_eq!(comment_unit("f", &c).unwrap().unwrap().unit, LengthUnit::Metre);
+        assert_eq!(
+            comment_unit("f", &c).unwrap().unwrap().unit,
+            LengthUnit::Metre
+        );
         let (_, c) = strip_comments(b"// units: inches\n");
         let e = comment_unit("f", &c).unwrap_err().to_string();
         assert_eq!(
@@ -673,7 +692,12 @@ mod tests {
              export the file in millimetres or metres"
         );
         let (_, c) = strip_comments(b"// units: mm\n// units: m\n");
-        assert!(comment_unit("f", &c).unwrap_err().to_string().starts_with("f:2: "));
+        assert!(
+            comment_unit("f", &c)
+                .unwrap_err()
+                .to_string()
+                .starts_with("f:2: ")
+        );
         assert_eq!(unit_suffix("X [mm]").0, "X");
         assert_eq!(unit_suffix("x (m)").1, Some(Ok(LengthUnit::Metre)));
         assert_eq!(unit_suffix("Point (A)"), ("Point (A)", None));
@@ -693,7 +717,10 @@ mod tests {
             note.unwrap(),
             "T.csv: read in millimetres, as its line 3 says (`// units: mm`)"
         );
-        assert_eq!(none.resolve("T.csv", None).unwrap().0.unit, LengthUnit::Metre);
+        assert_eq!(
+            none.resolve("T.csv", None).unwrap().0.unit,
+            LengthUnit::Metre
+        );
         let m = UnitFlag::new(Some(LengthUnit::Metre), "--tracker-units");
         assert_eq!(
             m.resolve("T.csv", Some(&mm)).unwrap_err().to_string(),

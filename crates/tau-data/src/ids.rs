@@ -161,9 +161,20 @@ pub(crate) fn join(
 
 /// [`join`] without the hint: `None` where the keys do not join one to one (or the pattern
 /// does not match an id).
-fn try_join(tracker: &[&str], encoders: &[&str], rule: &IdRule, files: [&str; 2]) -> Option<Joined> {
-    let tr: Vec<&str> = tracker.iter().map(|id| rule.key(id)).collect::<Option<_>>()?;
-    let er: Vec<&str> = encoders.iter().map(|id| rule.key(id)).collect::<Option<_>>()?;
+fn try_join(
+    tracker: &[&str],
+    encoders: &[&str],
+    rule: &IdRule,
+    files: [&str; 2],
+) -> Option<Joined> {
+    let tr: Vec<&str> = tracker
+        .iter()
+        .map(|id| rule.key(id))
+        .collect::<Option<_>>()?;
+    let er: Vec<&str> = encoders
+        .iter()
+        .map(|id| rule.key(id))
+        .collect::<Option<_>>()?;
     if let Some((tracker_of, form)) = join_keys(&tr, &er) {
         let example = |i: usize| {
             let t = tracker[tracker_of[i]];
@@ -213,8 +224,7 @@ fn hint(tracker: &[&str], encoders: &[&str], rule: &IdRule, files: [&str; 2]) ->
     }
     let joins = CANDIDATES.iter().find(|p| {
         rule.source() != Some(**p)
-            && IdRule::pattern(p)
-                .is_ok_and(|r| try_join(tracker, encoders, &r, files).is_some())
+            && IdRule::pattern(p).is_ok_and(|r| try_join(tracker, encoders, &r, files).is_some())
     });
     match joins {
         Some(p) => {
@@ -247,7 +257,9 @@ mod tests {
     fn prefixes_and_padding_join_when_one_to_one() {
         let t = ids("CAL::P", 3, 120);
         let e: Vec<String> = ids("P", 0, 120).into_iter().rev().collect();
-        let j = join(&refs(&t), &refs(&e), &IdRule::exact(), ["T", "E"]).ok().unwrap();
+        let j = join(&refs(&t), &refs(&e), &IdRule::exact(), ["T", "E"])
+            .ok()
+            .unwrap();
         // Each encoder row k (reversed) joins the tracker point of the same number.
         for (k, &i) in j.tracker_of.iter().enumerate() {
             assert_eq!(i, 119 - k);
@@ -258,7 +270,9 @@ mod tests {
              padding (`CAL::P120` = `P120`)"
         );
         // Exact ids join with no note.
-        let j = join(&refs(&t), &refs(&t), &IdRule::exact(), ["T", "E"]).ok().unwrap();
+        let j = join(&refs(&t), &refs(&t), &IdRule::exact(), ["T", "E"])
+            .ok()
+            .unwrap();
         assert!(j.note.is_none());
         assert_eq!(j.tracker_of, (0..120).collect::<Vec<_>>());
     }
@@ -276,7 +290,9 @@ mod tests {
     fn a_pattern_joins_and_a_message_offers_one() {
         let t = ["Pt_002_a", "Pt_003_a", "Pt_010_a"];
         let e = ["10", "2", "3"];
-        let h = join(&t, &e, &IdRule::exact(), ["T.csv", "E.csv"]).err().unwrap();
+        let h = join(&t, &e, &IdRule::exact(), ["T.csv", "E.csv"])
+            .err()
+            .unwrap();
         assert_eq!(
             h,
             "\nthe first ids of each file:\n  T.csv     E.csv\n  Pt_002_a  10\n  Pt_003_a  2\n  \
@@ -285,14 +301,21 @@ mod tests {
         let rule = IdRule::pattern(r"(\d+)").unwrap();
         let j = join(&t, &e, &rule, ["T.csv", "E.csv"]).ok().unwrap();
         assert_eq!(j.tracker_of, [2, 0, 1]);
-        assert!(j.note.unwrap().contains("by --id-pattern '(\\d+)', dropping zero padding"));
+        assert!(
+            j.note
+                .unwrap()
+                .contains("by --id-pattern '(\\d+)', dropping zero padding")
+        );
         assert!(try_join(&t, &["10", "x", "3"], &rule, ["T", "E"]).is_none());
     }
 
     #[test]
     fn a_bad_pattern_is_refused_with_the_reason() {
         let e = IdRule::pattern("(P").unwrap_err();
-        assert!(e.starts_with("--id-pattern \"(P\" is not a regular expression: "), "{e}");
+        assert!(
+            e.starts_with("--id-pattern \"(P\" is not a regular expression: "),
+            "{e}"
+        );
         assert_eq!(IdRule::pattern("P(\\d)").unwrap().key("xP7y"), Some("7"));
         assert_eq!(IdRule::pattern("P\\d").unwrap().key("xP7y"), Some("P7"));
     }

@@ -239,7 +239,10 @@ mod tests {
         assert_eq!(e.points[0].extra, 2);
         assert_eq!(e.points[1].xyz, [1500.5, -99.996, 1200.011]);
         assert_eq!((e.points[1].sigma, e.points[1].extra), (Some(0.015), 0));
-        assert_eq!((e.points[2].xyz, e.points[2].sigma), ([1500.0, 0.0, -1.0], None));
+        assert_eq!(
+            (e.points[2].xyz, e.points[2].sigma),
+            ([1500.0, 0.0, -1.0], None)
+        );
         let lines: Vec<u64> = e.points.iter().map(|p| p.line).collect();
         assert_eq!(lines, [5, 6, 7]);
     }
@@ -255,12 +258,30 @@ mod tests {
     #[test]
     fn bad_lines_name_line_field_and_value() {
         let cases = [
-            ("P1 1 2 3\nP2 1 two 3\n", "T.txt:2: column `y`: \"two\" is not a finite number"),
-            ("P1 1 2 3\nP2 1 2\n", "T.txt:2: 3 fields, but a point line is `Name x y z [uncertainty] [...]`"),
-            ("A::B:: 1 2 3\n", "T.txt:1: column `name`: \"A::B::\" has no point id: its last `::` part is empty"),
-            ("P1 1 2 3 -0.1\n", "T.txt:1: column `uncertainty`: \"-0.1\" is negative: an uncertainty is a standard deviation"),
-            ("P1,1,2,3\nP 2,x,2,3,4\n", "T.txt:2: column `x`: \"x\" is not a finite number"),
-            ("// units: ft\nP1 1 2 3\n", "T.txt:1: `// units: ft`: unit of length \"ft\" is not one tau reads (m or mm); export the file in millimetres or metres"),
+            (
+                "P1 1 2 3\nP2 1 two 3\n",
+                "T.txt:2: column `y`: \"two\" is not a finite number",
+            ),
+            (
+                "P1 1 2 3\nP2 1 2\n",
+                "T.txt:2: 3 fields, but a point line is `Name x y z [uncertainty] [...]`",
+            ),
+            (
+                "A::B:: 1 2 3\n",
+                "T.txt:1: column `name`: \"A::B::\" has no point id: its last `::` part is empty",
+            ),
+            (
+                "P1 1 2 3 -0.1\n",
+                "T.txt:1: column `uncertainty`: \"-0.1\" is negative: an uncertainty is a standard deviation",
+            ),
+            (
+                "P1,1,2,3\nP 2,x,2,3,4\n",
+                "T.txt:2: column `x`: \"x\" is not a finite number",
+            ),
+            (
+                "// units: ft\nP1 1 2 3\n",
+                "T.txt:1: `// units: ft`: unit of length \"ft\" is not one tau reads (m or mm); export the file in millimetres or metres",
+            ),
         ];
         for (text, msg) in cases {
             let e = parse_point_export("T.txt", text.as_bytes()).unwrap_err();

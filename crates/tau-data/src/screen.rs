@@ -383,7 +383,9 @@ pub fn check_tcp_spread(
 ) -> Result<(), DataError> {
     spread_rows(
         machine,
-        rows.iter().enumerate().map(|(i, (t, o))| (i, *t, o.as_ref())),
+        rows.iter()
+            .enumerate()
+            .map(|(i, (t, o))| (i, *t, o.as_ref())),
         declared,
     )
 }

@@ -16,8 +16,8 @@
 use crate::dialect::{Dialect, UnitFlag, parse_table};
 use crate::ids::{IdRule, join};
 use crate::measurement::{
-    ID_ALIASES, Measurement, Origin, Q1_ALIASES, Q2_ALIASES, Q3_ALIASES, Read, config_of,
-    csv_text, parse_rows, vec3,
+    ID_ALIASES, Measurement, Origin, Q1_ALIASES, Q2_ALIASES, Q3_ALIASES, Read, config_of, csv_text,
+    parse_rows, vec3,
 };
 use crate::sa_ascii::{looks_like_point_list, parse_point_export, uncertainty_weights};
 use crate::screen::{check_reading_units, check_tcp_spread};
@@ -27,7 +27,6 @@ use std::collections::HashMap;
 use std::fmt;
 use std::path::Path;
 use tau_kin::{Config, Machine, Vec3};
-
 
 /// The columns of a tracker export that tau reads (others are ignored).
 pub const TRACKER_COLUMNS: [Column; 4] = [
@@ -476,7 +475,14 @@ pub fn merge(
     tracker_file: &str,
     encoder_file: &str,
 ) -> Result<Vec<Measurement>, SessionError> {
-    Ok(merge_by(tracker, encoders, tracker_file, encoder_file, &IdRule::exact())?.0)
+    Ok(merge_by(
+        tracker,
+        encoders,
+        tracker_file,
+        encoder_file,
+        &IdRule::exact(),
+    )?
+    .0)
 }
 
 /// Refuses two ids of one side that give one key under `rule`'s pattern.
@@ -523,8 +529,9 @@ pub fn merge_by(
     index(encoders.iter().map(|r| (r.id.as_str(), &r.origin)))?;
     distinct_keys(tracker.iter().map(|p| (p.id.as_str(), &p.origin)), rule)?;
     distinct_keys(encoders.iter().map(|r| (r.id.as_str(), &r.origin)), rule)?;
-    let file_of =
-        |rows: Option<&Origin>, given: &str| rows.map_or_else(|| given.to_string(), |o| o.file.clone());
+    let file_of = |rows: Option<&Origin>, given: &str| {
+        rows.map_or_else(|| given.to_string(), |o| o.file.clone())
+    };
     let tracker_file = file_of(tracker.first().map(|p| &p.origin), tracker_file);
     let encoder_file = file_of(encoders.first().map(|r| &r.origin), encoder_file);
     let tids: Vec<&str> = tracker.iter().map(|p| p.id.as_str()).collect();

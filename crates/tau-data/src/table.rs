@@ -138,7 +138,11 @@ pub struct Table {
 
 /// How the header of a file is turned into the columns' positions: tau's own names exactly
 /// ([`Table::parse_with`]) or other software's names ([`crate::Dialect`]).
-pub(crate) type Resolve<'a> = dyn FnOnce(&[String], u64, &dyn Fn(String) -> DataError) -> Result<HashMap<String, usize>, DataError>
+pub(crate) type Resolve<'a> = dyn FnOnce(
+        &[String],
+        u64,
+        &dyn Fn(String) -> DataError,
+    ) -> Result<HashMap<String, usize>, DataError>
     + 'a;
 
 /// One data line of a [`Table`].

@@ -24,9 +24,8 @@ use tau_compensate::{
 use tau_data::sha256_hex;
 use tau_data::{
     Dialect, Frame, FrameFile, LengthUnit, Measurement, MergeOptions, SessionFile, UnitFlag,
-    merge_files,
-    read_measurements, write_atomic, write_controller_log, write_measurements, write_poses,
-    write_tracker_export,
+    merge_files, read_measurements, write_atomic, write_controller_log, write_measurements,
+    write_poses, write_tracker_export,
 };
 use tau_error::Region;
 use tau_error::simulate;
