@@ -399,6 +399,7 @@ pub fn write_measurements(measurements: &[Measurement]) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::dialect::{ColumnMap, Dialect, UnitFlag};
 
     #[test]
     fn measurements_round_trip_exactly_with_ids_and_weights() {
@@ -427,6 +428,255 @@ mod tests {
             m.origin = None;
         }
         assert_eq!(back, vec![a, b]);
+    }
+
+    /// Measurements of seeded values, ids `P1..`, weights 0.5 or 1, mixed configurations.
+    fn seeded(n: usize, seed: u64) -> Vec<Measurement> {
+        let mut rng = crate::test_random::Stream::chacha8(seed);
+        (0..n)
+            .map(|k| {
+                let mut v = || rng.uniform_in(-2.0, 2.0);
+                let c = Config::new([(k % 2) as u8, 1, ((k / 2) % 2) as u8]).unwrap();
+                let mut m = Measurement::new(Vec3::new(v(), v(), v()), Vec3::new(v(), v(), v()), c);
+                m.id = Some(format!("P{}", k + 1));
+                m.weight = if k % 3 == 0 { 0.5 } else { 1.0 };
+                m
+            })
+            .collect()
+    }
+
+    #[test]
+    fn other_software_s_headers_read_as_tau_s_own() {
+        // 200 seeded files of random header forms (case, aliases, order, unit suffixes,
+        // comments above and among the rows, tabs, columns tau does not read), each against
+        // the same measurements written by `write_measurements` and read by tau's own reader.
+        let mut rng = crate::test_random::Stream::chacha8(77);
+        let mut pick = |options: &[&'static str]| {
+            options[((rng.uniform() * options.len() as f64) as usize).min(options.len() - 1)]
+        };
+        let names: [&[&str]; 11] = [
+            &["x", "X", " x "],
+            &["y", "Y"],
+            &["z", "Z"],
+            &[
+                "q1", "Q1", "Axis 1", "axis_1", "Cart1", "JOINT1", "rax_1", "Enc1", "j1",
+            ],
+            &[
+                "q2", "Q2", "Axis 2", "axis_2", "Cart2", "JOINT2", "rax_2", "Enc2", "j2",
+            ],
+            &[
+                "q3", "Q3", "Axis 3", "axis_3", "Cart3", "JOINT3", "rax_3", "Enc3", "j3",
+            ],
+            &["c1", "C1"],
+            &["c2", "C2"],
+            &["c3", "C3"],
+            &[
+                "id",
+                "ID",
+                "Point Name",
+                "point_id",
+                "Name",
+                "Point",
+                "POINT-ID",
+                "pt",
+            ],
+            &["weight", "Weight", "WEIGHT"],
+        ];
+        for case in 0..200u64 {
+            let want = seeded(1 + (case as usize * 7) % 40, case);
+            let canonical =
+                parse_measurements("m.csv", write_measurements(&want).as_bytes()).unwrap();
+            let mm = pick(&["m", "mm"]) == "mm";
+            let unit_by = pick(&["flag", "comment", "suffix"]);
+            let tabs = pick(&[",", "\t"]) == "\t";
+            let sep = if tabs { "\t" } else { "," };
+            let mut cols: Vec<usize> = (0..11).collect();
+            // Fisher-Yates with the seeded stream.
+            for i in (1..cols.len()).rev() {
+                let j = ((pick(&["0", "1", "2", "3", "4", "5", "6", "7", "8", "9"])
+                    .parse::<usize>()
+                    .unwrap()
+                    * (i + 1))
+                    / 10)
+                    .min(i);
+                cols.swap(i, j);
+            }
+            let extra = pick(&["", "time", "temp_c"]);
+            let mut header: Vec<String> = cols
+                .iter()
+                .map(|&c| {
+                    let n = pick(names[c]).to_string();
+                    if mm && unit_by == "suffix" && c < 6 {
+                        format!("{n} [mm]")
+                    } else {
+                        n
+                    }
+                })
+                .collect();
+            if !extra.is_empty() {
+                header.push(extra.to_string());
+            }
+            let mut text = String::new();
+            if pick(&["", "c"]) == "c" {
+                text += "// exported by the test\n";
+            }
+            if mm && unit_by == "comment" {
+                text += "# units: mm\n";
+            }
+            text += &header.join(sep);
+            text += "\n";
+            let unit = if mm {
+                LengthUnit::Millimetre
+            } else {
+                LengthUnit::Metre
+            };
+            for (k, m) in want.iter().enumerate() {
+                let b = m.config.bits();
+                let v = [
+                    unit.from_metres(m.tcp.x).to_string(),
+                    unit.from_metres(m.tcp.y).to_string(),
+                    unit.from_metres(m.tcp.z).to_string(),
+                    unit.from_metres(m.q.x).to_string(),
+                    unit.from_metres(m.q.y).to_string(),
+                    unit.from_metres(m.q.z).to_string(),
+                    b[0].to_string(),
+                    b[1].to_string(),
+                    b[2].to_string(),
+                    m.id.clone().unwrap(),
+                    m.weight.to_string(),
+                ];
+                let mut fields: Vec<String> = cols.iter().map(|&c| v[c].clone()).collect();
+                if !extra.is_empty() {
+                    fields.push(format!("10:00:{k:02}"));
+                }
+                text += &fields.join(sep);
+                text += "\n";
+                if k % 7 == 3 {
+                    text += "  # a note among the rows\n";
+                }
+            }
+            let flag = UnitFlag::new(
+                (mm && unit_by == "flag").then_some(LengthUnit::Millimetre),
+                "--units",
+            );
+            let read = parse_measurements_as("d.csv", text.as_bytes(), flag, &Dialect::default())
+                .unwrap_or_else(|e| panic!("case {case}: {e}\n{text}"));
+            assert_eq!(read.declared.unit, unit, "case {case}");
+            assert_eq!(
+                read.notes.iter().any(|n| n.contains("not read")),
+                !extra.is_empty()
+            );
+            assert_eq!(read.rows.len(), canonical.len());
+            for (a, b) in read.rows.iter().zip(&canonical) {
+                assert_eq!(
+                    (&a.id, a.weight, a.config),
+                    (&b.id, b.weight, b.config),
+                    "case {case}"
+                );
+                for (x, y) in a.tcp.iter().chain(&a.q).zip(b.tcp.iter().chain(&b.q)) {
+                    // Exact in metres; through millimetre text within one rounding.
+                    assert!(
+                        (x - y).abs() <= 2.0 * f64::EPSILON * y.abs(),
+                        "case {case}: {x} {y}"
+                    );
+                }
+            }
+            // Strict refuses the column tau does not read, as tau's own reader does.
+            if !extra.is_empty() {
+                let strict = Dialect {
+                    strict: true,
+                    ..Dialect::default()
+                };
+                let e = parse_measurements_as("d.csv", text.as_bytes(), flag, &strict).unwrap_err();
+                assert!(
+                    e.to_string().contains(&format!("unknown column `{extra}`")),
+                    "{e}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn dialect_headers_that_cannot_be_read_are_refused_with_the_line() {
+        let read = |text: &str, map: &str| {
+            let dialect = Dialect {
+                columns: if map.is_empty() {
+                    ColumnMap::default()
+                } else {
+                    map.parse().unwrap()
+                },
+                ..Dialect::default()
+            };
+            parse_measurements_as(
+                "m.csv",
+                text.as_bytes(),
+                UnitFlag::new(None, "--units"),
+                &dialect,
+            )
+            .map(|r| r.rows)
+        };
+        let row = "1,2,3,4,5,6";
+        let cases = [
+            (
+                format!("// c\nx,y,z,Axis1,Cart1,q2,q3\n{row},7\n"),
+                "",
+                "m.csv:2: columns `Axis1` and `Cart1` would all be read as `q1`: say which one with --columns q1=\"Axis1\"",
+            ),
+            (
+                format!("x,y,z,q1,q2,q3,X\n{row},7\n"),
+                "",
+                "m.csv:1: columns `x` and `X` would all be read as `x`: say which one with --columns x=\"x\"",
+            ),
+            (
+                format!("x,y,z,q1,q2,q3\n{row}\n"),
+                "q1=A1",
+                "m.csv:1: --columns q1=A1: the header has no column `A1` (its columns are x, y, z, q1, q2, q3)",
+            ),
+            (
+                format!("x [mm],y [m],z,q1,q2,q3\n{row}\n"),
+                "",
+                "m.csv:1: column `y [m]` says metres, but column `x [mm]` says millimetres; which is it?",
+            ),
+            (
+                format!("# units: m\nx [mm],y,z,q1,q2,q3\n{row}\n"),
+                "",
+                "m.csv:2: column `x [mm]` says millimetres, but `# units: m` on line 1 says metres; which is it?",
+            ),
+            (
+                format!("x [ft],y,z,q1,q2,q3\n{row}\n"),
+                "",
+                "m.csv:1: column `x [ft]`: unit of length \"ft\" is not one tau reads (m or mm)",
+            ),
+            (
+                "x,y,z,q1,q2,q3,Point Name\n1,2,3,4,5,6,\"P1\"\n1,2,3,4,five,6,P2\n".to_string(),
+                "",
+                "m.csv:3: column `q2`: \"five\" is not a number",
+            ),
+            (
+                "X,Y,Z,q1,q2,q3\n1,2,3,4,5,6\n1,2,,4,5,6\n".to_string(),
+                "",
+                "m.csv:3: column `Z (z)`: \"\" is empty",
+            ),
+            (
+                "x\ty\tz\tq1\tq2\tq3\n1\t2\t3\t4\t5\n".to_string(),
+                "",
+                "m.csv:2: 5 fields, but the header has 6 columns (x,y,z,q1,q2,q3)",
+            ),
+        ];
+        for (text, map, msg) in cases {
+            let e = read(&text, map).unwrap_err();
+            assert_eq!(e.to_string(), msg, "{text:?}");
+        }
+        // A map reads a header no alias knows, before names and aliases.
+        let ms = read(
+            "E,N,U,A,B,C,x\n1,2,3,4,5,6,9\n",
+            "x=E,y=N,z=U,q1=A,q2=B,q3=C",
+        )
+        .unwrap();
+        assert_eq!(
+            (ms[0].tcp, ms[0].q),
+            (Vec3::new(1.0, 2.0, 3.0), Vec3::new(4.0, 5.0, 6.0))
+        );
     }
 
     #[test]

@@ -492,6 +492,73 @@ mod tests {
     use crate::measurement::{parse_measurements, parse_pose_rows, parse_pose_rows_in};
     use tau_kin::links::{LinkGeometry, LinkModel};
 
+    /// A seeded cloud of `n` points in a 1 m box about the workspace, turned by `yaw` about z
+    /// and moved by `shift`, in metres, each with its line.
+    fn cloud(n: usize, seed: u64, yaw: f64, shift: Vec3) -> Vec<(Vec3, Option<Origin>)> {
+        let mut rng = crate::test_random::Stream::chacha8(seed);
+        let r = nalgebra::Rotation3::from_axis_angle(&Vec3::z_axis(), yaw);
+        (0..n)
+            .map(|k| {
+                let p = Vec3::new(
+                    rng.uniform_in(0.9, 1.9),
+                    rng.uniform_in(-0.3, 0.7),
+                    rng.uniform_in(0.8, 1.3),
+                );
+                let o = Origin {
+                    file: "T.csv".into(),
+                    line: k as u64 + 2,
+                };
+                (r * p + shift, Some(o))
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_far_cloud_passes_by_its_spread_and_a_unit_slip_does_not() {
+        let m = Machine::links_nominal();
+        let mm = Declared::new(LengthUnit::Millimetre, "--tracker-units");
+        let metres = Declared::new(LengthUnit::Metre, "--tracker-units");
+        for seed in 0..40 {
+            let yaw = seed as f64 * 0.37;
+            let far = [0.0, 30.0, 300.0, 3000.0][seed as usize % 4];
+            let shift = Vec3::new(far * yaw.cos(), far * yaw.sin(), -2.0);
+            let pts = cloud(20 + seed as usize, seed, yaw, shift);
+            // Read in its own unit: the rows are the metres it was read as, whichever unit
+            // declared them.
+            check_tcp_spread(&m, &pts, &metres).unwrap();
+            check_tcp_spread(&m, &pts, &mm).unwrap();
+            // Millimetres read as metres: 1000 times the cloud, refused; the point named is
+            // the one farthest from the mean, found here by brute force.
+            let slipped: Vec<_> = pts.iter().map(|(p, o)| (p * 1e3, o.clone())).collect();
+            let e = check_tcp_spread(&m, &slipped, &metres)
+                .unwrap_err()
+                .to_string();
+            let mean = slipped.iter().map(|(p, _)| *p).sum::<Vec3>() / slipped.len() as f64;
+            let far_k = (0..slipped.len())
+                .max_by(|&a, &b| {
+                    (slipped[a].0 - mean)
+                        .norm()
+                        .total_cmp(&(slipped[b].0 - mean).norm())
+                })
+                .unwrap();
+            let line = slipped[far_k].1.as_ref().unwrap().line;
+            assert!(e.starts_with(&format!("T.csv:{line}: column `")), "{e}");
+            assert!(e.ends_with("pass --tracker-units mm"), "{e}");
+            // Metres declared millimetres: the raw numbers spread like metres.
+            let shrunk: Vec<_> = pts.iter().map(|(p, o)| (p / 1e3, o.clone())).collect();
+            let e = check_tcp_spread(&m, &shrunk, &mm).unwrap_err().to_string();
+            assert!(
+                e.ends_with("the file looks like metres; pass --tracker-units m"),
+                "{e}"
+            );
+        }
+        // One point, or one place shot twice, says nothing of the unit.
+        let one = cloud(1, 3, 0.0, Vec3::new(1e4, 0.0, 0.0));
+        check_tcp_spread(&m, &one, &metres).unwrap();
+        let twice = vec![one[0].clone(), one[0].clone()];
+        check_tcp_spread(&m, &twice, &mm).unwrap();
+    }
+
     #[test]
     fn a_pose_in_millimetres_names_file_line_and_column() {
         let m = Machine::links_nominal();
