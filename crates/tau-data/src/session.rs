@@ -134,20 +134,20 @@ pub enum SessionError {
     },
     /// Two ids of one file give one key under the `--id-pattern`.
     #[error(
-        "{at}: id `{id}` reads as `{key}` under --id-pattern '{pattern}', as line {first_line}'s \
-         `{first}` does; every point needs a key of its own"
+        "{at}: id `{id}` reads as `{key}` under --id-pattern '{pattern}', as line {}'s `{}` \
+         does; every point needs a key of its own",
+        first.origin.line,
+        first.id
     )]
     SameKey {
         /// The second id.
         id: String,
-        /// The first id.
-        first: String,
         /// The key both give.
         key: String,
         /// The second row.
         at: Origin,
-        /// The line of the first.
-        first_line: u64,
+        /// The first id and its row.
+        first: Box<IdAt>,
         /// The pattern.
         pattern: String,
     },
@@ -505,10 +505,12 @@ fn distinct_keys<'a>(
         if let Some((first, first_at)) = seen.insert(key, (id, at)) {
             return Err(SessionError::SameKey {
                 id: id.to_string(),
-                first: first.to_string(),
                 key: key.to_string(),
                 at: at.clone(),
-                first_line: first_at.line,
+                first: Box::new(IdAt {
+                    id: first.to_string(),
+                    origin: first_at.clone(),
+                }),
                 pattern: pattern.to_string(),
             });
         }
@@ -735,6 +737,7 @@ impl fmt::Display for IdAt {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::dialect::{Dialect, UnitFlag};
     use crate::measurement::{parse_measurements, write_measurements};
     use crate::test_random::Stream;
 
@@ -923,6 +926,109 @@ mod tests {
         for (t, e, msg) in cases {
             assert_eq!(both(t, e).unwrap_err().to_string(), msg, "{t:?} {e:?}");
         }
+    }
+
+    fn tracker_as(text: &str) -> Result<Read<Vec<TrackerPoint>>, DataError> {
+        let unit = UnitFlag::new(None, "--tracker-units");
+        parse_tracker_export_as(
+            "T.txt",
+            text.as_bytes(),
+            unit,
+            &Dialect::new("--tracker-columns"),
+            None,
+        )
+    }
+
+    #[test]
+    fn a_pattern_keys_the_ids_and_refuses_what_it_does_not_match_or_merges() {
+        let t = tracker_as("id,x,y,z\nA::P1,1,2,3\nB::P1,1,2,3\nC::P2,1,2,3\n")
+            .unwrap()
+            .rows;
+        let unit = UnitFlag::new(None, "--encoder-units");
+        let e = parse_controller_log_as(
+            "E.csv",
+            b"id,q1,q2,q3\nP1,1,1,1\nP2,1,1,1\nP3,1,1,1\n",
+            unit,
+            &Dialect::default(),
+        )
+        .unwrap()
+        .rows;
+        let rule = IdRule::pattern(r"::(P\d)$").unwrap();
+        assert_eq!(
+            merge_by(&t, &e, "T.txt", "E.csv", &rule)
+                .unwrap_err()
+                .to_string(),
+            "T.txt:3: id `B::P1` reads as `P1` under --id-pattern '::(P\\d)$', as line 2's \
+             `A::P1` does; every point needs a key of its own"
+        );
+        assert_eq!(
+            merge_by(&t, &e, "T.txt", "E.csv", &IdRule::pattern("^[AB]").unwrap())
+                .unwrap_err()
+                .to_string(),
+            "T.txt:4: id `C::P2` does not match --id-pattern '^[AB]'"
+        );
+        // Two tracker points under one key: no automatic form joins them either.
+        let err = merge_by(&t, &e, "T.txt", "E.csv", &IdRule::exact())
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.starts_with("6 point ids in one file only, nothing merged: "),
+            "{err}"
+        );
+        assert!(err.contains("no simple pattern joins them"), "{err}");
+    }
+
+    #[test]
+    fn a_point_export_s_uncertainties_become_the_measurements_weights() {
+        let sa = "// Units: mm\nS::G::P001 1400 200 1100 0.01\nS::G::P002 1500 -100 1200 0.02\n";
+        let t = tracker_as(sa).unwrap();
+        assert_eq!(t.declared.unit, LengthUnit::Millimetre);
+        assert_eq!(t.rows[1].tcp, Vec3::new(1.5, -0.1, 1.2));
+        assert_eq!(t.rows[1].origin.to_string(), "T.txt:3");
+        let e = parse_controller_log(
+            "E.csv",
+            b"id,q1,q2,q3\nP2,1,1,1\nP1,2,2,2\n",
+            LengthUnit::Metre,
+        )
+        .unwrap();
+        let (ms, note) = merge_by(&t.rows, &e, "T.txt", "E.csv", &IdRule::exact()).unwrap();
+        // By hand: inverse variances 1e4 and 2.5e3, mean 6.25e3: weights 0.4 (P2) and 1.6.
+        let w: Vec<f64> = ms.iter().map(|m| m.weight).collect();
+        assert!(
+            (w[0] - 0.4).abs() < 1e-15 && (w[1] - 1.6).abs() < 1e-15,
+            "{w:?}"
+        );
+        assert_eq!(
+            note.unwrap(),
+            "T.txt and E.csv: 2 point ids joined one to one after dropping zero padding \
+             (`P002` = `P2`)"
+        );
+        assert!(t.notes[0].starts_with("T.txt: read in millimetres, as its line 1 says"));
+        assert!(
+            t.notes[1].contains("each point's uncertainty sets its weight"),
+            "{:?}",
+            t.notes
+        );
+        // The CSV reader names a column as its header writes it.
+        let e = tracker_as("Point Name,X,Y,Z\n,1,2,3\n")
+            .unwrap_err()
+            .to_string();
+        assert_eq!(
+            e,
+            "T.txt:2: column `Point Name (id)`: \"\" is empty: every row needs the id of its point"
+        );
+        // A map has no header to read in a point export.
+        let d = Dialect {
+            columns: "id=Name".parse().unwrap(),
+            ..Dialect::new("--tracker-columns")
+        };
+        let e = parse_tracker_export_as("T.txt", sa.as_bytes(), UnitFlag::new(None, "-"), &d, None)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with("T.txt:1: --tracker-columns id=Name: a point export has no header"),
+            "{e}"
+        );
     }
 
     #[test]
