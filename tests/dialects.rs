@@ -244,6 +244,61 @@ fn four_dialects_merge_and_calibrate_as_the_clean_files_do() {
 }
 
 #[test]
+fn a_measurements_file_in_another_form_calibrates_as_tau_s_own() {
+    let d = temp_dir();
+    let dir = d.path();
+    let shots = session(dir, 30);
+    let clean = calibrate(dir, "truth.csv", "clean.json", "machine");
+    let truth = std::fs::read_to_string(dir.join("truth.csv")).unwrap();
+    // The same numbers under upper-case aliases, tab-separated, a comment above and among
+    // the rows, a time column; then under names no alias knows, with a column map.
+    let mut tabs = String::from(
+        "// logged by the cell PC\nX\tY\tZ\tAXIS 1\tAxis_2\tCart3\tC1\tC2\tC3\tTIME\n",
+    );
+    let mut plant = String::from("E,N,U,A,B,C,c1,c2,c3\n");
+    for (k, line) in truth.lines().skip(1).enumerate() {
+        tabs += &format!("{}\t10:{k:02}\n", line.replace(',', "\t"));
+        plant += &format!("{line}\n");
+        if k == 9 {
+            tabs += "# tool changed back\n";
+        }
+    }
+    assert_eq!(shots.len(), 30);
+    write(dir, "tabs.tsv", &tabs);
+    write(dir, "plant.csv", &plant);
+    assert_eq!(calibrate(dir, "tabs.tsv", "tabs.json", "machine"), clean);
+    let r = tau(
+        dir,
+        &[
+            "calibrate",
+            "--measurements",
+            "plant.csv",
+            "--columns",
+            "x=E,y=N,z=U,q1=A,q2=B,q3=C",
+            "--frame",
+            "machine",
+            "--output-geometry",
+            "plant.json",
+            "--quiet",
+        ],
+    );
+    assert_eq!(r.code, 0, "{r:?}");
+    assert_eq!(
+        std::fs::read_to_string(dir.join("plant.json")).unwrap(),
+        clean
+    );
+    // --strict refuses the time column as tau's own reader does.
+    let r = tau(dir, &["validate", "--measurements", "tabs.tsv", "--strict"]);
+    assert_eq!(r.code, 2, "{r:?}");
+    assert!(
+        r.stderr
+            .starts_with("error: tabs.tsv:2: unknown column `TIME`"),
+        "{}",
+        r.stderr
+    );
+}
+
+#[test]
 fn a_column_map_reads_any_header_and_uncertainties_weigh_the_points() {
     let d = temp_dir();
     let dir = d.path();
@@ -352,11 +407,12 @@ fn far_trackers_merge_and_calibrate_and_millimetres_as_metres_are_still_caught()
         let r = merge(dir, name, "E.csv", &["--encoder-units", "mm"], &out);
         assert_eq!(r.code, 0, "{name}: {r:?}");
         let far = link_lengths(&calibrate(dir, &out, &format!("g-{name}.json"), "estimate"));
-        // The same geometry whatever the tracker's place: within 1 nm, 1e4 times below the
-        // tracker's 10 um noise (the frame's six parameters absorb the place exactly; what is
-        // left is the rounding of 0.3 km in millimetre text and the solver's tolerance).
+        // The same geometry whatever the tracker's place: the frame's six parameters absorb
+        // the place; what is left is the rounding of up to 0.3 km written in millimetres
+        // (17 digits: about 1e-14 m) and the solver's. Measured: 1.1e-15 m at 30 m, 2.4e-14 m
+        // at 300 m; the bound, 1 pm, is 1e7 times below the tracker's 10 um noise.
         for (a, b) in far.iter().zip(&clean) {
-            assert!((a - b).abs() < 1e-9, "{name}: {a} {b}");
+            assert!((a - b).abs() < 1e-12, "{name}: {a} {b}");
         }
         // Read as metres, the points spread a thousand times too wide: refused, the fix said.
         let r = merge(
