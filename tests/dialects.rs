@@ -205,7 +205,10 @@ fn four_dialects_merge_and_calibrate_as_the_clean_files_do() {
             "pointname.csv",
             "E.csv",
             &["--encoder-units", "mm"],
-            &["pointname.csv: read in millimetres, as its line 1 says"],
+            &[
+                "pointname.csv: read in millimetres, as its line 1 says",
+                "pointname.csv: 1 comment line among the rows skipped (line 24)",
+            ],
         ),
         (
             "tabs.txt",

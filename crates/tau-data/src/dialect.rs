@@ -624,6 +624,28 @@ pub(crate) fn parse_table(
         (None, h) => h,
     };
     let mut notes = Vec::new();
+    // A row that starts with `#` or `//` is taken for a comment: say so, lest a point be
+    // dropped unseen.
+    let header_line = bytes
+        .split(|&b| b == b'\n')
+        .position(|l| l.iter().any(|b| !b.is_ascii_whitespace()))
+        .map_or(0, |i| i as u64 + 1);
+    let among: Vec<String> = comments
+        .iter()
+        .filter(|c| c.line > header_line)
+        .map(|c| c.line.to_string())
+        .collect();
+    if !among.is_empty() {
+        let shown = among.len().min(5);
+        notes.push(format!(
+            "{file}: {} comment line{} among the rows skipped (line{} {}{})",
+            among.len(),
+            if among.len() == 1 { "" } else { "s" },
+            if among.len() == 1 { "" } else { "s" },
+            among[..shown].join(", "),
+            if among.len() > shown { ", ..." } else { "" }
+        ));
+    }
     if !facts.unused.is_empty() {
         let listed: Vec<String> = facts.unused.iter().map(|n| format!("`{n}`")).collect();
         notes.push(format!(

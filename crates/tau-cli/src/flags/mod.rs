@@ -30,7 +30,8 @@ one gets the permissions the umask gives, a replaced one keeps its own.
 
 Lengths are metres unless a file's unit is declared: `--units mm` for the position file of a
 command (and what is typed), `--tracker-units` / `--encoder-units` for the two files of
-`tau measurements merge`. Outputs are metres.
+`tau measurements merge`; without the flag, a measurements file, tracker export or controller
+log that states its unit (`// units: mm`, `X [mm]`) is read in it. Outputs are metres.
 
 Exit codes: 0 success, 1 the job could not be done (e.g. a pose is out of reach),
 2 unusable input or flags.";

@@ -7,7 +7,6 @@ use tau_data::{ColumnMap, LengthUnit, TrackerFormat};
 pub(super) const MERGE_EXAMPLES: &str = "\
 Examples:
   tau measurements merge --tracker T.csv --encoders E.csv --tracker-units mm --output M.csv
-
   tau measurements merge --tracker points.txt --encoders log.csv --id-pattern '(\\d+)$'
   tau measurements merge --tracker T.csv --encoders E.tsv \\
       --tracker-columns 'id=Point Name,x=East,y=North,z=Up'
