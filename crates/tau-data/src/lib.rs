@@ -4,7 +4,7 @@ mod atomic;
 mod checksum;
 mod dialect;
 mod frame;
-mod ids;
+pub mod ids;
 mod measurement;
 mod nests;
 pub mod sa_ascii;

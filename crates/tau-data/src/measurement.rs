@@ -161,7 +161,8 @@ const fn axis_aliases(n: usize) -> [&'static str; 7] {
     ALL[n - 1]
 }
 
-/// The other names of `q1` in controller logs (see [`axis_aliases`]).
+/// The other names of `q1` in controller logs: `axis1`, `cart1`, `joint1`, `j1`, `enc1`,
+/// `encoder1`, `rax1` (normal forms).
 pub const Q1_ALIASES: [&str; 7] = axis_aliases(1);
 /// The other names of `q2` in controller logs.
 pub const Q2_ALIASES: [&str; 7] = axis_aliases(2);

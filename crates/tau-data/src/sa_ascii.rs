@@ -72,7 +72,7 @@ fn numbers_at(f: &[&str]) -> Option<usize> {
 
 /// Whether `bytes` read as a point export: its first line that is not blank or a comment is
 /// a name and three numbers.
-pub(crate) fn looks_like_point_list(bytes: &[u8]) -> bool {
+pub fn looks_like_point_list(bytes: &[u8]) -> bool {
     let text = String::from_utf8_lossy(bytes);
     let first = text
         .lines()
@@ -196,7 +196,7 @@ pub(crate) fn parse_point_export(file: &str, bytes: &[u8]) -> Result<PointExport
 /// give weights of exactly 1: the file calibrates as one without them. `None` where every
 /// uncertainty is 0 (not computed by the software); the index of a zero among positive ones
 /// otherwise.
-pub(crate) fn uncertainty_weights(sigma: &[f64]) -> Result<Option<Vec<f64>>, usize> {
+pub fn uncertainty_weights(sigma: &[f64]) -> Result<Option<Vec<f64>>, usize> {
     if sigma.iter().all(|&s| s == 0.0) {
         return Ok(None);
     }
