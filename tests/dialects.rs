@@ -359,6 +359,22 @@ fn a_column_map_reads_any_header_and_uncertainties_weigh_the_points() {
         let expect = 1.0 / (sigma[k] * sigma[k]) / mean;
         assert!((w - expect).abs() <= 1e-15 * expect, "{w} {expect}");
     }
+    // --ignore-uncertainty: the clean file's measurements, weights 1.
+    let r = merge(
+        dir,
+        "w.txt",
+        "E.csv",
+        &["--encoder-units", "mm", "--ignore-uncertainty"],
+        "U.csv",
+    );
+    assert_eq!(r.code, 0, "{r:?}");
+    assert!(
+        r.stderr
+            .contains("the uncertainties not used (--ignore-uncertainty): weights 1"),
+        "{}",
+        r.stderr
+    );
+    assert_eq!(merged_rows(dir, "U.csv"), clean);
 }
 
 /// The session's TCPs turned by `yaw` about z and moved by `shift_m`, as a tracker 30 m or

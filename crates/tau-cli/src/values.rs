@@ -20,9 +20,9 @@ use std::path::{Path, PathBuf};
 use tau_compensate::{CsvOptions, GcodeOptions, LengthUnit as ProgramUnit, OnUnreachable};
 use tau_data::{
     ColumnMap, DEFAULT_NEST_SIGMA_UM, Declared, Dialect, Frame, IdRule, LengthUnit, Measurement,
-    MergeOptions, NestFrame, PoseRows, UnitFlag, check_measurement_units, check_pose_units,
-    input_name, is_stdin, read_frame, read_input_text, read_measurements_as, read_pose_rows_in,
-    read_reference_points_in, register_nests, sha256_hex,
+    MergeOptions, NestFrame, PoseRows, TrackerForm, UnitFlag, check_measurement_units,
+    check_pose_units, input_name, is_stdin, read_frame, read_input_text, read_measurements_as,
+    read_pose_rows_in, read_reference_points_in, register_nests, sha256_hex,
 };
 use tau_error::{ErrorModel, ErrorModelKind, IdentifyOptions, Noise};
 use tau_kin::{AngleReading, Family, Machine, ThesisModel};
@@ -658,7 +658,10 @@ impl MergeJob {
             tracker_dialect: dialect(&a.tracker_columns, "--tracker-columns"),
             encoder_dialect: dialect(&a.encoder_columns, "--encoder-columns"),
             options: MergeOptions {
-                tracker_format: a.tracker_format,
+                tracker_form: TrackerForm {
+                    format: a.tracker_format,
+                    weigh: !a.ignore_uncertainty,
+                },
                 ids,
             },
             output: a.output.clone(),

@@ -39,7 +39,7 @@ pub use screen::{
 };
 pub use session::{
     CONTROLLER_COLUMNS, EncoderRow, IdAt, MergeOptions, Merged, SessionError, SessionFile,
-    TRACKER_COLUMNS, TrackerFormat, TrackerPoint, merge, merge_by, merge_files,
+    TRACKER_COLUMNS, TrackerForm, TrackerFormat, TrackerPoint, merge, merge_by, merge_files,
     parse_controller_log, parse_controller_log_as, parse_tracker_export, parse_tracker_export_as,
     read_controller_log, read_tracker_export, write_controller_log, write_tracker_export,
 };

@@ -254,18 +254,37 @@ fn tracker_points(t: &Table, unit: LengthUnit) -> Result<Vec<TrackerPoint>, Data
     })
 }
 
+/// How a tracker export is read beyond its header: its form and whether a point export's
+/// uncertainties weigh the points.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct TrackerForm {
+    /// The form; `None`: as the file's form says.
+    pub format: Option<TrackerFormat>,
+    /// Whether a point export's uncertainties set the weights (else every point weighs 1).
+    pub weigh: bool,
+}
+
+impl Default for TrackerForm {
+    fn default() -> TrackerForm {
+        TrackerForm {
+            format: None,
+            weigh: true,
+        }
+    }
+}
+
 /// Parses a tracker export's bytes as other software writes them: a CSV read by `dialect`,
-/// or the metrology software's ASCII point export ([`crate::sa_ascii`]), as `format` says or,
-/// where it is `None`, as the file's form says. In the unit of `unit`'s flag, else the file's
-/// own, else metres.
+/// or the metrology software's ASCII point export ([`crate::sa_ascii`]), as `form.format`
+/// says or, where it is `None`, as the file's form says. In the unit of `unit`'s flag, else
+/// the file's own, else metres.
 pub fn parse_tracker_export_as(
     file: &str,
     bytes: &[u8],
     unit: UnitFlag,
     dialect: &Dialect,
-    format: Option<TrackerFormat>,
+    form: TrackerForm,
 ) -> Result<Read<Vec<TrackerPoint>>, DataError> {
-    let format = format.unwrap_or(if looks_like_point_list(bytes) {
+    let format = form.format.unwrap_or(if looks_like_point_list(bytes) {
         TrackerFormat::SaAscii
     } else {
         TrackerFormat::Csv
@@ -310,7 +329,7 @@ pub fn parse_tracker_export_as(
         ));
     }
     let with_sigma = e.points.iter().filter(|p| p.sigma.is_some()).count();
-    let weights = if with_sigma == 0 {
+    let weights = if with_sigma == 0 || !form.weigh {
         None
     } else {
         if let (Some(a), Some(b)) = (
@@ -360,6 +379,9 @@ pub fn parse_tracker_export_as(
             "each point's uncertainty sets its weight (1/sigma^2, scaled to a mean of 1)"
                 .to_string(),
         ),
+        None if with_sigma > 0 && !form.weigh => {
+            how.push("the uncertainties not used (--ignore-uncertainty): weights 1".to_string())
+        }
         None if with_sigma > 0 => {
             how.push("the uncertainties are all 0 (not computed): weights 1".to_string())
         }
@@ -608,8 +630,8 @@ pub struct SessionFile<'a> {
 /// How `tau measurements merge` reads the tracker export and joins the ids.
 #[derive(Clone, Debug, Default)]
 pub struct MergeOptions {
-    /// The tracker export's form; `None`: as the file's form says.
-    pub tracker_format: Option<TrackerFormat>,
+    /// The tracker export's form, and whether a point export's uncertainties weigh.
+    pub tracker_form: TrackerForm,
     /// How ids are joined.
     pub ids: IdRule,
 }
@@ -650,7 +672,7 @@ pub fn merge_files(
         &bytes,
         tracker.unit,
         tracker.dialect,
-        options.tracker_format,
+        options.tracker_form,
     )?;
     if points.rows.is_empty() {
         return Err(no_rows(&tracker_name));
@@ -935,7 +957,7 @@ mod tests {
             text.as_bytes(),
             unit,
             &Dialect::new("--tracker-columns"),
-            None,
+            TrackerForm::default(),
         )
     }
 
@@ -1022,9 +1044,15 @@ mod tests {
             columns: "id=Name".parse().unwrap(),
             ..Dialect::new("--tracker-columns")
         };
-        let e = parse_tracker_export_as("T.txt", sa.as_bytes(), UnitFlag::new(None, "-"), &d, None)
-            .unwrap_err()
-            .to_string();
+        let e = parse_tracker_export_as(
+            "T.txt",
+            sa.as_bytes(),
+            UnitFlag::new(None, "-"),
+            &d,
+            TrackerForm::default(),
+        )
+        .unwrap_err()
+        .to_string();
         assert!(
             e.starts_with("T.txt:1: --tracker-columns id=Name: a point export has no header"),
             "{e}"

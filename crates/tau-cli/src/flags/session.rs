@@ -62,6 +62,10 @@ pub struct MergeArgs {
     /// numbers is a point export).
     #[arg(long, value_parser = super::parse::tracker_format())]
     pub tracker_format: Option<TrackerFormat>,
+    /// Pass over a point export's uncertainties: every point weighs 1 (by default each
+    /// point's weight is 1/sigma^2 scaled to a mean of 1).
+    #[arg(long)]
+    pub ignore_uncertainty: bool,
     /// Column map of the tracker export, `COLUMN=HEADER,...` (e.g.
     /// `id="Point Name",x=X,y=Y,z=Z`).
     #[arg(long, value_name = "MAP", value_parser = super::parse::column_map)]
