@@ -4,7 +4,7 @@
 
 use serde_json::Value;
 use std::path::Path;
-use tau_tests::{tau, temp_dir, write};
+use tau_tests::{tau, temp_dir, thesis_geometry_json, write};
 
 fn read(p: &Path) -> String {
     std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
@@ -612,4 +612,131 @@ fn compare_refuses_bad_input_with_exit_2() {
         r.stderr
     );
     assert!(!d.path().join("x").exists());
+}
+
+/// `text` (a measurements CSV, header first) with the TCP x of the measurements at `rows`
+/// (1-based) moved by 3 mm.
+fn with_gross_shots(text: &str, rows: &[usize]) -> String {
+    let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
+    for &k in rows {
+        let mut cols: Vec<String> = lines[k].split(',').map(str::to_string).collect();
+        cols[0] = (cols[0].parse::<f64>().unwrap() + 3e-3).to_string();
+        lines[k] = cols.join(",");
+    }
+    lines.join("\n") + "\n"
+}
+
+/// Every result `tau calibrate` writes reads back: each error model with each way of giving
+/// the noise (none, tracker, tracker and encoder, encoder alone, the data-sheet error) and
+/// each outlier action, on measurements with three gross shots (whose test values overflow:
+/// they were written as `null`, which did not read back), and one gross validation shot.
+/// `tau report` on the file draws the page `--report` drew from the run itself, byte for
+/// byte, so nothing was lost on the way through the file.
+#[test]
+fn every_result_tau_writes_reads_back_and_redraws_the_same_page() {
+    let d = temp_dir();
+    demo(d.path(), "run", "2026");
+    let run = d.path().join("run");
+    write(
+        &run,
+        "m.csv",
+        &with_gross_shots(&read(&run.join("measurements.csv")), &[5, 17, 33]),
+    );
+    write(
+        &run,
+        "v.csv",
+        &with_gross_shots(&read(&run.join("validation.csv")), &[12]),
+    );
+    write(&run, "thesis.json", &thesis_geometry_json());
+    for (poses, seed, out) in [("60", "3", "tm.csv"), ("40", "8", "tv.csv")] {
+        let r = tau(
+            &run,
+            &[
+                "path", "random", "--geometry", "thesis.json", "--count", poses, "--seed", seed,
+                "--output", "tp.csv",
+            ],
+        );
+        assert_eq!(r.code, 0, "{r:?}");
+        let r = tau(
+            &run,
+            &[
+                "simulate", "--geometry", "thesis.json", "--poses", "tp.csv", "--seed", seed,
+                "--output", out,
+            ],
+        );
+        assert_eq!(r.code, 0, "{r:?}");
+    }
+    let tm = with_gross_shots(&read(&run.join("tm.csv")), &[5, 17, 33]);
+    write(&run, "tm.csv", &tm);
+    let tv = with_gross_shots(&read(&run.join("tv.csv")), &[12]);
+    write(&run, "tv.csv", &tv);
+    let noises: [&[&str]; 5] = [
+        &[],
+        &["--tracker-sigma-um", "10"],
+        &["--tracker-sigma-um", "10", "--encoder-sigma-um", "1"],
+        &["--tracker-sigma-um", "0", "--encoder-sigma-um", "1"],
+        &["--tracker-mpe", "15um+6um/m"],
+    ];
+    let mut infinite_tests = 0;
+    let mut cases = 0;
+    for model in ["thesis3", "arm3", "link6", "link6-enc", "full"] {
+        for noise in noises {
+            for outliers in ["remove", "flag", "off"] {
+                let (m, v) = if model == "thesis3" {
+                    ("tm.csv", "tv.csv")
+                } else {
+                    ("m.csv", "v.csv")
+                };
+                let mut args = vec![
+                    "calibrate",
+                    "--measurements",
+                    m,
+                    "--validation",
+                    v,
+                    "--error-model",
+                    model,
+                    "--outliers",
+                    outliers,
+                    "--output",
+                    "r.json",
+                    "--report",
+                    "first",
+                    "--force",
+                    "--quiet",
+                ];
+                if model == "thesis3" {
+                    args.extend(["--geometry", "thesis.json"]);
+                }
+                args.extend(noise);
+                let r = tau(&run, &args);
+                let case = format!("{model} {noise:?} --outliers {outliers}");
+                if r.code != 0 {
+                    // The data-sheet error needs the tracker's frame; a refusal is a clear
+                    // one, not a result that cannot be read.
+                    assert_eq!(r.code, 2, "{case}: {r:?}");
+                    assert!(r.stderr.contains("--tracker-mpe"), "{case}: {}", r.stderr);
+                    continue;
+                }
+                cases += 1;
+                let text = read(&run.join("r.json"));
+                let doc: Value = serde_json::from_str(&text).unwrap();
+                for o in doc["outliers"].as_array().unwrap() {
+                    let t = &o["test"];
+                    assert!(t.is_f64() || t == "inf", "{case}: test {t}");
+                    infinite_tests += usize::from(t == "inf");
+                }
+                let r = tau(&run, &["report", "r.json", "--out", "again", "--force"]);
+                assert_eq!(r.code, 0, "{case}: {r:?}");
+                assert_eq!(
+                    read(&run.join("first/report.html")),
+                    read(&run.join("again/report.html")),
+                    "{case}: the redrawn page differs"
+                );
+            }
+        }
+    }
+    // Every model with at least the four ways that need no frame, and the overflowing test
+    // value met (it is what failed to read back).
+    assert!(cases >= 5 * 4 * 3, "{cases}");
+    assert!(infinite_tests > 0);
 }

@@ -3,6 +3,7 @@
 mod atomic;
 mod checksum;
 mod frame;
+pub mod json_number;
 mod measurement;
 mod nests;
 mod screen;

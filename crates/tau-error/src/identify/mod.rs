@@ -279,6 +279,7 @@ pub struct SolverStats {
     /// What it minimised: `weighted sum of squares` or `thesis fitness`.
     pub objective: String,
     /// Objective value at the estimate (m^2 or m; dimensionless squares with a noise model).
+    #[serde(with = "tau_data::json_number")]
     pub value: f64,
     /// Evaluations of the residuals, all runs together.
     pub evaluations: usize,
@@ -291,9 +292,12 @@ pub struct SolverStats {
     /// Index of the best run.
     pub best_run: usize,
     /// Final value of each run, in run order.
+    #[serde(with = "tau_data::json_number::vec")]
     pub run_values: Vec<f64>,
     /// The objective per evaluation of the best run (hybrid: its global run, then LM; then
-    /// the LM polish of each later rank round).
+    /// the LM polish of each later rank round); an evaluation that failed is infinite
+    /// (written `"inf"`).
+    #[serde(with = "tau_data::json_number::vec")]
     pub trace: Vec<f64>,
     /// Rounds of rank analysis and solution (1, or more when the base set grew at the
     /// estimate; `complex` always does 1).
@@ -335,6 +339,7 @@ pub struct Calibration {
     pub fixed: Vec<FixedParameter>,
     /// Condition number of the column-scaled weighted Jacobian of the free parameters at the
     /// estimate.
+    #[serde(with = "tau_data::json_number")]
     pub condition_number: f64,
     /// Singular values of the column-scaled weighted Jacobian of all parameters at the
     /// estimate, largest first (the near-zero ones belong to the fixed parameters).
@@ -342,6 +347,7 @@ pub struct Calibration {
     /// Correlation matrix of all parameters (`None` in the rows and columns of fixed ones).
     pub correlation: Vec<Vec<Option<f64>>>,
     /// Variance factor `|W r|^2 / (3M - rank)` (about 1 when a noise model fits; m^2 without).
+    #[serde(with = "tau_data::json_number")]
     pub sigma2: f64,
     /// `3M - rank`.
     pub degrees_of_freedom: usize,

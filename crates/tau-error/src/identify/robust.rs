@@ -100,9 +100,12 @@ pub struct GrossMeasurement {
     /// `|r_i|` at the final estimate, micrometres (of cart position for joint residuals, of
     /// TCP position for Cartesian ones).
     pub residual_um: f64,
-    /// The test value `F_i` when it was found (see the module docs).
+    /// The test value `F_i` when it was found (see the module docs); infinite for a pose the
+    /// rest of the fit leaves no variance to test against (written `"inf"`).
+    #[serde(with = "tau_data::json_number")]
     pub test: f64,
     /// `P(F > F_i)` for a clean pose.
+    #[serde(with = "tau_data::json_number")]
     pub p_value: f64,
     /// `removed` or `flagged`.
     pub action: String,

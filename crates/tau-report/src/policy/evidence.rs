@@ -84,6 +84,20 @@ pub struct Evidence {
     pub region_target_um: Option<f64>,
 }
 
+/// A number as a result document writes it: a JSON number, or `"inf"`, `"-inf"`, `"nan"`
+/// (`tau_data::json_number`).
+fn number(v: &serde_json::Value) -> Option<f64> {
+    match v {
+        serde_json::Value::String(s) => match s.as_str() {
+            "inf" => Some(f64::INFINITY),
+            "-inf" => Some(f64::NEG_INFINITY),
+            "nan" => Some(f64::NAN),
+            _ => None,
+        },
+        other => other.as_f64(),
+    }
+}
+
 /// The identification outliers of a result document, read leniently from its `outliers`
 /// list (objects with `id`, `residual_um` or `residual`, `test`, `action`); none when it has
 /// no such list.
@@ -108,7 +122,7 @@ pub fn identification_outliers(document: &serde_json::Value) -> Vec<Identificati
             test: o
                 .get("test")
                 .or_else(|| o.get("test_value"))
-                .and_then(|v| v.as_f64()),
+                .and_then(number),
             action: text(o.get("action")).unwrap_or_else(|| "flagged".to_string()),
         })
         .collect()
@@ -287,10 +301,12 @@ mod tests {
     fn outliers_are_read_leniently_and_absent_lists_give_none() {
         let doc = serde_json::json!({"outliers": [
             {"id": "P3", "residual": 4.0e-4, "test": 9.5, "action": "removed"},
-            {"measurement": 7, "residual_um": 250.0}
+            {"measurement": 7, "residual_um": 250.0},
+            {"id": "P9", "test": "inf", "action": "removed"}
         ]});
         let o = identification_outliers(&doc);
-        assert_eq!(o.len(), 2);
+        assert_eq!(o.len(), 3);
+        assert_eq!(o[2].test, Some(f64::INFINITY));
         assert_eq!(o[0].id, "P3");
         assert!((o[0].residual_um.unwrap() - 400.0).abs() < 1e-9);
         assert_eq!(o[0].test, Some(9.5));
