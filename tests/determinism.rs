@@ -31,13 +31,16 @@ fn result_json_is_byte_identical_on_1_and_2_threads() {
     assert_eq!(r.code, 0, "{r:?}");
     let mut outputs = Vec::new();
     for threads in ["1", "2"] {
-        let out = format!("r{threads}.json");
+        // The same command in two folders: the result records the command line.
+        let dir = d.path().join(format!("t{threads}"));
+        std::fs::create_dir(&dir).unwrap();
+        let out = "r.json";
         let r = tau_env(
-            d.path(),
+            &dir,
             &[
                 "calibrate",
                 "--measurements",
-                "m.csv",
+                "../m.csv",
                 "--solver",
                 "hybrid",
                 "--restarts",
@@ -45,12 +48,12 @@ fn result_json_is_byte_identical_on_1_and_2_threads() {
                 "--seed",
                 "9",
                 "--output",
-                &out,
+                out,
             ],
             &[("RAYON_NUM_THREADS", threads)],
         );
         assert_eq!(r.code, 0, "{r:?}");
-        outputs.push(std::fs::read(d.path().join(&out)).unwrap());
+        outputs.push(std::fs::read(dir.join(out)).unwrap());
     }
     assert!(outputs[0].len() > 1000);
     assert!(

@@ -28,10 +28,56 @@ fn demo(dir: &Path, out: &str, seed: &str) {
 /// two below.
 fn shown_um(v: f64) -> String {
     match v.abs() {
-        a if a >= 100.0 => format!("{v:.0}"),
-        a if a >= 10.0 => format!("{v:.1}"),
+        a if a >= 99.95 => format!("{v:.0}"),
+        a if a >= 9.995 => format!("{v:.1}"),
         _ => format!("{v:.2}"),
     }
+}
+
+/// A length of `v` micrometres as a sentence of the report writes it: `shown_um` and `µm`
+/// below 1 mm, millimetres to three figures from 1 mm.
+fn shown_length(v: f64) -> String {
+    if v >= 999.5 {
+        let mm = v / 1000.0;
+        match mm {
+            a if a >= 99.95 => format!("{mm:.0} mm"),
+            a if a >= 9.995 => format!("{mm:.1} mm"),
+            _ => format!("{mm:.2} mm"),
+        }
+    } else {
+        format!("{} µm", shown_um(v))
+    }
+}
+
+/// The 95 % interval of an RMS on `poses` poses with per-axis RMS `axes`, written apart from
+/// tau's: Satterthwaite's degrees of freedom and the Wilson-Hilferty approximation of the
+/// chi-square quantiles, `k (1 - 2/(9k) + z sqrt(2/(9k)))^3` (good to about 0.1 % from 100
+/// degrees of freedom).
+fn rms_interval_wh(rms: f64, axes: [f64; 3], poses: usize) -> (f64, f64) {
+    let m = axes.map(|a| a * a);
+    let k = poses as f64 * m.iter().sum::<f64>().powi(2) / m.iter().map(|v| v * v).sum::<f64>();
+    let q = |z: f64| k * (1.0 - 2.0 / (9.0 * k) + z * (2.0 / (9.0 * k)).sqrt()).powi(3);
+    let z = 1.959_964;
+    (rms * (k / q(z)).sqrt(), rms * (k / q(-z)).sqrt())
+}
+
+/// The per-axis RMS of a validation report's `per_axis_rms_um`.
+fn axes(v: &Value) -> [f64; 3] {
+    let a = v["per_axis_rms_um"].as_array().unwrap();
+    [0, 1, 2].map(|i| a[i].as_f64().unwrap())
+}
+
+/// The content of the paragraph or span with `id` (up to its `</p>` or `</span>`).
+fn element<'a>(html: &'a str, id: &str) -> &'a str {
+    let open = format!("id=\"{id}\">");
+    let k = at(html, &open) + open.len();
+    let rest = &html[k..];
+    let end = [rest.find("</p>"), rest.find("</span>")]
+        .into_iter()
+        .flatten()
+        .min()
+        .unwrap();
+    &rest[..end]
 }
 
 #[test]
@@ -53,11 +99,14 @@ fn the_demo_reports_first_screen_holds_verdict_badge_figures_and_plot() {
     let row = format!("machine = R tracker + t: t = ({t:.6},");
     assert!(at(&html, "Summary of the identification") < at(&html, &row));
     for id in [
+        "id=\"fitness\"",
         "id=\"badge\"",
         "id=\"verdict\"",
         "id=\"figures\"",
+        "id=\"deploy\"",
+        "id=\"metadata\"",
         "<figure id=\"validation\">",
-        "Badge rule: pass: validated RMS within 1.3x the predicted RMS",
+        "Badge rule: pass: validated RMS (gross shots left out) within 1.3x the predicted RMS",
     ] {
         let k = at(&html, id);
         assert!(
@@ -74,16 +123,56 @@ fn the_demo_reports_first_screen_holds_verdict_badge_figures_and_plot() {
     let sentence = &sentence[..sentence.find("</p>").unwrap()];
     assert!(
         sentence.contains(&format!(
-            "{rms:.1} um RMS ({max:.1} um max) on {poses} validation poses"
+            "{} RMS ({} max) on {poses} validation poses",
+            shown_length(rms),
+            shown_length(max)
         )),
         "{sentence}"
     );
     assert!(sentence.contains(&format!(
-        "down from {:.0} um RMS",
-        before["rms_um"].as_f64().unwrap()
+        "down from {} RMS",
+        shown_length(before["rms_um"].as_f64().unwrap())
     )));
     let floor = result["accuracy"]["noise_floor_um"].as_f64().unwrap();
-    assert!(sentence.contains(&format!("noise alone gives {floor:.1} um")));
+    assert!(sentence.contains(&format!("noise alone gives {}", shown_length(floor))));
+    // Good enough: the default tolerance, named as one, held against the interval of the RMS
+    // (derived here apart from tau's code).
+    let (lo, hi) = rms_interval_wh(rms, axes(after), poses as usize);
+    let answer = element(&html, "fitness");
+    let want = if hi <= 50.0 {
+        "Meets 50 µm RMS"
+    } else if lo > 50.0 {
+        "Does not meet 50 µm RMS"
+    } else {
+        "Cannot tell whether it meets 50 µm RMS"
+    };
+    assert_eq!(answer, want);
+    let figures = element(&html, "headline");
+    assert!(
+        figures.contains(&format!(
+            "(95 % interval {} to {} µm) on {poses} poses",
+            shown_um(lo),
+            shown_um(hi)
+        )),
+        "{figures} vs {lo} {hi}"
+    );
+    assert!(figures.contains("the tolerance is the default: set it with --tolerance-um"));
+    // What to deploy and what made it, and where the page comes from.
+    let deploy = element(&html, "deploy");
+    assert!(deploy.contains("calibrated-full.json") && deploy.contains("table-full.csv"));
+    assert!(html.contains("made by <code>tau demo --seed 2026 --out run</code>"));
+    let meta = element(&html, "metadata");
+    for key in [
+        "report drawn: 20",
+        "tau: ",
+        "noise: tracker 10.0 µm per axis",
+    ] {
+        assert!(meta.contains(key), "{key}: {meta}");
+    }
+    assert!(
+        !html.contains(" um ") && !html.contains("(um)"),
+        "micrometres as µm"
+    );
     // The floor of 10 um per axis tracker noise and 1 um encoder noise: about sqrt(3) 10.
     assert!((floor - 17.3).abs() < 1.0, "{floor}");
     // The badge follows the rule from the file's numbers.
@@ -107,7 +196,7 @@ fn the_demo_reports_first_screen_holds_verdict_badge_figures_and_plot() {
         "ratio {ratio}"
     );
     assert!(html.contains(&format!(
-        "is {ratio:.2}x the predicted {} um",
+        "is {ratio:.2}x the predicted {} µm",
         shown_um(predicted)
     )));
     // The plot: one dot per validation pose before and after.
@@ -236,7 +325,7 @@ fn calibrate_report_of_a_simpler_model_advises_full_and_report_redraws_it() {
     assert!(rms > 3.0 * floor, "{rms} {floor}");
     assert!(html.contains("[use-full]"));
     assert!(html.contains(&format!(
-        "The model `link6` leaves {} um RMS on validation",
+        "The model link6 leaves {} µm RMS on validation",
         shown_um(rms)
     )));
     // The badge follows the rule from the file's numbers. (With the tracker's frame
@@ -267,18 +356,110 @@ fn calibrate_report_of_a_simpler_model_advises_full_and_report_redraws_it() {
     assert_eq!(html, read(&run.join("again/report.html")));
 }
 
+/// One bad shot never fails a good machine (issue 31): a validation pose 3 mm off is left out
+/// of the verdict's figures, named beside it, listed in the trust section and in the advice;
+/// the verdict is the one of the other 39 poses, and the reason line says what the trust
+/// section lists.
 #[test]
-fn a_gross_validation_error_is_in_the_trust_section_and_the_advice() {
+fn a_gross_validation_shot_is_left_out_of_the_verdict_and_named() {
     let d = temp_dir();
     demo(d.path(), "run", "2026");
     let run = d.path().join("run");
-    // Move validation pose 5 (line 6) by 2 mm in x.
+    // Move validation pose 5 (line 6) by 3 mm in x.
     let text = read(&run.join("validation.csv"));
-    let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
-    let mut cols: Vec<String> = lines[5].split(',').map(str::to_string).collect();
-    cols[0] = (cols[0].parse::<f64>().unwrap() + 2e-3).to_string();
-    lines[5] = cols.join(",");
-    write(&run, "bad-validation.csv", &(lines.join("\n") + "\n"));
+    write(&run, "bad-validation.csv", &with_gross_shots(&text, &[5]));
+    let r = tau(
+        &run,
+        &[
+            "calibrate",
+            "--measurements",
+            "measurements.csv",
+            "--validation",
+            "bad-validation.csv",
+            "--error-model",
+            "full",
+            "--tracker-sigma-um",
+            "10",
+            "--encoder-sigma-um",
+            "1",
+            "--tolerance-um",
+            "25",
+            "--output",
+            "r.json",
+            "--report",
+            "rep",
+        ],
+    );
+    assert_eq!(r.code, 0, "{r:?}");
+    let html = read(&run.join("rep/report.html"));
+    let result = json(&run.join("r.json"));
+    let after = &result["validation_after"];
+    let clean = &after["without_outliers"];
+    assert_eq!(clean["poses"], 39);
+    // The verdict is the clean poses' one, with its interval derived here.
+    let rms = clean["rms_um"].as_f64().unwrap();
+    let (lo, hi) = rms_interval_wh(rms, axes(clean), 39);
+    let want = if hi <= 25.0 {
+        "Meets 25 µm RMS"
+    } else if lo > 25.0 {
+        "Does not meet 25 µm RMS"
+    } else {
+        "Cannot tell whether it meets 25 µm RMS"
+    };
+    assert_eq!(element(&html, "fitness"), want);
+    // A good machine: with the shot its RMS is far above the tolerance, without it within.
+    assert!(
+        after["rms_um"].as_f64().unwrap() > 100.0 && hi < 25.0,
+        "{rms} {hi}"
+    );
+    let figures = element(&html, "headline");
+    assert!(
+        figures.contains(&format!("validated {} µm RMS", shown_um(rms)))
+            && figures.contains("on 39 poses, 1 gross shot left out"),
+        "{figures}"
+    );
+    let detail = element(&html, "fitness-detail");
+    assert!(
+        detail.contains("bad-validation.csv:6: measurement 5"),
+        "{detail}"
+    );
+    // The trust badge follows the clean ratio, and says what the trust section lists.
+    let predicted = result["accuracy"]["predicted_validation"]["predicted_rms_um"]
+        .as_f64()
+        .unwrap();
+    let ratio = rms / predicted;
+    assert!(ratio <= 1.3, "{ratio}");
+    assert!(
+        html.contains("<span class=\"badge pass\""),
+        "{}",
+        element(&html, "reason")
+    );
+    let reason = element(&html, "reason");
+    assert!(
+        reason.contains(&format!("is {ratio:.2}x the predicted")),
+        "{reason}"
+    );
+    assert!(
+        reason.contains("1 gross validation shot(s) left out"),
+        "{reason}"
+    );
+    let trust = &html[at(&html, "<h2 id=\"trust\">")..at(&html, "<h2 id=\"next\">")];
+    assert!(trust.contains("1 validation pose(s) flagged"), "{trust}");
+    assert!(
+        trust.contains("bad-validation.csv:6: measurement 5"),
+        "{trust}"
+    );
+    let next = &html[at(&html, "<h2 id=\"next\">")..at(&html, "<details")];
+    assert!(next.contains("[remeasure-outliers]") && next.contains("bad-validation.csv:6"));
+    // The noise was given: noise-unknown is silent, and a model that explains the data draws
+    // no misfit advice from one bad shot.
+    assert!(
+        !next.contains("[noise-unknown]") && !next.contains("[model-misfit]"),
+        "{next}"
+    );
+    assert!(html.contains("calibrated, 1 gross shot(s) left out"));
+    // Without a given noise the identification estimates it; the report says so and asks
+    // for it.
     let r = tau(
         &run,
         &[
@@ -290,27 +471,155 @@ fn a_gross_validation_error_is_in_the_trust_section_and_the_advice() {
             "--error-model",
             "full",
             "--report",
-            "rep",
+            "rep2",
         ],
     );
     assert_eq!(r.code, 0, "{r:?}");
-    let html = read(&run.join("rep/report.html"));
-    let trust = &html[at(&html, "<h2 id=\"trust\">")..at(&html, "<h2 id=\"next\">")];
-    assert!(trust.contains("1 validation pose(s) flagged"), "{trust}");
-    assert!(
-        trust.contains("bad-validation.csv:6: measurement 5"),
-        "{trust}"
+    let html = read(&run.join("rep2/report.html"));
+    assert!(html.contains("[noise-unknown]"));
+    assert!(html.contains("(estimated by the identification; no noise was given)"));
+}
+
+/// Neither the 10-pose `full` calibration (3 spare residuals) nor three gross shots fitted
+/// with the outlier test off is PASS (issue 31), however the validation compares with the
+/// prediction.
+#[test]
+fn too_few_spare_residuals_or_gross_shots_with_the_test_off_never_pass() {
+    let d = temp_dir();
+    demo(d.path(), "run", "2026");
+    let run = d.path().join("run");
+    let text = read(&run.join("measurements.csv"));
+    let ten: Vec<&str> = text.lines().take(11).collect();
+    write(&run, "m10.csv", &(ten.join("\n") + "\n"));
+    write(&run, "m3.csv", &with_gross_shots(&text, &[5, 17, 33]));
+    for (m, extra, why) in [
+        ("m10.csv", &[][..], "only 3 spare residuals"),
+        (
+            "m3.csv",
+            &["--outliers", "off"][..],
+            "the outlier test was off and 3 calibration",
+        ),
+        (
+            "m3.csv",
+            &[
+                "--outliers",
+                "off",
+                "--tracker-sigma-um",
+                "10",
+                "--encoder-sigma-um",
+                "1",
+            ][..],
+            "x the stated noise",
+        ),
+    ] {
+        let mut args = vec![
+            "calibrate",
+            "--measurements",
+            m,
+            "--validation",
+            "validation.csv",
+            "--error-model",
+            "full",
+            "--output",
+            "r.json",
+            "--report",
+            "rep",
+            "--force",
+        ];
+        args.extend(extra);
+        let r = tau(&run, &args);
+        assert_eq!(r.code, 0, "{r:?}");
+        let html = read(&run.join("rep/report.html"));
+        assert!(
+            !html.contains("<span class=\"badge pass\""),
+            "{m} {extra:?}"
+        );
+        assert!(
+            element(&html, "reason").contains(why),
+            "{}",
+            element(&html, "reason")
+        );
+        let result = json(&run.join("r.json"));
+        if m == "m10.csv" {
+            assert_eq!(result["degrees_of_freedom"], 3);
+        }
+    }
+}
+
+/// `--tolerance-um` on the demo (issue 31): 25 um meets, 15 does not, 19 lies inside the
+/// interval; each answer as the interval derived here says, the interval shown.
+#[test]
+fn the_demo_answers_each_tolerance_from_the_interval_of_its_rms() {
+    let d = temp_dir();
+    for (t, want) in [
+        ("25", "Meets 25 µm RMS"),
+        ("15", "Does not meet 15 µm RMS"),
+        ("19", "Cannot tell whether it meets 19 µm RMS"),
+    ] {
+        let out = format!("run{t}");
+        let r = tau(
+            d.path(),
+            &["demo", "--out", &out, "--tolerance-um", t, "--quiet"],
+        );
+        assert_eq!(r.code, 0, "{r:?}");
+        let run = d.path().join(&out);
+        let result = json(&run.join("result-full.json"));
+        assert_eq!(result["tolerance_um"].as_f64().unwrap().to_string(), t);
+        let after = &result["validation_after"];
+        let rms = after["rms_um"].as_f64().unwrap();
+        let poses = after["poses"].as_u64().unwrap() as usize;
+        let (lo, hi) = rms_interval_wh(rms, axes(after), poses);
+        let tol: f64 = t.parse().unwrap();
+        let derived = if hi <= tol {
+            "Meets"
+        } else if lo > tol {
+            "Does not meet"
+        } else {
+            "Cannot tell"
+        };
+        assert!(want.starts_with(derived), "{t}: {lo} {hi}");
+        let html = read(&run.join("report/report.html"));
+        assert_eq!(element(&html, "fitness"), want);
+        let shown = format!("(95 % interval {} to {} µm)", shown_um(lo), shown_um(hi));
+        assert!(element(&html, "headline").contains(&shown), "{shown}");
+        assert!(
+            r.stdout
+                .contains(&format!("is it good enough (full): {want}")),
+            "{}",
+            r.stdout
+        );
+        // `tau report` takes the result's tolerance, or its own.
+        let r = tau(&run, &["report", "result-full.json", "--out", "again"]);
+        assert_eq!(r.code, 0, "{r:?}");
+        assert_eq!(
+            element(&read(&run.join("again/report.html")), "fitness"),
+            want
+        );
+    }
+    let run = d.path().join("run25");
+    let r = tau(
+        &run,
+        &[
+            "report",
+            "result-full.json",
+            "--out",
+            "t15",
+            "--tolerance-um",
+            "15",
+        ],
     );
-    let next = &html[at(&html, "<h2 id=\"next\">")..at(&html, "<details")];
-    assert!(next.contains("[remeasure-outliers]") && next.contains("bad-validation.csv:6"));
-    // Without a given noise the identification estimates it (variance components), so the
-    // noise is known and the noise-unknown rule (unit-tested in assess/advice.rs) is silent.
-    assert!(!next.contains("[noise-unknown]"), "{next}");
-    assert!(
-        html.contains("<span class=\"badge attention\"")
-            || html.contains("<span class=\"badge fail\"")
+    assert_eq!(r.code, 0, "{r:?}");
+    assert_eq!(
+        element(&read(&run.join("t15/report.html")), "fitness"),
+        "Does not meet 15 µm RMS"
     );
-    assert!(html.contains("calibrated, without 1 outlier(s)"));
+    for bad in ["0", "-3", "nan", "2e6"] {
+        let flag = format!("--tolerance-um={bad}");
+        let r = tau(&run, &["report", "result-full.json", "--out", "bad", &flag]);
+        assert_eq!(r.code, 2, "{bad}: {r:?}");
+        assert!(r.stderr.contains("--tolerance-um"), "{}", r.stderr);
+        assert!(!run.join("bad").exists());
+    }
 }
 
 #[test]
@@ -652,16 +961,31 @@ fn every_result_tau_writes_reads_back_and_redraws_the_same_page() {
         let r = tau(
             &run,
             &[
-                "path", "random", "--geometry", "thesis.json", "--count", poses, "--seed", seed,
-                "--output", "tp.csv",
+                "path",
+                "random",
+                "--geometry",
+                "thesis.json",
+                "--count",
+                poses,
+                "--seed",
+                seed,
+                "--output",
+                "tp.csv",
             ],
         );
         assert_eq!(r.code, 0, "{r:?}");
         let r = tau(
             &run,
             &[
-                "simulate", "--geometry", "thesis.json", "--poses", "tp.csv", "--seed", seed,
-                "--output", out,
+                "simulate",
+                "--geometry",
+                "thesis.json",
+                "--poses",
+                "tp.csv",
+                "--seed",
+                seed,
+                "--output",
+                out,
             ],
         );
         assert_eq!(r.code, 0, "{r:?}");

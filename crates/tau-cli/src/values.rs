@@ -225,6 +225,8 @@ pub struct CalibrateJob {
     pub output_frame: Option<PathBuf>,
     /// The report's folder, if a report is wanted.
     pub report: Option<PathBuf>,
+    /// The tolerance the report holds the accuracy against, micrometres (`None`: default).
+    pub tolerance_um: Option<f64>,
     /// Overwrite an existing report.
     pub force: bool,
     /// Summary as text or the result as JSON.
@@ -312,11 +314,18 @@ impl CalibrateJob {
             inputs.push((
                 "reference sigma".to_string(),
                 format!(
-                    "{} um",
+                    "{} µm",
                     a.reference_sigma_um.unwrap_or(DEFAULT_NEST_SIGMA_UM)
                 ),
             ));
             inputs.extend(checksums(&files));
+        }
+        // The command as typed (the program named `tau`), so the report can say what made the
+        // files it names.
+        for (k, v) in inputs.iter_mut() {
+            if k == "command" {
+                *v = command_line();
+            }
         }
         Ok(CalibrateJob {
             model: framed,
@@ -328,6 +337,7 @@ impl CalibrateJob {
             output_geometry: a.output_geometry.clone(),
             output_frame: a.output_frame.clone(),
             report: a.report.clone(),
+            tolerance_um: a.tolerance_um,
             force: a.force,
             format: a.format,
             quiet: a.quiet,
@@ -353,6 +363,21 @@ fn calibrate_settings(a: &CalibrateArgs) -> CalibrateSettings {
         encoder_sigma_um: a.encoder_sigma_um,
         outliers: a.outliers,
     }
+}
+
+/// The command line as typed, the program named `tau`, each argument that holds a space or
+/// a quote in single quotes.
+pub fn command_line() -> String {
+    std::iter::once("tau".to_string())
+        .chain(std::env::args().skip(1).map(|a| {
+            if a.is_empty() || a.contains([' ', '\'', '"', '\t']) {
+                format!("'{}'", a.replace('\'', "'\\''"))
+            } else {
+                a
+            }
+        }))
+        .collect::<Vec<_>>()
+        .join(" ")
 }
 
 /// `LABEL sha256` and the SHA-256 of each file given (not standard input), for the inputs of
@@ -477,6 +502,8 @@ pub struct ReportJob {
     pub input: ReportInput,
     /// The report's folder.
     pub out: PathBuf,
+    /// The tolerance given (`--tolerance-um`), micrometres.
+    pub tolerance_um: Option<f64>,
     /// Overwrite an existing report.
     pub force: bool,
 }
@@ -535,6 +562,7 @@ impl ReportJob {
         Ok(ReportJob {
             input,
             out: a.out.clone(),
+            tolerance_um: a.tolerance_um,
             force: a.force,
         })
     }
@@ -554,6 +582,8 @@ pub struct DemoJob {
     pub noise: Noise,
     /// The noise as given, micrometres: tracker and encoder sigma, for the texts.
     pub sigma_um: (f64, f64),
+    /// The tolerance the report holds the accuracy against, micrometres (`None`: default).
+    pub tolerance_um: Option<f64>,
     /// Overwrite an existing demo.
     pub force: bool,
     /// No progress bar.
@@ -572,6 +602,7 @@ impl DemoJob {
             validation_poses: a.validation_poses,
             noise: noise_from_um(a.tracker_sigma_um, a.encoder_sigma_um, 0.0),
             sigma_um: (a.tracker_sigma_um, a.encoder_sigma_um),
+            tolerance_um: a.tolerance_um,
             force: a.force,
             quiet: a.quiet,
             format: a.format,

@@ -96,7 +96,14 @@ mod tests {
 
     #[test]
     fn every_value_reads_back_and_null_reads_as_infinity() {
-        for v in [0.0, -1.5, 1e300, f64::MIN_POSITIVE, f64::INFINITY, f64::NEG_INFINITY] {
+        for v in [
+            0.0,
+            -1.5,
+            1e300,
+            f64::MIN_POSITIVE,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        ] {
             let text = serde_json::to_string(&Holder { v }).unwrap();
             assert!(!text.contains("null"), "{text}");
             let back: Holder = serde_json::from_str(&text).unwrap();

@@ -51,6 +51,14 @@ pub struct ResultFile {
     /// ([`ResultFile::split_per_pose`]). Left out when they are inline.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub residuals_file: Option<String>,
+    /// The tolerance the run was given (`--tolerance-um`), micrometres RMS of the validated
+    /// TCP error; left out when none was (the report then uses its default).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tolerance_um: Option<f64>,
+    /// The files the run wrote that go to the machine: file name and what it is (the
+    /// calibrated geometry, a compensation table); left out when none.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub deployable: Vec<(String, String)>,
 }
 
 /// Calibration measurements up to which a result document holds the per-pose residuals
@@ -90,6 +98,8 @@ impl ResultFile {
             reference_points: None,
             accuracy: None,
             residuals_file: None,
+            tolerance_um: None,
+            deployable: Vec::new(),
         }
     }
 
@@ -195,6 +205,17 @@ impl ResultFile {
     /// The same document with the tracker frame of the reference nests it was calibrated in.
     pub fn with_reference_points(mut self, nests: Option<NestFrame>) -> ResultFile {
         self.reference_points = nests;
+        self
+    }
+
+    /// The same document with the tolerance given (micrometres RMS) and the deployable files.
+    pub fn with_deployment(
+        mut self,
+        tolerance_um: Option<f64>,
+        deployable: Vec<(String, String)>,
+    ) -> ResultFile {
+        self.tolerance_um = tolerance_um;
+        self.deployable = deployable;
         self
     }
 

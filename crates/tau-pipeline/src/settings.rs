@@ -319,9 +319,9 @@ impl CalibrateSettings {
         let noise = match (&self.tracker_mpe, self.tracker_sigma_um) {
             (Some(mpe), _) => format!(
                 "given: tracker MPE {mpe} (sigma = MPE / 2 per axis, distance from the tracker at \
-                 the measurements' origin), encoder {encoder} um"
+                 the measurements' origin), encoder {encoder} µm"
             ),
-            (None, Some(t)) => format!("given: tracker {t} um, encoder {encoder} um"),
+            (None, Some(t)) => format!("given: tracker {t} µm, encoder {encoder} µm"),
             (None, None) => "estimated from the residuals".to_string(),
         };
         let pairs: [(&str, String); 14] = [
@@ -492,7 +492,7 @@ mod tests {
         );
         assert_eq!(
             get("noise").as_deref(),
-            Some("given: tracker 10 um, encoder 0 um")
+            Some("given: tracker 10 µm, encoder 0 µm")
         );
         // SHA-256("abc"), FIPS 180-2 appendix B.1.
         assert_eq!(

@@ -25,8 +25,44 @@ pub const FIGURE_STEMS: [&str; 7] = [
     "convergence",
 ];
 
-/// Draws every figure of the report.
+/// `svg` with an accessible name: `role="img"`, `aria-label` and a `<title>` first inside,
+/// each added where the drawing has none.
+pub fn accessible(svg: &str, label: &str) -> String {
+    let Some(start) = svg.find("<svg") else {
+        return svg.to_string();
+    };
+    let Some(end) = svg[start..].find('>').map(|k| start + k) else {
+        return svg.to_string();
+    };
+    let open = &svg[start..end];
+    let mut tag = open.trim_end_matches('/').to_string();
+    if !tag.contains(" role=") {
+        tag += " role=\"img\"";
+    }
+    if !tag.contains(" aria-label=") {
+        let _ = write!(tag, " aria-label=\"{}\"", escape(label));
+    }
+    let rest = &svg[end + 1..];
+    let title = if rest.trim_start().starts_with("<title>") {
+        String::new()
+    } else {
+        format!("\n<title>{}</title>", escape(label))
+    };
+    format!("{}{tag}>{title}{rest}", &svg[..start])
+}
+
+/// Draws every figure of the report, each with its accessible name ([`accessible`]).
 pub fn figures(data: &ReportData) -> Result<Vec<Figure>, ReportError> {
+    Ok(drawn(data)?
+        .into_iter()
+        .map(|f| Figure {
+            svg: accessible(&f.svg, f.heading),
+            ..f
+        })
+        .collect())
+}
+
+fn drawn(data: &ReportData) -> Result<Vec<Figure>, ReportError> {
     let a = &data.accuracy;
     Ok(vec![
         Figure {
@@ -51,7 +87,7 @@ pub fn figures(data: &ReportData) -> Result<Vec<Figure>, ReportError> {
                 &data.residuals_before_um,
                 &data.residuals_after_um,
                 "Identification residual per pose",
-                "residual (um)",
+                "residual (µm)",
             )?,
         },
         Figure {
@@ -114,9 +150,17 @@ h3 { font-size: 1.05em; margin: 1.2em 0 0.4em; }
 .first { display: grid; grid-template-columns: minmax(0, 1fr) minmax(0, 1.15fr); gap: 28px; align-items: start; }
 @media (max-width: 900px) { .first { grid-template-columns: minmax(0, 1fr); gap: 8px; } main { padding: 6px 10px 30px; } }
 .badge { display: inline-block; padding: 0.25em 0.8em; border-radius: 5px; font-weight: 700; color: white; letter-spacing: 0.05em; font-size: 1.05em; }
-.badge.pass { background: #2e7d32; } .badge.attention { background: #b26a00; } .badge.fail { background: #c62828; }
-.reason { margin: 0.4em 0; color: #333; }
-.verdict { font-size: 1.3em; line-height: 1.4; margin: 0.5em 0 0.7em; }
+.badge.pass { background: #2e7d32; } .badge.attention { background: #9a5b00; } .badge.fail { background: #c62828; }
+.reason { color: #333; }
+.trust { margin: 0.5em 0; }
+.fitness { font-size: 1.6em; font-weight: 700; line-height: 1.3; margin: 0.3em 0 0.2em; }
+.fitness.meets { color: #1b5e20; } .fitness.does-not-meet { color: #b71c1c; } .fitness.cannot-tell { color: #8f5200; }
+.headline { font-size: 1.1em; font-weight: 600; margin: 0.2em 0; }
+.detail { margin: 0.2em 0 0.6em; color: #333; }
+.deploy, .meta { margin: 0.4em 0; } .meta { font-size: 0.85em; color: #555; }
+figcaption { font-size: 0.85em; color: #555; margin: 0.2em 0; }
+@media (max-width: 900px) { .scroll > figure > svg { max-width: none; width: 760px; } }
+.verdict { font-size: 1.05em; line-height: 1.4; margin: 0.5em 0 0.7em; }
 .rule { font-size: 0.85em; color: #555; margin: 0.4em 0; }
 table { border-collapse: collapse; margin: 0.4em 0 1em; }
 th, td { border: 1px solid #ccc; padding: 0.25em 0.6em; text-align: right; }
@@ -135,20 +179,31 @@ summary { font-size: 1.2em; font-weight: 600; cursor: pointer; }
 
 fn opt_um(v: Option<f64>) -> String {
     match v {
-        Some(v) if v.is_finite() => format!("{v:.1}"),
+        Some(v) if v.is_finite() => crate::policy::um(v),
         _ => "-".to_string(),
     }
 }
 
-/// The first screen: badge, verdict, figures and the validation plot.
+/// The first screen: is it good enough (against the tolerance), can I trust it (the badge),
+/// the figures, what to deploy, where the page comes from, and the validation plot.
 fn first_screen(out: &mut String, data: &ReportData, figures: &[Figure]) {
     let a = &data.accuracy;
     out.push_str("<section class=\"first\" id=\"summary\">\n<div>\n");
+    if let Some(f) = &data.fitness {
+        let _ = writeln!(
+            out,
+            "<p class=\"fitness {c}\" id=\"fitness\">{}</p>\n<p class=\"headline\" id=\"headline\">{}</p>\n<p class=\"detail\" id=\"fitness-detail\">{}</p>",
+            escape(&f.answer),
+            escape(&f.figures),
+            escape(&f.detail),
+            c = escape(&f.class),
+        );
+    }
     if let Some(v) = &data.verdict {
         let _ = writeln!(
             out,
-            "<p><span class=\"badge {b}\" id=\"badge\">{B}</span></p>\n<p class=\"reason\">{}</p>\n\
-<p class=\"verdict\" id=\"verdict\">{}</p>",
+            "<p class=\"trust\">Can I trust it: <span class=\"badge {b}\" id=\"badge\">{B}</span> \
+<span class=\"reason\" id=\"reason\">{}</span></p>\n<p class=\"verdict\" id=\"verdict\">{}</p>",
             escape(&v.reason),
             escape(&v.sentence),
             b = escape(&v.badge),
@@ -157,24 +212,36 @@ fn first_screen(out: &mut String, data: &ReportData, figures: &[Figure]) {
     }
     let _ = writeln!(
         out,
-        "<table class=\"figures\" id=\"figures\">\n<tr><th class=\"name\">TCP error on {} validation poses</th><th>RMS (um)</th><th>max (um)</th></tr>\n\
-<tr><td class=\"name\">nominal geometry (before)</td><td>{}</td><td>{}</td></tr>\n\
-<tr class=\"calibrated\"><td class=\"name\">calibrated (after)</td><td>{}</td><td>{}</td></tr>",
+        "<table class=\"figures\" id=\"figures\">\n<tr><th class=\"name\">TCP error on {} validation poses</th><th>RMS (µm)</th><th>max (µm)</th></tr>\n\
+<tr><td class=\"name\">nominal geometry (before)</td><td>{}</td><td>{}</td></tr>",
         a.poses,
         opt_um(a.before_rms_um),
         opt_um(a.before_max_um),
-        opt_um(a.after_rms_um),
-        opt_um(a.after_max_um)
     );
-    if let Some((rms, max, n)) = a.without_outliers {
-        let _ = writeln!(
-            out,
-            "<tr><td class=\"name\">calibrated, without {n} outlier(s)</td><td>{rms:.1}</td><td>{max:.1}</td></tr>"
-        );
+    match a.without_outliers {
+        Some((rms, max, n)) => {
+            let _ = writeln!(
+                out,
+                "<tr class=\"calibrated\"><td class=\"name\">calibrated, {n} gross shot(s) left out</td><td>{}</td><td>{}</td></tr>\n\
+<tr><td class=\"name\">calibrated, every pose</td><td>{}</td><td>{}</td></tr>",
+                opt_um(Some(rms)),
+                opt_um(Some(max)),
+                opt_um(a.after_rms_um),
+                opt_um(a.after_max_um)
+            );
+        }
+        None => {
+            let _ = writeln!(
+                out,
+                "<tr class=\"calibrated\"><td class=\"name\">calibrated (after)</td><td>{}</td><td>{}</td></tr>",
+                opt_um(a.after_rms_um),
+                opt_um(a.after_max_um)
+            );
+        }
     }
     let _ = writeln!(
         out,
-        "<tr><td class=\"name\">predicted (estimate + noise)</td><td>{}</td><td></td></tr>\n\
+        "<tr><td class=\"name\">predicted (estimate and noise in quadrature)</td><td>{}</td><td></td></tr>\n\
 <tr><td class=\"name\">measurement noise floor{}</td><td>{}</td><td></td></tr>\n</table>",
         opt_um(a.predicted_rms_um),
         if a.noise_source.is_empty() {
@@ -184,6 +251,31 @@ fn first_screen(out: &mut String, data: &ReportData, figures: &[Figure]) {
         },
         opt_um(a.noise_floor_um)
     );
+    if !data.deploy.is_empty() {
+        out.push_str("<p class=\"deploy\" id=\"deploy\">To deploy: ");
+        let items: Vec<String> = data
+            .deploy
+            .iter()
+            .map(|(f, what)| format!("<code>{}</code> ({})", escape(f), escape(what)))
+            .collect();
+        out.push_str(&items.join(", "));
+        if !data.made_by.is_empty() {
+            let _ = write!(out, "; made by <code>{}</code>", escape(&data.made_by));
+        }
+        out.push_str(".</p>\n");
+    }
+    if !data.metadata.is_empty() {
+        let items: Vec<String> = data
+            .metadata
+            .iter()
+            .map(|(k, v)| format!("{}: {}", escape(k), escape(v)))
+            .collect();
+        let _ = writeln!(
+            out,
+            "<p class=\"meta\" id=\"metadata\">{}</p>",
+            items.join(" · ")
+        );
+    }
     if let Some(v) = &data.verdict {
         let _ = writeln!(
             out,
@@ -196,25 +288,57 @@ fn first_screen(out: &mut String, data: &ReportData, figures: &[Figure]) {
 <a href=\"#next\">What next</a><a href=\"#appendix\">Appendix</a></nav>\n</div>\n<div>\n",
     );
     if let Some(f) = figures.iter().find(|f| f.stem == "validation") {
-        let _ = writeln!(out, "<figure id=\"validation\">\n{}\n</figure>", f.svg);
+        let _ = writeln!(
+            out,
+            "<div class=\"scroll\"><figure id=\"validation\">\n{}\n<figcaption>{}</figcaption>\n</figure></div>",
+            f.svg,
+            escape(caption(f.stem))
+        );
     }
     out.push_str("</div>\n</section>\n");
+}
+
+/// The caption under a figure.
+fn caption(stem: &str) -> &'static str {
+    match stem {
+        "validation" => {
+            "The TCP error of each validation pose with the nominal and the calibrated geometry (log axis), with the predicted RMS and the noise floor."
+        }
+        "workspace" => {
+            "The predicted TCP error of the calibrated machine on three heights, in the machine frame, with the calibration (circles) and validation (crosses) poses of each height band."
+        }
+        "residuals" => {
+            "The identification's residual of each calibration measurement before and after."
+        }
+        "validation-histogram" => {
+            "How the validation errors spread, with the nominal and the calibrated geometry."
+        }
+        "correlation" => {
+            "Correlation of the estimated parameters: dark cells are pairs the measurements cannot tell apart well."
+        }
+        "singular-values" => {
+            "Singular values of the column-scaled identification Jacobian; their spread is the condition number."
+        }
+        "convergence" => "The solver's objective at each evaluation.",
+        _ => "",
+    }
 }
 
 fn figure(out: &mut String, figures: &[Figure], stem: &str) {
     if let Some(f) = figures.iter().find(|f| f.stem == stem) {
         let _ = write!(
             out,
-            "<h3>{}</h3>\n<figure id=\"{}\">\n{}\n</figure>\n",
+            "<h3>{}</h3>\n<div class=\"scroll\"><figure id=\"{}\">\n{}\n<figcaption>{}</figcaption>\n</figure></div>\n",
             escape(f.heading),
             f.stem,
-            f.svg
+            f.svg,
+            escape(caption(f.stem))
         );
     }
 }
 
 fn outlier_table(out: &mut String, rows: &[crate::OutlierRow], what: &str) {
-    out.push_str("<div class=\"scroll\"><table class=\"outliers\">\n<tr><th class=\"name\">pose</th><th>error (um)</th><th class=\"name\">test</th><th class=\"name\">what was done</th></tr>\n");
+    out.push_str("<div class=\"scroll\"><table class=\"outliers\">\n<tr><th class=\"name\">pose</th><th>error (µm)</th><th class=\"name\">test</th><th class=\"name\">what was done</th></tr>\n");
     for r in rows {
         let _ = writeln!(
             out,
@@ -263,16 +387,16 @@ poses were thin the error is larger.</p>\n",
     let a = &data.accuracy;
     out.push_str("<h2 id=\"trust\">Can I trust it</h2>\n<h3>Measured against predicted</h3>\n");
     out.push_str(
-        "<table class=\"trust\">\n<tr><th class=\"name\">validation RMS</th><th>um</th></tr>\n",
+        "<table class=\"trust\">\n<tr><th class=\"name\">validation RMS</th><th>µm</th></tr>\n",
     );
     for (label, v) in [
-        ("measured (calibrated geometry)", a.after_rms_um),
-        ("predicted", a.predicted_rms_um),
         (
-            "  of which the estimate's uncertainty",
-            a.predicted_estimation_um,
+            "measured (calibrated geometry, gross shots left out)",
+            a.without_outliers.map(|w| w.0).or(a.after_rms_um),
         ),
-        ("  of which the measurement noise", a.noise_floor_um),
+        ("predicted: the two below in quadrature", a.predicted_rms_um),
+        ("  the estimate's uncertainty", a.predicted_estimation_um),
+        ("  the measurement noise", a.noise_floor_um),
     ] {
         let _ = writeln!(
             out,
@@ -287,7 +411,7 @@ poses were thin the error is larger.</p>\n",
     } else {
         let _ = writeln!(
             out,
-            "<p>{} validation pose(s) flagged as gross errors; they stay in the headline figures.</p>",
+            "<p>{} validation pose(s) flagged as gross errors by validate's test; left out of the verdict's figures (the figures with them are beside).</p>",
             data.validation_outliers.len()
         );
         outlier_table(&mut out, &data.validation_outliers, "validation");
@@ -337,7 +461,7 @@ and standard deviation in micrometres (microradians for angles).</p>",
     );
     out.push_str(
         "<div class=\"scroll\"><table class=\"parameters\">\n<tr><th class=\"name\">parameter</th><th>nominal</th>\
-<th>estimate</th><th>change (um)</th><th>std (um)</th></tr>\n",
+<th>estimate</th><th>change (µm or µrad)</th><th>std (µm or µrad)</th></tr>\n",
     );
     for p in &data.parameters {
         let _ = writeln!(

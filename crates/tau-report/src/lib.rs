@@ -65,6 +65,34 @@ pub struct ReportData {
     /// What could not be computed, and why.
     #[serde(default)]
     pub notes: Vec<String>,
+    /// Is it good enough: the verdict against the tolerance.
+    #[serde(default)]
+    pub fitness: Option<FitnessData>,
+    /// The files to deploy: name and what it is.
+    #[serde(default)]
+    pub deploy: Vec<(String, String)>,
+    /// The command that made them.
+    #[serde(default)]
+    pub made_by: String,
+    /// Where the page comes from: label and value (date, tau version, machine, tracker,
+    /// noise).
+    #[serde(default)]
+    pub metadata: Vec<(String, String)>,
+}
+
+/// The verdict against the user's tolerance.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct FitnessData {
+    /// `meets`, `does-not-meet` or `cannot-tell`.
+    pub class: String,
+    /// The answer in a few words.
+    pub answer: String,
+    /// The answer in one line, with its figures.
+    pub headline: String,
+    /// Its figures alone, shown under the answer.
+    pub figures: String,
+    /// The figures behind it.
+    pub detail: String,
 }
 
 /// The verdict of the first screen.
@@ -93,7 +121,7 @@ pub struct AccuracyFigures {
     pub after_rms_um: Option<f64>,
     /// Max with the calibrated geometry.
     pub after_max_um: Option<f64>,
-    /// RMS and max with the calibrated geometry without the outliers, and their count.
+    /// RMS and max with the calibrated geometry without the gross shots, and their count.
     pub without_outliers: Option<(f64, f64, usize)>,
     /// The predicted validation RMS.
     pub predicted_rms_um: Option<f64>,

@@ -4,10 +4,10 @@
 use crate::MapData;
 use std::fmt::Write;
 
-const BEFORE: &str = "#d6604d";
-const AFTER: &str = "#4393c3";
+const BEFORE: &str = "#b2182b";
+const AFTER: &str = "#2166ac";
 const PREDICTED: &str = "#1b7837";
-const FLOOR: &str = "#777777";
+const FLOOR: &str = "#666666";
 
 /// Viridis at five stops, for the colour scale of the workspace map.
 const VIRIDIS: [(f64, [f64; 3]); 5] = [
@@ -60,8 +60,10 @@ pub fn validation_plot(
     predicted_um: Option<f64>,
     floor_um: Option<f64>,
 ) -> String {
-    let (w, h) = (640.0, 330.0);
-    let (left, right, top, bottom) = (64.0, 16.0, 34.0, 44.0);
+    let (w, h) = (640.0, 350.0);
+    // The legend has its own row under the title, so that a wide font cannot run them into
+    // each other.
+    let (left, right, top, bottom) = (64.0, 16.0, 54.0, 44.0);
     let mut out = format!(
         "<svg xmlns=\"http://www.w3.org/2000/svg\" viewBox=\"0 0 {w} {h}\" width=\"{w}\" height=\"{h}\" \
 font-family=\"sans-serif\" font-size=\"13\" role=\"img\" aria-label=\"Validation TCP error per pose\">\n\
@@ -101,7 +103,7 @@ font-family=\"sans-serif\" font-size=\"13\" role=\"img\" aria-label=\"Validation
     };
     let _ = writeln!(
         out,
-        "<text x=\"{}\" y=\"20\" font-size=\"15\" font-weight=\"bold\">Validation TCP error per pose (um, log scale)</text>",
+        "<text x=\"{}\" y=\"20\" font-size=\"15\" font-weight=\"bold\">Validation TCP error per pose (µm, log scale)</text>",
         left
     );
     for d in decades(lo, hi) {
@@ -141,13 +143,14 @@ font-family=\"sans-serif\" font-size=\"13\" role=\"img\" aria-label=\"Validation
             );
             let _ = writeln!(
                 out,
-                "<text x=\"{}\" y=\"{:.1}\" text-anchor=\"end\" fill=\"{colour}\">{label} {v:.1}</text>",
+                "<text x=\"{}\" y=\"{:.1}\" text-anchor=\"end\" fill=\"{colour}\">{label} {} µm</text>",
                 w - right - 4.0,
                 if label == "noise floor" {
                     y + 15.0
                 } else {
                     y - 5.0
-                }
+                },
+                crate::policy::um(v)
             );
         }
     }
@@ -169,14 +172,14 @@ font-family=\"sans-serif\" font-size=\"13\" role=\"img\" aria-label=\"Validation
         out,
         "<circle cx=\"{}\" cy=\"{}\" r=\"4\" fill=\"{BEFORE}\"/><text x=\"{}\" y=\"{}\">nominal geometry</text>\
 <circle cx=\"{}\" cy=\"{}\" r=\"4\" fill=\"{AFTER}\"/><text x=\"{}\" y=\"{}\">calibrated</text>",
-        lx + 360.0,
-        16,
-        lx + 368.0,
-        20,
-        lx + 500.0,
-        16,
-        lx + 508.0,
-        20
+        lx,
+        36,
+        lx + 8.0,
+        40,
+        lx + 160.0,
+        36,
+        lx + 168.0,
+        40
     );
     out.push_str("</svg>");
     out
@@ -268,7 +271,7 @@ font-family=\"sans-serif\" font-size=\"13\" role=\"img\" aria-label=\"Predicted 
                     None => "#e8e8e8".to_string(),
                 };
                 let title = match v {
-                    Some(v) => format!("{v:.2} um"),
+                    Some(v) => format!("{} µm", crate::policy::um(*v)),
                     None => "not reached".to_string(),
                 };
                 let _ = writeln!(
@@ -363,7 +366,7 @@ font-family=\"sans-serif\" font-size=\"13\" role=\"img\" aria-label=\"Predicted 
     }
     let _ = writeln!(
         out,
-        "<text x=\"{:.1}\" y=\"{:.1}\">predicted TCP error (um, RMS of the 3-D error)</text>",
+        "<text x=\"{:.1}\" y=\"{:.1}\">predicted TCP error (µm, RMS of the 3-D error)</text>",
         left + bar_w + 14.0,
         ly + 12.0
     );
@@ -427,11 +430,11 @@ mod tests {
         // The lowest (2 um) is the scale's bottom, the highest (6 um) its top.
         assert_eq!(map_range(&map()), Some((2.0, 6.0)));
         assert!(svg.contains(&format!(
-            "fill=\"{}\"><title>x 1.000 m, y 0.000 m: 2.00 um",
+            "fill=\"{}\"><title>x 1.000 m, y 0.000 m: 2.00 µm",
             scale_colour(0.0)
         )));
         assert!(svg.contains(&format!(
-            "fill=\"{}\"><title>x 2.000 m, y 1.000 m: 6.00 um",
+            "fill=\"{}\"><title>x 2.000 m, y 1.000 m: 6.00 µm",
             scale_colour(1.0)
         )));
         assert_eq!(svg.matches("not reached</title>").count(), 2);

@@ -5,8 +5,8 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 const SIZE: (u32, u32) = (720, 420);
-const BEFORE: RGBColor = RGBColor(214, 96, 77);
-const AFTER: RGBColor = RGBColor(67, 147, 195);
+const BEFORE: RGBColor = RGBColor(178, 24, 43);
+const AFTER: RGBColor = RGBColor(33, 102, 172);
 
 fn err<E: std::fmt::Display>(plot: &str) -> impl Fn(E) -> ReportError + '_ {
     move |e| ReportError::Plot {
@@ -251,7 +251,7 @@ pub fn histogram(before: &[f64], after: &[f64], caption: &str) -> Result<String,
             .map_err(err(plot))?;
         chart
             .configure_mesh()
-            .x_desc("TCP error (um)")
+            .x_desc("TCP error (µm)")
             .y_desc("poses")
             .x_label_formatter(&|v| format!("{v:.0e}"))
             .y_label_formatter(&|v| format!("{v:.0}"))

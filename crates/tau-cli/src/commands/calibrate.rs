@@ -41,9 +41,19 @@ pub fn run(job: CalibrateJob) -> anyhow::Result<ExitCode> {
         job.validation.as_deref(),
         job.options.noise.as_ref(),
     );
+    // What goes to the machine: the calibrated geometry (the input of `tau compensate`).
+    let shown = |p: &std::path::Path| p.display().to_string();
+    let mut deployable = Vec::new();
+    if let Some(p) = &job.output_geometry {
+        deployable.push((
+            shown(p),
+            "the calibrated geometry, for tau compensate --geometry".to_string(),
+        ));
+    }
     let result = ResultFile::from_run(&run, job.inputs)
         .with_accuracy(accuracy)
-        .with_reference_points(job.nests.clone());
+        .with_reference_points(job.nests.clone())
+        .with_deployment(job.tolerance_um, deployable);
     let json = result.to_json_string()? + "\n";
     if let Some(p) = &job.output {
         // Past INLINE_POSES poses the per-pose residuals go to a CSV file beside it.
@@ -75,7 +85,13 @@ pub fn run(job: CalibrateJob) -> anyhow::Result<ExitCode> {
         write_atomic(p, frame.to_json_string().as_bytes())?;
     }
     if let Some(dir) = &job.report {
-        let path = write_report(dir, &result, &serde_json::to_value(&result)?, job.force)?;
+        let path = write_report(
+            dir,
+            &result,
+            &serde_json::to_value(&result)?,
+            None,
+            job.force,
+        )?;
         eprintln!("report: {}", path.display());
     }
     match job.format {

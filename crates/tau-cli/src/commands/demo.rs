@@ -244,12 +244,16 @@ pub fn run(job: &DemoJob) -> anyhow::Result<ExitCode> {
     bar.inc(1);
 
     let inputs: Vec<(String, String)> = vec![
-        ("command".into(), format!("tau demo --seed {seed} --out {}", dir.display())),
+        ("command".into(), format!(
+            "tau demo --seed {seed} --out {}{}",
+            dir.display(),
+            job.tolerance_um.map_or(String::new(), |t| format!(" --tolerance-um {t}"))
+        )),
         ("seed".into(), seed.to_string()),
         ("true machine".into(), "true-geometry.json (nominal with seeded errors: lengths +-2 mm, joints +-1 mm, encoder offsets +-0.5 mm)".into()),
         ("measurements".into(), format!("measurements.csv ({} poses chosen for the full model's O1 from {candidates} random candidates), merged by id from tracker-export.csv and controller-log.csv (millimetres, in the tracker's frame: tracker-frame-true.json; estimated: frame-full.json)", ms.len())),
         ("validation".into(), format!("validation.csv ({} poses), merged from validation-tracker-export.csv and validation-controller-log.csv (millimetres)", vs.len())),
-        ("noise".into(), format!("tracker sigma {tracker_sigma_um} um per axis, encoder sigma {encoder_sigma_um} um")),
+        ("noise".into(), format!("tracker sigma {tracker_sigma_um} µm per axis, encoder sigma {encoder_sigma_um} µm")),
         ("tau version".into(), env!("CARGO_PKG_VERSION").to_string()),
     ]
     .into_iter()
@@ -275,12 +279,24 @@ pub fn run(job: &DemoJob) -> anyhow::Result<ExitCode> {
         let mut file_inputs = inputs.clone();
         file_inputs.push(("error model".into(), run.model.name().to_string()));
         // The demo knows its noise: the floor is the simulated one.
-        let file = ResultFile::from_run(&run, file_inputs).with_accuracy(accuracy(
-            &run,
-            &ms,
-            Some(&vs),
-            Some(&job.noise),
-        ));
+        let name = kind.as_str();
+        let mut deployable = vec![(
+            format!("calibrated-{name}.json"),
+            "the calibrated geometry, for tau compensate --geometry".to_string(),
+        )];
+        if kind == ErrorModelKind::Full {
+            deployable.push((
+                "sample-compensated.nc".to_string(),
+                "sample.nc compensated".to_string(),
+            ));
+            deployable.push((
+                "table-full.csv".to_string(),
+                "volumetric compensation table, millimetres".to_string(),
+            ));
+        }
+        let file = ResultFile::from_run(&run, file_inputs)
+            .with_accuracy(accuracy(&run, &ms, Some(&vs), Some(&job.noise)))
+            .with_deployment(job.tolerance_um, deployable);
         write_text(
             dir,
             &format!("result-{}.json", kind.as_str()),
@@ -302,8 +318,16 @@ pub fn run(job: &DemoJob) -> anyhow::Result<ExitCode> {
         &dir.join("report"),
         full_file,
         &serde_json::to_value(full_file)?,
+        None,
         true,
     )?;
+    let evidence = tau_report::policy::Evidence::from_result(
+        full_file,
+        crate::output::report::document_outliers(&serde_json::to_value(full_file)?),
+        full_file.tolerance_um,
+    );
+    let fitness = tau_report::policy::fitness(&evidence);
+    let trust = tau_report::policy::verdict(&evidence);
     bar.inc(1);
     bar.finish_and_clear();
 
@@ -342,6 +366,12 @@ pub fn run(job: &DemoJob) -> anyhow::Result<ExitCode> {
         deployed.error.rms_um,
         deployed.error.max_um
     );
+    out += &format!(
+        "\nis it good enough (full): {}\ncan I trust it (full): {}: {}\n",
+        fitness.headline,
+        trust.badge.as_str().to_uppercase(),
+        trust.reason
+    );
     out += &format!("\nreport: {}\nfiles:  {}\n", page.display(), dir.display());
     if job.format == SummaryFormat::Json {
         let v = serde_json::json!({
@@ -366,6 +396,14 @@ pub fn run(job: &DemoJob) -> anyhow::Result<ExitCode> {
                 "table_counts": [nx, ny, nz],
                 "table_interpolation_rms_um": deployed.error.rms_um,
                 "table_interpolation_max_um": deployed.error.max_um,
+            },
+            "verdict": {
+                "fitness": fitness.fitness.as_str(),
+                "tolerance_um": fitness.tolerance_um,
+                "tolerance_is_default": fitness.tolerance_is_default,
+                "rms_interval_um": fitness.interval.as_ref().map(|i| [i.lo_um, i.hi_um]),
+                "headline": fitness.headline,
+                "trust": trust.badge.as_str(),
             },
             "report": page.display().to_string(),
         });

@@ -8,7 +8,7 @@ use std::process::ExitCode;
 pub fn run(job: &ReportJob) -> anyhow::Result<ExitCode> {
     match &job.input {
         ReportInput::One(result, document) => {
-            let page = write_report(&job.out, result, document, job.force)?;
+            let page = write_report(&job.out, result, document, job.tolerance_um, job.force)?;
             println!("{}", page.display());
         }
         ReportInput::Compare(pair) => {

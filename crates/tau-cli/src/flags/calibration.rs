@@ -51,6 +51,12 @@ pub struct DemoArgs {
     /// Limits: 0, or 1e-6 to 1e6 um.
     #[arg(long, default_value_t = 1.0, value_parser = sigma_um)]
     pub encoder_sigma_um: f64,
+    /// The accuracy the machine must reach: RMS of the validated TCP error, micrometres; the
+    /// report says whether it meets it (from the 95 % interval of the RMS). Default 50 um, which
+    /// the report names as a default.
+    /// Limits: above 0, at most 1e6 um.
+    #[arg(long, value_parser = super::parse::tolerance_um)]
+    pub tolerance_um: Option<f64>,
     /// Overwrite an existing demo in DIR.
     #[arg(long)]
     pub force: bool,
@@ -270,6 +276,12 @@ pub struct CalibrateArgs {
     /// Write an HTML report with SVG plots into folder DIR.
     #[arg(long, value_name = "DIR")]
     pub report: Option<PathBuf>,
+    /// The accuracy the machine must reach: RMS of the validated TCP error, micrometres; the
+    /// report says whether it meets it (from the 95 % interval of the RMS). Default 50 um, which
+    /// the report names as a default.
+    /// Limits: above 0, at most 1e6 um.
+    #[arg(long, value_parser = super::parse::tolerance_um)]
+    pub tolerance_um: Option<f64>,
     /// Overwrite an existing report (with --report).
     #[arg(long, requires = "report")]
     pub force: bool,
@@ -350,6 +362,12 @@ pub struct ReportArgs {
     /// Folder to write the report into (created if missing).
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
+    /// The accuracy the machine must reach: RMS of the validated TCP error, micrometres
+    /// (default: the one the calibration was given, else 50 um, which the report names as a
+    /// default); not with --compare.
+    /// Limits: above 0, at most 1e6 um.
+    #[arg(long, value_parser = super::parse::tolerance_um, conflicts_with = "compare")]
+    pub tolerance_um: Option<f64>,
     /// Overwrite an existing report.
     #[arg(long)]
     pub force: bool,

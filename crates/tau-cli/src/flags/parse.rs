@@ -35,6 +35,20 @@ pub(super) fn positive(s: &str) -> Result<f64, String> {
     Ok(v)
 }
 
+/// The largest tolerance `--tolerance-um` takes, micrometres (1 m).
+pub const MAX_TOLERANCE_UM: f64 = 1e6;
+
+/// A tolerance in micrometres: positive, at most [`MAX_TOLERANCE_UM`].
+pub(super) fn tolerance_um(s: &str) -> Result<f64, String> {
+    let v = positive(s)?;
+    if v > MAX_TOLERANCE_UM {
+        return Err(format!(
+            "{s} um is above the limit of {MAX_TOLERANCE_UM:e} um (1 m)"
+        ));
+    }
+    Ok(v)
+}
+
 /// The largest noise or resolution a `*-sigma-um` / `*-resolution-um` flag takes, micrometres
 /// (1 m): a tracker or encoder worse than that measures nothing on a machine of a few metres.
 pub const MAX_SIGMA_UM: f64 = 1e6;

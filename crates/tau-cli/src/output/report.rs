@@ -6,14 +6,13 @@
 use anyhow::Context;
 use std::path::{Path, PathBuf};
 use tau_data::write_atomic;
-use tau_pipeline::NoiseSource;
 use tau_pipeline::ResultFile;
 use tau_report::policy::{
     self, Evidence, IdentificationOutlier, fixed_in_plain_words, identification_outliers,
 };
 use tau_report::{
-    AccuracyFigures, AdviceRow, ChangeRow, CompareData, CrossRow, FIGURE_STEMS, FixedRow, MapData,
-    OutlierRow, ParameterRow, ReportData, VerdictData, compare_page, figures,
+    AccuracyFigures, AdviceRow, ChangeRow, CompareData, CrossRow, FIGURE_STEMS, FitnessData,
+    FixedRow, MapData, OutlierRow, ParameterRow, ReportData, VerdictData, compare_page, figures,
 };
 
 fn norms_um(v: &[[f64; 3]], scale: f64) -> Vec<f64> {
@@ -28,8 +27,61 @@ pub fn document_outliers(document: &serde_json::Value) -> Vec<IdentificationOutl
     identification_outliers(document)
 }
 
-/// The report's data from a result file and the identification outliers its document lists.
-pub fn report_data(r: &ResultFile, outliers: Vec<IdentificationOutlier>) -> ReportData {
+/// The date today (UTC) as `YYYY-MM-DD`; `SOURCE_DATE_EPOCH` (seconds) stands for now when
+/// set, as reproducible builds do.
+pub fn today_utc() -> String {
+    let secs = std::env::var("SOURCE_DATE_EPOCH")
+        .ok()
+        .and_then(|v| v.trim().parse::<i64>().ok())
+        .unwrap_or_else(|| {
+            std::time::SystemTime::now()
+                .duration_since(std::time::UNIX_EPOCH)
+                .map_or(0, |d| d.as_secs() as i64)
+        });
+    let [y, m, d] = civil_from_days(secs.div_euclid(86_400));
+    format!("{y:04}-{m:02}-{d:02}")
+}
+
+/// The proleptic Gregorian date of a day count from 1970-01-01 (H. Hinnant's
+/// `civil_from_days`).
+fn civil_from_days(z: i64) -> [i64; 3] {
+    let z = z + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z - era * 146_097;
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let d = doy - (153 * mp + 2) / 5 + 1;
+    let m = if mp < 10 { mp + 3 } else { mp - 9 };
+    [yoe + era * 400 + i64::from(m <= 2), m, d]
+}
+
+/// A noise model in words, micrometres.
+fn noise_words(n: &tau_error::Noise) -> String {
+    let tracker = match n.tracker {
+        tau_error::TrackerNoise::Isotropic { sigma } => {
+            format!("tracker {} µm per axis", policy::um(sigma * 1e6))
+        }
+        tau_error::TrackerNoise::Distance { a, b, .. } => format!(
+            "tracker {} µm + {} µm/m per axis",
+            policy::um(a * 1e6),
+            policy::um(b * 1e6)
+        ),
+        _ => "tracker noise of another form".to_string(),
+    };
+    format!(
+        "{tracker}, encoders {} µm",
+        policy::um(n.encoder.sigma * 1e6)
+    )
+}
+
+/// The report's data from a result file, the identification outliers its document lists
+/// and the tolerance given to the report (else the result's, else the default).
+pub fn report_data(
+    r: &ResultFile,
+    outliers: Vec<IdentificationOutlier>,
+    tolerance_um: Option<f64>,
+) -> ReportData {
     let c = &r.calibration;
     let free: Vec<usize> = (0..c.parameters.len())
         .filter(|&i| !c.parameters[i].fixed)
@@ -62,17 +114,17 @@ pub fn report_data(r: &ResultFile, outliers: Vec<IdentificationOutlier>) -> Repo
         (
             "residual RMS before -> after".to_string(),
             format!(
-                "{:.3} um -> {:.3} um",
-                c.rms_before * 1e6,
-                c.rms_after * 1e6
+                "{} -> {}",
+                policy::length(c.rms_before * 1e6),
+                policy::length(c.rms_after * 1e6)
             ),
         ),
         (
             "residual max before -> after".to_string(),
             format!(
-                "{:.3} um -> {:.3} um",
-                c.max_before * 1e6,
-                c.max_after * 1e6
+                "{} -> {}",
+                policy::length(c.max_before * 1e6),
+                policy::length(c.max_after * 1e6)
             ),
         ),
         (
@@ -93,8 +145,9 @@ pub fn report_data(r: &ResultFile, outliers: Vec<IdentificationOutlier>) -> Repo
     for w in &c.warnings {
         summary.push(("warning".to_string(), w.clone()));
     }
-    let evidence = Evidence::from_result(r, outliers.clone());
+    let evidence = Evidence::from_result(r, outliers.clone(), tolerance_um.or(r.tolerance_um));
     let verdict = policy::verdict(&evidence);
+    let fit = policy::fitness(&evidence);
     let advice = policy::advise(&evidence);
     let acc = r.accuracy.as_ref();
     let prediction = acc.and_then(|a| a.predicted_validation.as_ref());
@@ -113,11 +166,45 @@ pub fn report_data(r: &ResultFile, outliers: Vec<IdentificationOutlier>) -> Repo
         predicted_rms_um: evidence.predicted_rms_um,
         predicted_estimation_um: prediction.map(|p| p.predicted_estimation_rms_um),
         noise_floor_um: evidence.noise_floor_um,
-        noise_source: match acc.map(|a| a.noise_source) {
-            Some(NoiseSource::Given) => "from the given noise".to_string(),
-            Some(NoiseSource::Residuals) => "estimated from the residuals".to_string(),
-            None => String::new(),
-        },
+        noise_source: evidence.noise_source.clone(),
+    };
+    let mut metadata = vec![
+        ("report drawn".to_string(), today_utc()),
+        ("tau".to_string(), r.tau_version.clone()),
+    ];
+    if let Some(name) = acc
+        .and_then(|a| a.calibrated_geometry.get("name"))
+        .and_then(|v| v.as_str())
+        .filter(|n| !n.is_empty())
+    {
+        metadata.push(("machine".to_string(), name.to_string()));
+    }
+    if r.reference_points.is_some() {
+        metadata.push((
+            "tracker frame".to_string(),
+            "from reference nests".to_string(),
+        ));
+    } else if r.frame.is_some() {
+        metadata.push((
+            "tracker frame".to_string(),
+            "estimated with the geometry".to_string(),
+        ));
+    }
+    if let Some(n) = acc.and_then(|a| a.noise.as_ref()) {
+        metadata.push((
+            "noise".to_string(),
+            format!("{} ({})", noise_words(n), evidence.noise_source),
+        ));
+    }
+    // The map is in the machine frame; the measured TCPs are in the tracker's when a frame
+    // was estimated: mapped by it (machine = R tracker + t).
+    let frame = r.frame.as_ref().map(|f| f.frame());
+    let to_machine = |p: &[f64; 3]| match &frame {
+        Some(f) => {
+            let m = f.to_machine(&tau_kin::Vec3::new(p[0], p[1], p[2]));
+            [m.x, m.y, m.z]
+        }
+        None => *p,
     };
     let workspace = acc.and_then(|a| {
         a.workspace.as_ref().map(|m| MapData {
@@ -125,8 +212,12 @@ pub fn report_data(r: &ResultFile, outliers: Vec<IdentificationOutlier>) -> Repo
             y_m: m.y_m.clone(),
             z_m: m.z_m.clone(),
             std_um: m.std_um.clone(),
-            calibration_m: a.calibration_tcp_m.clone(),
-            validation_m: a.validation_measurements.iter().map(|v| v.tcp_m).collect(),
+            calibration_m: a.calibration_tcp_m.iter().map(to_machine).collect(),
+            validation_m: a
+                .validation_measurements
+                .iter()
+                .map(|v| to_machine(&v.tcp_m))
+                .collect(),
         })
     });
     let mut notes: Vec<String> = acc.map(|a| a.notes.clone()).unwrap_or_default();
@@ -192,8 +283,8 @@ pub fn report_data(r: &ResultFile, outliers: Vec<IdentificationOutlier>) -> Repo
                     .map(|o| OutlierRow {
                         pose: o.label.clone(),
                         error_um: Some(o.error_um),
-                        test: format!("above the threshold {:.1} um", o.threshold_um),
-                        action: "kept in the headline figures; shown without beside".to_string(),
+                        test: format!("above the threshold {} µm", policy::um(o.threshold_um)),
+                        action: "left out of the verdict's figures".to_string(),
                     })
                     .collect()
             })
@@ -217,6 +308,16 @@ pub fn report_data(r: &ResultFile, outliers: Vec<IdentificationOutlier>) -> Repo
             })
             .collect(),
         notes,
+        fitness: Some(FitnessData {
+            class: fit.fitness.as_str().to_string(),
+            answer: fit.answer,
+            headline: fit.headline,
+            figures: fit.figures,
+            detail: fit.detail,
+        }),
+        deploy: r.deployable.clone(),
+        made_by: r.inputs_value("command"),
+        metadata,
     }
 }
 
@@ -254,16 +355,18 @@ fn prepare(dir: &Path, page: &Path, force: bool) -> anyhow::Result<()> {
 
 /// Writes `report.html` and one SVG per figure into `dir` (created if missing); refuses to
 /// overwrite an existing report unless `force`. `document` is the result as JSON, for the
-/// identification outliers it may list. Returns the page's path.
+/// identification outliers it may list; `tolerance_um` the report's tolerance (else the
+/// result's, else the default). Returns the page's path.
 pub fn write_report(
     dir: &Path,
     result: &ResultFile,
     document: &serde_json::Value,
+    tolerance_um: Option<f64>,
     force: bool,
 ) -> anyhow::Result<PathBuf> {
     let page = dir.join(PAGE);
     prepare(dir, &page, force)?;
-    let data = report_data(result, document_outliers(document));
+    let data = report_data(result, document_outliers(document), tolerance_um);
     let figures = figures(&data)?;
     for f in &figures {
         write_atomic(&dir.join(format!("{}.svg", f.stem)), f.svg.as_bytes())?;

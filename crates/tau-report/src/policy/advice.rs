@@ -7,10 +7,10 @@
 //! | `few-validation-poses` | fewer than [`MIN_VALIDATION_POSES`] validation poses | the RMS is known to about `1/sqrt(2n)`; measure more |
 //! | `remeasure-outliers` | validation poses flagged as gross errors | re-measure those poses |
 //! | `identification-outliers` | the identification flagged or removed measurements | re-measure them |
-//! | `use-full` | the model is not `full` and the validated RMS exceeds [`MISFIT_OF_FLOOR`] x the noise floor (a given floor) | errors the model leaves out are large: calibrate with `full` |
-//! | `model-misfit` | validated RMS above [`PASS_RATIO`] x the predicted (and `use-full` did not fire) | the model does not explain the data: check the setup |
-//! | `noise-unknown` | the noise floor was estimated from the residuals | give the tracker's noise so that misfit and noise can be told apart |
-//! | `ill-conditioned` | condition number above [`MAX_CONDITION`] | parameters trade off: plan the poses for this model |
+//! | `use-full` | the model is not `full` and the validated RMS (gross shots left out) exceeds [`MISFIT_OF_FLOOR`] x the noise floor (a given floor) | errors the model leaves out are large: calibrate with `full` (with fewer than [`FULL_MIN_POSES`] calibration poses: measure that many first) |
+//! | `model-misfit` | validated RMS (gross shots left out) above [`PASS_RATIO`] x the predicted (and `use-full` did not fire) | the model does not explain the data: check the setup |
+//! | `noise-unknown` | the noise was not given (estimated from the residuals, or by the identification) | give the tracker's noise so that misfit and noise can be told apart |
+//! | `ill-conditioned` | the identified base set's condition number above [`MAX_CONDITION`] and the estimate's share of the predicted validation RMS above the noise's | parameters trade off and it shows at the TCP: plan the poses for this model |
 //! | `out-of-range` | calibration readings outside the track ranges | check those measurements |
 //! | `thin-region` | on a slice of the workspace map the predicted error exceeds [`REGION_TARGET_OF_FLOOR`](super::evidence::REGION_TARGET_OF_FLOOR) x the noise floor | add `N` poses in that box, `N = ceil(M ((e_max / target)^2 - 1))` |
 //!
@@ -28,8 +28,10 @@ use serde::{Deserialize, Serialize};
 pub const MIN_VALIDATION_POSES: usize = 20;
 /// `use-full` fires above this multiple of the noise floor.
 pub const MISFIT_OF_FLOOR: f64 = 3.0;
-/// `ill-conditioned` fires above this condition number.
+/// `ill-conditioned` fires above this condition number (of the base set).
 pub const MAX_CONDITION: f64 = 1e4;
+/// The fewest calibration poses `use-full` proposes `full` with.
+pub const FULL_MIN_POSES: usize = 10;
 /// Outliers named in one advice item at most (the rest are counted).
 const MAX_NAMED: usize = 5;
 
@@ -102,7 +104,7 @@ pub fn advise(e: &Evidence) -> Vec<Advice> {
             .iter()
             .map(|o| {
                 format!(
-                    "{} ({} um > {} um)",
+                    "{} ({} µm > {} µm)",
                     o.label,
                     um(o.error_um),
                     um(o.threshold_um)
@@ -135,19 +137,28 @@ pub fn advise(e: &Evidence) -> Vec<Advice> {
         ));
     }
     let mut use_full = false;
-    if let (Some(a), Some(f)) = (e.after_rms_um, e.noise_floor_um)
+    let validated = e.validated_rms_um();
+    if let (Some(a), Some(f)) = (validated, e.noise_floor_um)
         && e.error_model != "full"
         && !e.noise_floor_estimated
         && f > 0.0
         && a > MISFIT_OF_FLOOR * f
     {
         use_full = true;
+        let then = if e.calibration_poses < FULL_MIN_POSES {
+            format!(
+                "measure at least {} more calibration poses (full needs {FULL_MIN_POSES}), then \
+                 calibrate with --error-model full",
+                FULL_MIN_POSES - e.calibration_poses
+            )
+        } else {
+            "calibrate with --error-model full".to_string()
+        };
         out.push(item(
             "use-full",
             format!(
-                "The model `{}` leaves {} um RMS on validation, {:.0}x the noise floor of {} um: \
-                 the errors it does not model (joint positions, tracks) are large; calibrate with \
-                 --error-model full.",
+                "The model {} leaves {} µm RMS on validation, {:.0}x the noise floor of {} µm: \
+                 the errors it does not model (joint positions, tracks) are large; {then}.",
                 e.error_model,
                 um(a),
                 a / f,
@@ -155,7 +166,7 @@ pub fn advise(e: &Evidence) -> Vec<Advice> {
             ),
         ));
     }
-    if let (Some(a), Some(p)) = (e.after_rms_um, e.predicted_rms_um)
+    if let (Some(a), Some(p)) = (validated, e.predicted_rms_um)
         && !use_full
         && p > 0.0
         && a > PASS_RATIO * p
@@ -163,7 +174,7 @@ pub fn advise(e: &Evidence) -> Vec<Advice> {
         out.push(item(
             "model-misfit",
             format!(
-                "The validated RMS {} um is {:.1}x the predicted {} um: the model does not \
+                "The validated RMS {} µm is {:.1}x the predicted {} µm: the model does not \
                  explain the data. Check the setup (tracker registration and drift, temperature, a \
                  loose joint, the noise figures) before trusting the calibration.",
                 um(a),
@@ -172,23 +183,39 @@ pub fn advise(e: &Evidence) -> Vec<Advice> {
             ),
         ));
     }
-    if e.noise_floor_estimated {
+    if e.noise_floor_estimated || e.noise_floor_from_estimate {
         out.push(item(
             "noise-unknown",
-            "The noise floor was estimated from the calibration's residuals, which a misfitting \
-             model inflates; give the tracker's noise (--tracker-sigma-um, --encoder-sigma-um) so \
-             that the report can tell model errors from noise."
-                .to_string(),
+            format!(
+                "No noise was given: the noise floor is {}, which a misfitting model inflates; \
+                 give the tracker's noise (--tracker-sigma-um, --encoder-sigma-um, or \
+                 --tracker-mpe) so that the report can tell model errors from noise.",
+                if e.noise_floor_estimated {
+                    "estimated from the calibration's residuals"
+                } else {
+                    "the identification's estimate"
+                }
+            ),
         ));
     }
-    if e.condition_number > MAX_CONDITION {
+    let shows = match (e.predicted_estimation_um, e.noise_floor_um) {
+        (Some(est), Some(f)) => est > f,
+        _ => true,
+    };
+    if e.base_condition > MAX_CONDITION && shows {
+        let target = e
+            .noise_floor_um
+            .map_or(String::new(), |f| format!(" --target-um {}", um(f)));
         out.push(item(
             "ill-conditioned",
             format!(
-                "The identification's condition number is {:.2e} (above {MAX_CONDITION:.0e}): \
-                 parameters trade off against each other; choose the poses for this model with \
-                 `tau plan --error-model {}`.",
-                e.condition_number, e.error_model
+                "The identified parameters' condition number is {:.2e} (above \
+                 {MAX_CONDITION:.0e}) and the estimate's uncertainty ({} µm) exceeds the \
+                 noise on validation: parameters trade off against each other where it matters; \
+                 choose the poses for this model: tau plan --error-model {}{target}.",
+                e.base_condition,
+                e.predicted_estimation_um.map_or("-".to_string(), um),
+                e.error_model
             ),
         ));
     }
@@ -209,9 +236,9 @@ pub fn advise(e: &Evidence) -> Vec<Advice> {
             out.push(item(
                 "thin-region",
                 format!(
-                    "At z = {:.3} m the predicted TCP error exceeds the target {} um (the noise \
+                    "At z = {:.3} m the predicted TCP error exceeds the target {} µm (the noise \
                      floor) on {:.0} % of the map (x {:.3}..{:.3} m, y {:.3}..{:.3} m), up to {} \
-                     um at x {:.3} m, y {:.3} m: add about {n} poses around there (tau plan \
+                     µm at x {:.3} m, y {:.3} m: add about {n} poses around there (tau plan \
                      --target-um).",
                     r.z_m,
                     um(t),
@@ -250,6 +277,8 @@ mod tests {
             noise_floor_um: Some(17.4),
             noise_floor_estimated: false,
             condition_number: 3.9e3,
+            base_condition: 3.9e3,
+            predicted_estimation_um: Some(6.3),
             region_target_um: Some(8.7),
             ..Evidence::default()
         }
@@ -315,7 +344,7 @@ mod tests {
         assert_eq!(rules(&e), ["remeasure-outliers"]);
         assert!(
             a[0].text
-                .contains("v.csv:4: measurement 3 (903 um > 100 um)"),
+                .contains("v.csv:4: measurement 3 (903 µm > 100 µm)"),
             "{}",
             a[0].text
         );
@@ -348,7 +377,7 @@ mod tests {
         let a = advise(&e);
         assert_eq!(rules(&e), ["use-full"]);
         assert!(
-            a[0].text.contains("leaves 600 um") && a[0].text.contains("34x"),
+            a[0].text.contains("leaves 600 µm") && a[0].text.contains("34x"),
             "{}",
             a[0].text
         );
@@ -378,7 +407,7 @@ mod tests {
         let a = advise(&e);
         assert_eq!(rules(&e), ["model-misfit"]);
         assert!(
-            a[0].text.contains("1.5x the predicted 19.5 um"),
+            a[0].text.contains("1.5x the predicted 19.5 µm"),
             "{}",
             a[0].text
         );
@@ -402,15 +431,67 @@ mod tests {
         assert_eq!(rules(&e), ["noise-unknown"]);
     }
 
+    /// Judged on the base set, and only where the trade-offs show at the TCP: the demo's
+    /// 5.3e8 with an estimate of 6.4 um under a 17.6 um noise floor is silent.
     #[test]
-    fn a_high_condition_number_draws_ill_conditioned() {
+    fn a_high_condition_number_draws_ill_conditioned_where_it_shows() {
         let e = Evidence {
-            condition_number: 2e4,
+            base_condition: 2e4,
+            predicted_estimation_um: Some(20.0),
             ..good()
         };
         let a = advise(&e);
         assert_eq!(rules(&e), ["ill-conditioned"]);
         assert!(a[0].text.contains("2.00e4"), "{}", a[0].text);
+        assert!(
+            a[0].text
+                .contains("tau plan --error-model full --target-um 17.4"),
+            "{}",
+            a[0].text
+        );
+        let demo = Evidence {
+            base_condition: 5.3e8,
+            predicted_estimation_um: Some(6.35),
+            noise_floor_um: Some(17.6),
+            ..good()
+        };
+        assert!(rules(&demo).is_empty());
+        // The raw condition number alone no longer fires it.
+        let raw = Evidence {
+            condition_number: 5.3e8,
+            ..good()
+        };
+        assert!(rules(&raw).is_empty());
+    }
+
+    #[test]
+    fn use_full_with_too_few_poses_asks_for_the_poses_first() {
+        let e = Evidence {
+            error_model: "link6".into(),
+            calibration_poses: 5,
+            after_rms_um: Some(600.0),
+            predicted_rms_um: Some(590.0),
+            ..good()
+        };
+        let a = advise(&e);
+        assert_eq!(rules(&e), ["use-full"]);
+        assert!(
+            a[0].text
+                .contains("measure at least 5 more calibration poses (full needs 10)"),
+            "{}",
+            a[0].text
+        );
+    }
+
+    #[test]
+    fn an_identification_estimate_of_the_noise_draws_noise_unknown() {
+        let e = Evidence {
+            noise_floor_from_estimate: true,
+            ..good()
+        };
+        let a = advise(&e);
+        assert_eq!(rules(&e), ["noise-unknown"]);
+        assert!(a[0].text.contains("the identification's estimate"));
     }
 
     #[test]
@@ -473,7 +554,7 @@ mod tests {
         assert!(a[0].text.contains("z = 1.400 m") && a[0].text.contains("x 1.500..2.000 m"));
         assert!(
             a[0].text.contains("on 40 % of the map")
-                && a[0].text.contains("up to 17.4 um at x 2.000 m, y 0.500 m"),
+                && a[0].text.contains("up to 17.4 µm at x 2.000 m, y 0.500 m"),
             "{}",
             a[0].text
         );

@@ -1,6 +1,7 @@
 //! The facts of a calibration that the verdict and the advice are drawn from, as plain data
 //! (so that each rule is tested on facts made up for it).
 
+use super::fitness::DEFAULT_TOLERANCE_UM;
 use serde::{Deserialize, Serialize};
 use tau_pipeline::{ResultFile, WorkspaceMap};
 
@@ -46,6 +47,20 @@ pub struct ThinRegion {
     pub share: f64,
 }
 
+/// The validation figures the verdict holds against the tolerance: those of the poses that are
+/// not gross shots (all poses when none is), micrometres.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct CleanFigures {
+    /// Poses.
+    pub poses: usize,
+    /// RMS of the 3-D error.
+    pub rms_um: f64,
+    /// Largest 3-D error.
+    pub max_um: f64,
+    /// RMS per axis x, y, z.
+    pub per_axis_rms_um: [f64; 3],
+}
+
 /// The facts of a calibration the verdict and the advice use.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Evidence {
@@ -73,6 +88,37 @@ pub struct Evidence {
     pub validation_outliers: Vec<FlaggedPose>,
     /// The identification's outliers.
     pub identification_outliers: Vec<IdentificationOutlier>,
+    /// The validation figures without the gross shots (`None`: no validation set).
+    pub clean: Option<CleanFigures>,
+    /// The tolerance the verdict holds the accuracy against, micrometres RMS.
+    pub tolerance_um: f64,
+    /// Whether that is the default tolerance.
+    pub tolerance_is_default: bool,
+    /// Where the noise floor's noise comes from, in words (`given`, `estimated by the
+    /// identification`, ...).
+    pub noise_source: String,
+    /// Whether the noise the calibration was weighted with was stated by the user (so that
+    /// its variance factor tests the model).
+    pub noise_stated: bool,
+    /// The calibration's variance factor `|W r|^2 / (3M - rank)`.
+    pub variance_factor: f64,
+    /// The calibration's spare residuals `3M - rank`.
+    pub spare_residuals: usize,
+    /// Whether the identification's outlier test was off.
+    pub outlier_test_off: bool,
+    /// Calibration residuals above validate's gross-error threshold (of their own
+    /// magnitudes); counted whatever the outlier action, read when the test was off.
+    pub gross_calibration_residuals: usize,
+    /// The condition number of the identified base set: `s_1 / s_rank` of the column-scaled
+    /// Jacobian's singular values (0 when not known).
+    pub base_condition: f64,
+    /// The estimation part of the predicted validation RMS, micrometres.
+    pub predicted_estimation_um: Option<f64>,
+    /// Whether the floor's noise is the identification's estimate (not given).
+    pub noise_floor_from_estimate: bool,
+    /// The smallest number of poses the model needs (its base set over 3, rounded up); 0
+    /// when not known.
+    pub poses_needed: usize,
     /// Condition number of the identification Jacobian.
     pub condition_number: f64,
     /// Calibration measurements outside the track ranges: their messages.
@@ -129,9 +175,20 @@ pub fn identification_outliers(document: &serde_json::Value) -> Vec<Identificati
 }
 
 impl Evidence {
+    /// The validated RMS the verdicts use: without the gross shots when known, else of all
+    /// poses.
+    pub fn validated_rms_um(&self) -> Option<f64> {
+        self.clean.as_ref().map(|c| c.rms_um).or(self.after_rms_um)
+    }
+
     /// The evidence of a result file, with the identification outliers found in its
-    /// document ([`identification_outliers`]).
-    pub fn from_result(r: &ResultFile, outliers: Vec<IdentificationOutlier>) -> Evidence {
+    /// document ([`identification_outliers`]);
+    /// `tolerance_um`: the user's tolerance, `None` for the default.
+    pub fn from_result(
+        r: &ResultFile,
+        outliers: Vec<IdentificationOutlier>,
+        tolerance_um: Option<f64>,
+    ) -> Evidence {
         let c = &r.calibration;
         let acc = r.accuracy.as_ref();
         let after = r.validation_after.as_ref();
@@ -168,6 +225,43 @@ impl Evidence {
                 })
                 .unwrap_or_default(),
             identification_outliers: outliers,
+            clean: after.map(|v| match &v.without_outliers {
+                Some(w) => CleanFigures {
+                    poses: w.poses,
+                    rms_um: w.rms_um,
+                    max_um: w.max_um,
+                    per_axis_rms_um: w.per_axis_rms_um,
+                },
+                None => CleanFigures {
+                    poses: v.poses,
+                    rms_um: v.rms_um,
+                    max_um: v.max_um,
+                    per_axis_rms_um: v.per_axis_rms_um,
+                },
+            }),
+            tolerance_um: tolerance_um.unwrap_or(DEFAULT_TOLERANCE_UM),
+            tolerance_is_default: tolerance_um.is_none(),
+            noise_source: noise_source_words(r),
+            noise_stated: c
+                .noise_estimate
+                .as_ref()
+                .is_some_and(|n| n.source == tau_error::NoiseSource::Given),
+            variance_factor: c.sigma2,
+            spare_residuals: c.degrees_of_freedom,
+            outlier_test_off: c.outlier_action == tau_error::OutlierAction::Off,
+            gross_calibration_residuals: gross_residuals(&c.residuals_after),
+            poses_needed: c.rank.div_ceil(3),
+            base_condition: match (c.singular_values.first(), c.rank) {
+                (Some(&top), k) if k > 0 && k <= c.singular_values.len() => {
+                    let low = c.singular_values[k - 1];
+                    if low > 0.0 { top / low } else { f64::INFINITY }
+                }
+                _ => 0.0,
+            },
+            predicted_estimation_um: acc
+                .and_then(|a| a.predicted_validation.as_ref())
+                .map(|p| p.predicted_estimation_rms_um),
+            noise_floor_from_estimate: noise_source_words(r).starts_with("estimated by"),
             condition_number: c.condition_number,
             out_of_range: r
                 .measurements_out_of_range
@@ -178,6 +272,45 @@ impl Evidence {
             region_target_um: target,
         }
     }
+}
+
+/// Where the noise floor's noise comes from, in words: the noise given to the run (or the
+/// demo's simulated noise), the identification's estimate, or the residuals' variance.
+pub fn noise_source_words(r: &ResultFile) -> String {
+    let Some(acc) = r.accuracy.as_ref() else {
+        return String::new();
+    };
+    let c = &r.calibration;
+    match acc.noise_source {
+        tau_pipeline::NoiseSource::Residuals => {
+            "estimated from the residuals; no noise was given".to_string()
+        }
+        tau_pipeline::NoiseSource::Given => {
+            let estimated = c
+                .noise_estimate
+                .as_ref()
+                .is_some_and(|n| n.source == tau_error::NoiseSource::Estimated);
+            if estimated && acc.noise == c.noise {
+                "estimated by the identification; no noise was given".to_string()
+            } else {
+                "from the noise given".to_string()
+            }
+        }
+    }
+}
+
+/// Residual magnitudes (metres, 3-D) above validate's gross-error threshold
+/// ([`tau_plan::outlier_threshold_um`]) of their own magnitudes.
+fn gross_residuals(residuals: &[[f64; 3]]) -> usize {
+    if residuals.is_empty() {
+        return 0;
+    }
+    let d: Vec<f64> = residuals
+        .iter()
+        .map(|r| (r[0] * r[0] + r[1] * r[1] + r[2] * r[2]).sqrt() * 1e6)
+        .collect();
+    let t = tau_plan::outlier_threshold_um(&d);
+    d.iter().filter(|&&v| v > t).count()
 }
 
 /// Names of a fixed parameter's reason shown at most.

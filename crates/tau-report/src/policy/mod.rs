@@ -7,12 +7,19 @@
 mod advice;
 mod compare;
 mod evidence;
+mod fitness;
+mod stats;
 mod verdict;
 
 pub use advice::{Advice, advise, poses_to_add};
 pub use compare::{Comparison, CrossValidation, ParameterChange, SIGNIFICANT_SIGMAS, compare};
 pub use evidence::{
-    Evidence, FlaggedPose, IdentificationOutlier, ThinRegion, fixed_in_plain_words,
+    CleanFigures, Evidence, FlaggedPose, IdentificationOutlier, ThinRegion, fixed_in_plain_words,
     identification_outliers, thin_regions,
 };
-pub use verdict::{Badge, Verdict, verdict};
+pub use fitness::{
+    CONFIDENCE, DEFAULT_TOLERANCE_UM, Fitness, FitnessVerdict, RmsInterval, effective_dof, fitness,
+    rms_interval,
+};
+pub use stats::{chi2_cdf, chi2_quantile};
+pub use verdict::{Badge, Verdict, length, um, verdict};
