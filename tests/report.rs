@@ -622,6 +622,132 @@ fn the_demo_answers_each_tolerance_from_the_interval_of_its_rms() {
     }
 }
 
+/// Compare done right (issue 31): the demo's link6 and full results, each on the other's
+/// validation set in its own tracker frame, at its own validation accuracy (the set is the
+/// same: within 1 %); every link length matched by name; two halves of one session flag
+/// nothing at 3 standard deviations, frames included.
+#[test]
+fn compare_validates_in_the_right_frame_and_matches_names() {
+    let d = temp_dir();
+    demo(d.path(), "run", "2026");
+    let run = d.path().join("run");
+    let r = tau(
+        &run,
+        &[
+            "report",
+            "--compare",
+            "result-link6.json",
+            "result-full.json",
+            "--out",
+            "cmp",
+        ],
+    );
+    assert_eq!(r.code, 0, "{r:?}");
+    let html = read(&run.join("cmp/compare.html"));
+    for (model, other) in [("link6", "full"), ("full", "link6")] {
+        let own = json(&run.join(format!("result-{model}.json")))["validation_after"]["rms_um"]
+            .as_f64()
+            .unwrap();
+        let label = format!(
+            "<td class=\"name\">result-{model}.json on result-{other}.json's validation set</td><td>"
+        );
+        let k = at(&html, &label) + label.len();
+        let shown: f64 = html[k..k + html[k..].find('<').unwrap()].parse().unwrap();
+        assert!(
+            (shown / own - 1.0).abs() < 0.01,
+            "{model}: {shown} vs its own {own}"
+        );
+    }
+    for j in 1..=6 {
+        assert!(
+            html.contains(&format!(
+                "<td class=\"name\">link{j}.length</td><td class=\"name\">m</td>"
+            )),
+            "link{j}.length not matched"
+        );
+    }
+    assert!(
+        !html.contains("<td class=\"name\">frame."),
+        "frame parameters compared as such"
+    );
+    assert!(html.contains("id=\"frame-change\"") && html.contains("<figure id=\"significance\">"));
+    assert!(html.contains("Warning: different error models (link6 and full)"));
+
+    // Two halves of one session, calibrated apart with the stated noise.
+    let m = read(&run.join("measurements.csv"));
+    let v = read(&run.join("validation.csv"));
+    let (m, v): (Vec<&str>, Vec<&str>) = (m.lines().collect(), v.lines().collect());
+    for (h, mr, vr) in [("a", 1..31, 1..21), ("b", 31..61, 21..41)] {
+        let half = |lines: &[&str], r: std::ops::Range<usize>| {
+            std::iter::once(lines[0])
+                .chain(lines[r].iter().copied())
+                .collect::<Vec<_>>()
+                .join("\n")
+                + "\n"
+        };
+        write(&run, &format!("m_{h}.csv"), &half(&m, mr));
+        write(&run, &format!("v_{h}.csv"), &half(&v, vr));
+        let (mf, vf, out) = (
+            format!("m_{h}.csv"),
+            format!("v_{h}.csv"),
+            format!("half_{h}.json"),
+        );
+        let r = tau(
+            &run,
+            &[
+                "calibrate",
+                "--measurements",
+                &mf,
+                "--validation",
+                &vf,
+                "--error-model",
+                "full",
+                "--tracker-sigma-um",
+                "10",
+                "--encoder-sigma-um",
+                "1",
+                "--output",
+                &out,
+                "--quiet",
+            ],
+        );
+        assert_eq!(r.code, 0, "{r:?}");
+    }
+    let r = tau(
+        &run,
+        &[
+            "report",
+            "--compare",
+            "half_a.json",
+            "half_b.json",
+            "--out",
+            "halves",
+        ],
+    );
+    assert_eq!(r.code, 0, "{r:?}");
+    assert!(
+        r.stdout
+            .contains("no parameter changed by more than 3 standard deviations"),
+        "{}",
+        r.stdout
+    );
+    let html = read(&run.join("halves/compare.html"));
+    assert_eq!(html.matches("<tr class=\"significant\">").count(), 0);
+    assert!(element(&html, "verdict").contains("(within their uncertainty)"));
+    // The frames' difference: its significance below 3 in both rows.
+    let frames = &html[at(&html, "id=\"frame-change\"")..];
+    let frames = &frames[..frames.find("</table>").unwrap()];
+    for row in frames.split("<tr>").skip(2) {
+        let cells: Vec<&str> = row
+            .split("<td>")
+            .skip(1)
+            .map(|c| c.split('<').next().unwrap())
+            .collect();
+        let significance: f64 = cells[2].parse().unwrap();
+        assert!(significance < 3.0, "{row}");
+    }
+}
+
 #[test]
 fn compare_names_the_parameters_changed_by_more_than_three_sigma() {
     let d = temp_dir();
@@ -649,7 +775,10 @@ fn compare_names_the_parameters_changed_by_more_than_three_sigma() {
             .as_array()
             .unwrap()
             .iter()
+            // The frame's parameters are corrections of each run's own registration: the
+            // frames are compared as rigid motions instead.
             .filter(|p| !p["fixed"].as_bool().unwrap() && p["std"].is_f64())
+            .filter(|p| !p["name"].as_str().unwrap().starts_with("frame."))
             .map(|p| {
                 (
                     p["name"].as_str().unwrap().to_string(),
@@ -740,7 +869,7 @@ fn change_rows(html: &str) -> Vec<(String, String, String)> {
                     &c[..c.find("</td>").unwrap()]
                 })
                 .collect();
-            (cells[0].into(), cells[1].into(), cells[2].into())
+            (cells[0].into(), cells[2].into(), cells[3].into())
         })
         .collect()
 }
@@ -796,6 +925,8 @@ fn a_result_written_before_the_renaming_reports_and_compares_under_the_current_n
         .unwrap()
         .iter()
         .filter(|p| !p["fixed"].as_bool().unwrap() && p["std"].is_f64())
+        // The frame is compared as a rigid motion, not by its parameters.
+        .filter(|p| !p["name"].as_str().unwrap().starts_with("frame."))
         .count();
     assert_eq!(rows.len(), estimated);
     for j in 1..=6 {

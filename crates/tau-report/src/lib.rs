@@ -6,7 +6,9 @@ mod maps;
 mod plots;
 pub mod policy;
 
-pub use compare::{ChangeRow, CompareData, CrossRow, compare_page};
+pub use compare::{
+    ChangeRow, CompareData, CrossRow, FrameRow, PLOT_ROWS, compare_page, significance_plot,
+};
 pub use html::{FIGURE_STEMS, Figure, figures, page};
 
 use serde::{Deserialize, Serialize};

@@ -12,7 +12,8 @@ use tau_report::policy::{
 };
 use tau_report::{
     AccuracyFigures, AdviceRow, ChangeRow, CompareData, CrossRow, FIGURE_STEMS, FitnessData,
-    FixedRow, MapData, OutlierRow, ParameterRow, ReportData, VerdictData, compare_page, figures,
+    FixedRow, FrameRow, MapData, OutlierRow, ParameterRow, ReportData, VerdictData, compare_page,
+    figures,
 };
 
 fn norms_um(v: &[[f64; 3]], scale: f64) -> Vec<f64> {
@@ -405,9 +406,17 @@ pub fn compare_data(a: &ResultFile, b: &ResultFile, names: [&str; 2]) -> Compare
                 label: x.label.clone(),
                 figures: x.figures,
                 own_rms_um: x.own_rms_um,
+                registered: x.registered,
                 note: x.note.clone(),
             })
             .collect(),
+        frame: c.frame.as_ref().map(|f| FrameRow {
+            at_m: f.at_m,
+            displacement_um: (f.displacement_um, f.displacement_std_um),
+            angle_urad: (f.angle_urad, f.angle_std_urad),
+        }),
+        warnings: c.warnings.clone(),
+        verdict: c.verdict.clone(),
     }
 }
 

@@ -12,7 +12,10 @@ mod stats;
 mod verdict;
 
 pub use advice::{Advice, advise, poses_to_add};
-pub use compare::{Comparison, CrossValidation, ParameterChange, SIGNIFICANT_SIGMAS, compare};
+pub use compare::{
+    Comparison, CrossValidation, FrameChange, ParameterChange, SIGNIFICANT_SIGMAS, compare,
+    frame_change,
+};
 pub use evidence::{
     CleanFigures, Evidence, FlaggedPose, IdentificationOutlier, ThinRegion, fixed_in_plain_words,
     identification_outliers, thin_regions,
