@@ -1195,3 +1195,60 @@ fn every_result_tau_writes_reads_back_and_redraws_the_same_page() {
     assert!(cases >= 5 * 4 * 3, "{cases}");
     assert!(infinite_tests > 0);
 }
+
+/// Thin regions come with the planner's count and the command that plans them (issue 31):
+/// 20 calibration poses leave the map above the noise floor; each advised `tau plan` command,
+/// run here, chooses the number of poses the advice names.
+#[test]
+fn thin_region_advice_names_the_planners_count_and_its_command() {
+    let d = temp_dir();
+    demo(d.path(), "run", "2026");
+    let run = d.path().join("run");
+    let text = read(&run.join("measurements.csv"));
+    let twenty: Vec<&str> = text.lines().take(21).collect();
+    write(&run, "m20.csv", &(twenty.join("\n") + "\n"));
+    let r = tau(
+        &run,
+        &[
+            "calibrate",
+            "--measurements",
+            "m20.csv",
+            "--validation",
+            "validation.csv",
+            "--error-model",
+            "full",
+            "--tracker-sigma-um",
+            "10",
+            "--encoder-sigma-um",
+            "1",
+            "--report",
+            "rep",
+        ],
+    );
+    assert_eq!(r.code, 0, "{r:?}");
+    let html = read(&run.join("rep/report.html"));
+    let items: Vec<&str> = html
+        .split("<li>")
+        .skip(1)
+        .filter(|l| l.contains("[thin-region]"))
+        .collect();
+    assert!(!items.is_empty(), "no thin region with 20 poses");
+    let mut planned = 0;
+    for item in items {
+        let Some(k) = item.find("the planner reaches it there with ") else {
+            continue;
+        };
+        let rest = &item[k + "the planner reaches it there with ".len()..];
+        let count: usize = rest.split(' ').next().unwrap().parse().unwrap();
+        let command = &rest[rest.find("): ").unwrap() + 3..rest.find("; measure").unwrap()];
+        let args: Vec<&str> = command.split(' ').collect();
+        assert_eq!(args[..2], ["tau", "plan"]);
+        let r = tau(&run, &args[1..]);
+        assert_eq!(r.code, 0, "{command}: {r:?}");
+        let out = args[args.iter().position(|a| *a == "--output").unwrap() + 1];
+        let poses = read(&run.join(out)).lines().count() - 1;
+        assert_eq!(poses, count, "{command}");
+        planned += 1;
+    }
+    assert!(planned > 0);
+}

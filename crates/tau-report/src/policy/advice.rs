@@ -20,7 +20,7 @@
 //! The target, the noise floor, keeps the estimation's share of the validated RMS below
 //! `sqrt(1 + 1) - 1 = 41 %` everywhere on the map.
 
-use super::evidence::Evidence;
+use super::evidence::{Evidence, PLAN_CANDIDATES};
 use super::verdict::{PASS_RATIO, um};
 use serde::{Deserialize, Serialize};
 
@@ -30,6 +30,8 @@ pub const MIN_VALIDATION_POSES: usize = 20;
 pub const MISFIT_OF_FLOOR: f64 = 3.0;
 /// `ill-conditioned` fires above this condition number (of the base set).
 pub const MAX_CONDITION: f64 = 1e4;
+/// A thin region covering at least this share of its slice is called the whole slice.
+pub const WHOLE_SLICE: f64 = 0.9;
 /// The fewest calibration poses `use-full` proposes `full` with.
 pub const FULL_MIN_POSES: usize = 10;
 /// Outliers named in one advice item at most (the rest are counted).
@@ -232,26 +234,52 @@ pub fn advise(e: &Evidence) -> Vec<Advice> {
     }
     if let Some(t) = e.region_target_um {
         for r in &e.thin_regions {
-            let n = poses_to_add(e.calibration_poses, r.max_um, t);
-            out.push(item(
-                "thin-region",
+            let place = if r.share >= WHOLE_SLICE {
+                format!("on the whole slice ({:.0} % of it)", r.share * 100.0)
+            } else {
                 format!(
-                    "At z = {:.3} m the predicted TCP error exceeds the target {} µm (the noise \
-                     floor) on {:.0} % of the map (x {:.3}..{:.3} m, y {:.3}..{:.3} m), up to {} \
-                     µm at x {:.3} m, y {:.3} m: add about {n} poses around there (tau plan \
-                     --target-um).",
-                    r.z_m,
-                    um(t),
+                    "on {:.0} % of the slice (x {:.3}..{:.3} m, y {:.3}..{:.3} m)",
                     r.share * 100.0,
                     r.x_m[0],
                     r.x_m[1],
                     r.y_m[0],
-                    r.y_m[1],
-                    um(r.max_um),
-                    r.worst_m[0],
-                    r.worst_m[1]
-                ),
-            ));
+                    r.y_m[1]
+                )
+            };
+            let head = format!(
+                "At z = {:.3} m the predicted TCP error exceeds the target {} µm (the noise \
+                 floor) {place}, up to {} µm at x {:.3} m, y {:.3} m",
+                r.z_m,
+                um(t),
+                um(r.max_um),
+                r.worst_m[0],
+                r.worst_m[1]
+            );
+            let text = match &r.plan {
+                Some(p) => match p.poses {
+                    Some(n) => format!(
+                        "{head}: the planner reaches it there with {n} poses ({} µm): {}; \
+                         measure them and calibrate with these and the poses you have.",
+                        um(p.reached_um),
+                        p.command
+                    ),
+                    None => format!(
+                        "{head}: even {PLAN_CANDIDATES} candidate poses there reach only {} µm \
+                         ({}): more poses do not get there; a better tracker (less noise) or \
+                         another model does.",
+                        um(p.reached_um),
+                        p.command
+                    ),
+                },
+                None => {
+                    let n = poses_to_add(e.calibration_poses, r.max_um, t);
+                    format!(
+                        "{head}: add about {n} poses around there (a rule of thumb; tau plan \
+                         --target-um chooses them)."
+                    )
+                }
+            };
+            out.push(item("thin-region", text));
         }
     }
     out
@@ -553,7 +581,7 @@ mod tests {
         assert!(a[0].text.contains("add about 180 poses"), "{}", a[0].text);
         assert!(a[0].text.contains("z = 1.400 m") && a[0].text.contains("x 1.500..2.000 m"));
         assert!(
-            a[0].text.contains("on 40 % of the map")
+            a[0].text.contains("on 40 % of the slice")
                 && a[0].text.contains("up to 17.4 µm at x 2.000 m, y 0.500 m"),
             "{}",
             a[0].text

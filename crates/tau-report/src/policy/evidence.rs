@@ -45,6 +45,120 @@ pub struct ThinRegion {
     pub worst_m: [f64; 2],
     /// The share of the slice's reached points above the target (0 to 1).
     pub share: f64,
+    /// What `tau plan --target-um` gives for this region ([`plan_region`]), when computed.
+    #[serde(default)]
+    pub plan: Option<RegionPlan>,
+}
+
+/// A calibration planned to the target over a thin region (`tau plan --target-um`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RegionPlan {
+    /// The planner's box, metres: lower and upper corner.
+    pub min_m: [f64; 3],
+    /// Upper corner, metres.
+    pub max_m: [f64; 3],
+    /// Poses the planner chooses to reach the target; `None` when all the candidates cannot.
+    pub poses: Option<usize>,
+    /// What the planned poses reach (or all the candidates, when they cannot), micrometres.
+    pub reached_um: f64,
+    /// The command that plans them.
+    pub command: String,
+}
+
+/// Candidates `tau plan` draws by default.
+pub const PLAN_CANDIDATES: usize = 400;
+/// The seed `tau plan` uses by default.
+pub const PLAN_SEED: u64 = 1;
+
+/// The planner on region `r` of `map` (the slice's box in x and y, half the slice spacing
+/// above and below it, a cell wider where the box is a line) for error model `kind` on
+/// `machine` (the built-in nominal one, which the command's `tau plan` uses) with `noise`,
+/// to `target_um`: exactly what the command it returns computes.
+pub fn plan_region(
+    r: &ThinRegion,
+    map: &WorkspaceMap,
+    kind: tau_error::ErrorModelKind,
+    machine: &tau_kin::Machine,
+    noise: &tau_error::Noise,
+    target_um: f64,
+) -> Option<RegionPlan> {
+    let step = |v: &[f64]| {
+        if v.len() > 1 {
+            (v[v.len() - 1] - v[0]) / (v.len() - 1) as f64
+        } else {
+            0.1
+        }
+    };
+    let (dx, dy, dz) = (step(&map.x_m), step(&map.y_m), step(&map.z_m));
+    let widen = |lo: f64, hi: f64, d: f64| {
+        if hi > lo {
+            (lo, hi)
+        } else {
+            (lo - d / 2.0, hi + d / 2.0)
+        }
+    };
+    let (x0, x1) = widen(r.x_m[0], r.x_m[1], dx);
+    let (y0, y1) = widen(r.y_m[0], r.y_m[1], dy);
+    let (zlo, zhi) = (
+        map.z_m.first().copied().unwrap_or(r.z_m),
+        map.z_m.last().copied().unwrap_or(r.z_m),
+    );
+    let (z0, z1) = widen((r.z_m - dz / 2.0).max(zlo), (r.z_m + dz / 2.0).min(zhi), dz);
+    let round = |v: f64| (v * 1000.0).round() / 1000.0;
+    let min_m = [round(x0), round(y0), round(z0)];
+    let max_m = [round(x1), round(y1), round(z1)];
+    let region = tau_error::Region::new(min_m, max_m).ok()?;
+    let model = tau_error::ErrorModel::new(kind, machine).ok()?;
+    let config = tau_kin::Config::new(map.config).ok()?;
+    let (ts, es) = match noise.tracker {
+        tau_error::TrackerNoise::Isotropic { sigma } => (sigma * 1e6, noise.encoder.sigma * 1e6),
+        _ => (
+            tau_plan::DEFAULT_TRACKER_SIGMA_UM,
+            tau_plan::DEFAULT_ENCODER_SIGMA_UM,
+        ),
+    };
+    let plan_noise = tau_error::Noise::isotropic(ts * 1e-6, es * 1e-6);
+    let target = (target_um * 100.0).round() / 100.0;
+    let result = tau_plan::plan_region_to_target(
+        &model,
+        &region,
+        PLAN_CANDIDATES,
+        config,
+        tau_error::DEFAULT_MAX_CONDITION,
+        PLAN_SEED,
+        tau_error::ResidualKind::Joint,
+        &plan_noise,
+        target,
+    );
+    let (poses, reached_um) = match result {
+        Ok(p) => (Some(p.poses.len()), p.predicted_rms_um),
+        Err(tau_plan::PlanError::TargetUnreachable { reached_um, .. }) => (None, reached_um),
+        Err(_) => return None,
+    };
+    let c = map.config;
+    let command = format!(
+        "tau plan --error-model {} --min {},{},{} --max {},{},{} --config {},{},{} \
+         --target-um {target} --tracker-sigma-um {ts} --encoder-sigma-um {es} --output \
+         poses-z{:.0}.csv",
+        kind.as_str(),
+        min_m[0],
+        min_m[1],
+        min_m[2],
+        max_m[0],
+        max_m[1],
+        max_m[2],
+        c[0],
+        c[1],
+        c[2],
+        r.z_m * 1000.0
+    );
+    Some(RegionPlan {
+        min_m,
+        max_m,
+        poses,
+        reached_um,
+        command,
+    })
 }
 
 /// The validation figures the verdict holds against the tolerance: those of the poses that are
@@ -194,8 +308,33 @@ impl Evidence {
         let after = r.validation_after.as_ref();
         let floor = acc.and_then(|a| a.noise_floor_um);
         let target = floor.map(|f| f * REGION_TARGET_OF_FLOOR);
+        // The planner plans on the nominal machine (`tau plan` without --geometry), so that
+        // the command shown computes the count shown; a thesis machine needs its geometry
+        // file, which the result does not name: no plan there.
+        let machine = acc
+            .filter(|a| !a.calibrated_geometry.is_null())
+            .and_then(|a| {
+                tau_plan::parse_geometry(
+                    &a.calibrated_geometry.to_string(),
+                    tau_kin::AngleReading::Radians,
+                )
+                .ok()
+            })
+            .filter(|g| matches!(g.machine, tau_kin::Machine::Links(_)))
+            .map(|_| tau_kin::Machine::links_nominal());
+        let noise = acc
+            .and_then(|a| a.noise)
+            .unwrap_or_else(|| tau_error::Noise::isotropic(10e-6, 1e-6));
         let thin_regions = match (acc.and_then(|a| a.workspace.as_ref()), target) {
-            (Some(map), Some(t)) => thin_regions(map, t),
+            (Some(map), Some(t)) => thin_regions(map, t)
+                .into_iter()
+                .map(|mut r| {
+                    r.plan = machine
+                        .as_ref()
+                        .and_then(|m| plan_region(&r, map, c.error_model, m, &noise, t));
+                    r
+                })
+                .collect(),
             _ => Vec::new(),
         };
         Evidence {
@@ -393,6 +532,7 @@ pub fn thin_regions(map: &WorkspaceMap, target_um: f64) -> Vec<ThinRegion> {
                 max_um,
                 worst_m,
                 share: above as f64 / reached as f64,
+                plan: None,
             });
         }
     }
