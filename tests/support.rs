@@ -52,10 +52,16 @@ pub fn tau(dir: &Path, args: &[&str]) -> Run {
     tau_env(dir, args, &[])
 }
 
-/// Runs `tau` with `args` in folder `dir` and extra environment variables.
+/// The date every report of the tests is drawn on (`SOURCE_DATE_EPOCH`, 2026-12-25 00:00
+/// UTC), so that two pages drawn apart are alike whatever the clock says in between.
+pub const REPORT_DATE_EPOCH: &str = "1798156800";
+
+/// Runs `tau` with `args` in folder `dir` and extra environment variables (after
+/// `SOURCE_DATE_EPOCH` = [`REPORT_DATE_EPOCH`], which they may override).
 pub fn tau_env(dir: &Path, args: &[&str], env: &[(&str, &str)]) -> Run {
     let out = Command::new(tau_bin())
         .args(args)
+        .env("SOURCE_DATE_EPOCH", REPORT_DATE_EPOCH)
         .envs(env.iter().copied())
         .current_dir(dir)
         .stdin(Stdio::null())

@@ -159,7 +159,7 @@ h3 { font-size: 1.05em; margin: 1.2em 0 0.4em; }
 .detail { margin: 0.2em 0 0.6em; color: #333; }
 .deploy, .meta { margin: 0.4em 0; } .meta { font-size: 0.85em; color: #555; }
 figcaption { font-size: 0.85em; color: #555; margin: 0.2em 0; }
-@media (max-width: 900px) { .scroll > figure > svg { max-width: none; width: 760px; } }
+@media (max-width: 900px) { .scroll > figure > svg { max-width: none; } }
 .verdict { font-size: 1.05em; line-height: 1.4; margin: 0.5em 0 0.7em; }
 .rule { font-size: 0.85em; color: #555; margin: 0.4em 0; }
 table { border-collapse: collapse; margin: 0.4em 0 1em; }
@@ -509,6 +509,101 @@ at nominal (the full reasons are in the result file's <code>fixed</code> list).<
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// WCAG 2 contrast ratio of two `#rrggbb` / `#rgb` colours.
+    fn contrast(a: &str, b: &str) -> f64 {
+        let lum = |h: &str| {
+            let h = h.trim_start_matches('#');
+            let h: String = if h.len() == 3 {
+                h.chars().flat_map(|c| [c, c]).collect()
+            } else {
+                h.to_string()
+            };
+            let c: Vec<f64> = (0..3)
+                .map(|i| u8::from_str_radix(&h[2 * i..2 * i + 2], 16).unwrap() as f64 / 255.0)
+                .map(|x| {
+                    if x <= 0.04045 {
+                        x / 12.92
+                    } else {
+                        ((x + 0.055) / 1.055).powf(2.4)
+                    }
+                })
+                .collect();
+            0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2]
+        };
+        let (x, y) = (lum(a), lum(b));
+        (x.max(y) + 0.05) / (x.min(y) + 0.05)
+    }
+
+    /// Every text colour of the page on white and on the table headers' grey, and white
+    /// text on every badge, at least 4.5:1 (WCAG AA); the ratio itself checked on black and
+    /// white (21:1) and on the mid grey #777 (4.48:1, just below).
+    #[test]
+    fn every_colour_of_the_page_has_contrast_4_5() {
+        assert!((contrast("#000", "#fff") - 21.0).abs() < 1e-9);
+        assert!((contrast("#777777", "#ffffff") - 4.48).abs() < 0.01);
+        let mut checked = 0;
+        for rule in STYLE.split('}') {
+            for decl in rule.split([';', '{']) {
+                let decl = decl.trim();
+                let Some((prop, value)) = decl.split_once(':') else {
+                    continue;
+                };
+                let value = value.trim();
+                if !value.starts_with('#') {
+                    continue;
+                }
+                match prop.trim() {
+                    "color" => {
+                        for bg in ["#ffffff", "#f3f3f3", "#eef5fb"] {
+                            assert!(contrast(value, bg) >= 4.5, "{rule}: {value} on {bg}");
+                        }
+                        checked += 1;
+                    }
+                    "background" if rule.contains(".badge") => {
+                        assert!(
+                            contrast(value, "#ffffff") >= 4.5,
+                            "{rule}: white on {value}"
+                        );
+                        checked += 1;
+                    }
+                    _ => {}
+                }
+            }
+        }
+        assert!(checked >= 8, "{checked}");
+        for text in ["#1b7837", "#666666"] {
+            assert!(contrast(text, "#ffffff") >= 4.5, "{text}");
+        }
+    }
+
+    #[test]
+    fn every_figure_has_an_accessible_name() {
+        let f = figures(&data()).unwrap();
+        assert_eq!(f.len(), FIGURE_STEMS.len());
+        for fig in &f {
+            let open = &fig.svg[..fig.svg.find('>').unwrap()];
+            assert!(
+                open.contains("role=\"img\"") && open.contains("aria-label=\""),
+                "{}",
+                fig.stem
+            );
+            assert!(
+                fig.svg[open.len()..]
+                    .trim_start_matches('>')
+                    .trim_start()
+                    .starts_with("<title>"),
+                "{}",
+                fig.stem
+            );
+        }
+        // Added once, not twice, to a drawing that has them.
+        let again = accessible(&f[0].svg, "x");
+        assert_eq!(
+            again.matches("<title>").count(),
+            f[0].svg.matches("<title>").count()
+        );
+    }
     use crate::{FixedRow, ParameterRow};
 
     fn data() -> ReportData {

@@ -143,7 +143,7 @@ font-family=\"sans-serif\" font-size=\"13\" role=\"img\" aria-label=\"Validation
             );
             let _ = writeln!(
                 out,
-                "<text x=\"{}\" y=\"{:.1}\" text-anchor=\"end\" fill=\"{colour}\">{label} {} µm</text>",
+                "<text x=\"{}\" y=\"{:.1}\" text-anchor=\"end\" fill=\"{colour}\" stroke=\"white\" stroke-width=\"3\" paint-order=\"stroke\">{label} {} µm</text>",
                 w - right - 4.0,
                 if label == "noise floor" {
                     y + 15.0

@@ -435,3 +435,25 @@ pub fn write_compare(
     write_atomic(&page, compare_page(&data).as_bytes())?;
     Ok((page, data.significant))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::civil_from_days;
+
+    /// Dates known apart from the algorithm: the epoch, a leap day, the last day of a
+    /// century that is not a leap year and of one that is, and a day before the epoch.
+    #[test]
+    fn days_count_to_the_calendar() {
+        assert_eq!(civil_from_days(0), [1970, 1, 1]);
+        // 2024-02-29: 54 years of 365 days plus 13 leap days, plus 31 + 28 days.
+        assert_eq!(civil_from_days(54 * 365 + 13 + 31 + 28), [2024, 2, 29]);
+        // 2000 is a leap year: 2000-12-31 is day 11322; 2100-03-01 follows 2100-02-28.
+        assert_eq!(civil_from_days(11_322), [2000, 12, 31]);
+        let feb28 = civil_from_days(47_540);
+        assert_eq!(feb28, [2100, 2, 28]);
+        assert_eq!(civil_from_days(47_541), [2100, 3, 1]);
+        assert_eq!(civil_from_days(-1), [1969, 12, 31]);
+        // The tests' report date, 1798156800 s.
+        assert_eq!(civil_from_days(1_798_156_800 / 86_400), [2026, 12, 25]);
+    }
+}
