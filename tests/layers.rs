@@ -67,7 +67,13 @@ fn dependencies_point_down_the_layers() {
         ),
         (
             "crates/tau-report",
-            &["tau-error", "tau-kin", "tau-pipeline", "tau-plan"],
+            &[
+                "tau-data",
+                "tau-error",
+                "tau-kin",
+                "tau-pipeline",
+                "tau-plan",
+            ],
         ),
         ("xtask", &["tau-data", "tau-kin", "tau-opt"]),
         ("tests", &[]),

@@ -169,14 +169,14 @@ pub fn frame_change(a: &tau_data::FrameFile, b: &tau_data::FrameFile, c: [f64; 3
     let disp = Vec3::new(v[0], v[1], v[2]);
     let rot = Vec3::new(v[3], v[4], v[5]);
     // Covariance of v: J_a C_a J_a^T + J_b C_b J_b^T, J by central differences (steps of
-    // 1 um and 1 urad, far inside the linear range of both).
+    // 1 um and 1 urad alike, far inside the linear range of both).
     let cov = match (a.covariance, b.covariance) {
         (Some(sa), Some(sb)) => {
             let mut total = [[0.0f64; 6]; 6];
             for (which, cov) in [(0usize, sa), (1, sb)] {
                 let mut jac = [[0.0f64; 6]; 6];
                 for k in 0..6 {
-                    let h = if k < 3 { 1e-6 } else { 1e-6 };
+                    let h = 1e-6;
                     let (mut up, mut down) = if which == 0 { (ca, ca) } else { (cb, cb) };
                     up[k] += h;
                     down[k] -= h;
@@ -490,7 +490,7 @@ mod tests {
         let cov = {
             let mut c = [[0.0; 6]; 6];
             for (k, row) in c.iter_mut().enumerate() {
-                row[k] = if k < 3 { 1e-10 } else { 1e-10 };
+                row[k] = 1e-10;
             }
             c
         };

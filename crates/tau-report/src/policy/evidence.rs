@@ -1,7 +1,6 @@
 //! The facts of a calibration that the verdict and the advice are drawn from, as plain data
 //! (so that each rule is tested on facts made up for it).
 
-use super::fitness::DEFAULT_TOLERANCE_UM;
 use serde::{Deserialize, Serialize};
 use tau_pipeline::{ResultFile, WorkspaceMap};
 
@@ -160,6 +159,10 @@ pub fn plan_region(
         command,
     })
 }
+
+/// The tolerance when none is given, micrometres RMS of the TCP position error
+/// ([`super::fitness()`]).
+pub const DEFAULT_TOLERANCE_UM: f64 = 50.0;
 
 /// The validation figures the verdict holds against the tolerance: those of the poses that are
 /// not gross shots (all poses when none is), micrometres.

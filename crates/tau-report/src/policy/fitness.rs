@@ -30,13 +30,12 @@
 //! `sqrt(RMS^2 - floor^2)` with the noise floor of these shots, is given beside, with the
 //! interval's ends treated alike (zero where the noise explains all of it).
 
+pub use super::evidence::DEFAULT_TOLERANCE_UM;
 use super::evidence::{Evidence, FlaggedPose};
 use super::stats::chi2_quantile;
 use super::verdict::um;
 use serde::{Deserialize, Serialize};
 
-/// The tolerance when none is given, micrometres RMS of the TCP position error.
-pub const DEFAULT_TOLERANCE_UM: f64 = 50.0;
 /// The level of the interval of the RMS.
 pub const CONFIDENCE: f64 = 0.95;
 

@@ -210,16 +210,16 @@ pub fn verdict(e: &Evidence) -> Verdict {
         Badge::Pass
     };
     let mut parts: Vec<String> = fails.into_iter().chain(attention).collect();
-    if badge == Badge::Pass {
-        if let (Some(a), Some(r)) = (clean_rms, ratio) {
-            parts.push(format!(
-                "validated RMS {} µm is {r:.2}x the predicted {} µm (within {PASS_RATIO}x), {} \
-                 spare residuals",
-                um(a),
-                um(e.predicted_rms_um.unwrap_or(f64::NAN)),
-                e.spare_residuals
-            ));
-        }
+    if badge == Badge::Pass
+        && let (Some(a), Some(r)) = (clean_rms, ratio)
+    {
+        parts.push(format!(
+            "validated RMS {} µm is {r:.2}x the predicted {} µm (within {PASS_RATIO}x), {} \
+             spare residuals",
+            um(a),
+            um(e.predicted_rms_um.unwrap_or(f64::NAN)),
+            e.spare_residuals
+        ));
     }
     // What the trust section lists, said here too.
     let removed = e
@@ -251,15 +251,15 @@ pub fn verdict(e: &Evidence) -> Verdict {
                 length(c.max_um),
                 c.poses
             );
-            if gross > 0 {
-                if let Some(a) = e.after_rms_um {
-                    s += &format!(
-                        " ({gross} gross shot{} left out; {} RMS with {})",
-                        if gross == 1 { "" } else { "s" },
-                        length(a),
-                        if gross == 1 { "it" } else { "them" }
-                    );
-                }
+            if gross > 0
+                && let Some(a) = e.after_rms_um
+            {
+                s += &format!(
+                    " ({gross} gross shot{} left out; {} RMS with {})",
+                    if gross == 1 { "" } else { "s" },
+                    length(a),
+                    if gross == 1 { "it" } else { "them" }
+                );
             }
             if let (Some(b), Some(bm)) = (e.before_rms_um, e.before_max_um) {
                 s += &format!(
