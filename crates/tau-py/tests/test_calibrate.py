@@ -1,6 +1,7 @@
 """tau.calibrate against `tau calibrate`: the result document byte for byte on the demo's
-data for link6 and full, the result object against its own document, settings refused with
-the CLI's messages, determinism."""
+data for link6 and full (but for what only the CLI knows: the command line it was given and
+the files it wrote), the result object against its own document, settings refused with the
+CLI's messages, determinism."""
 
 import json
 import math
@@ -10,6 +11,16 @@ import numpy as np
 import pytest
 
 import tau
+
+
+def without_the_cli_only(text):
+    """A result document without what only the CLI records: its command line (the inputs'
+    `command`, which Python gives as `tau calibrate`) and the files it wrote
+    (`deployable`), written back as the CLI writes JSON (two-space indent)."""
+    d = json.loads(text)
+    d.pop("deployable", None)
+    d["inputs"] = [kv for kv in d["inputs"] if kv[0] != "command"]
+    return json.dumps(d, indent=2, ensure_ascii=False)
 
 
 def copy_demo(demo, tmp_path):
@@ -34,7 +45,8 @@ def test_the_result_equals_tau_calibrates_result_json_byte_for_byte(demo, cli, t
         c = tau.calibrate("measurements.csv", validation="validation.csv", error_model=model)
     finally:
         os.chdir(here)
-    assert c.to_json() == (tmp_path / "r.json").read_text()
+    assert without_the_cli_only(c.to_json()) == without_the_cli_only((tmp_path / "r.json").read_text())
+    assert dict(json.loads(c.to_json())["inputs"])["command"] == "tau calibrate"
     assert c.geometry_json() == (tmp_path / "g.json").read_text()
     assert c.frame_json() == (tmp_path / "f.json").read_text()
 
@@ -107,7 +119,7 @@ def test_every_setting_of_the_cli_is_honoured_as_the_cli_honours_it(demo, cli, t
         )
     finally:
         os.chdir(here)
-    assert c.to_json() == (tmp_path / "r.json").read_text()
+    assert without_the_cli_only(c.to_json()) == without_the_cli_only((tmp_path / "r.json").read_text())
 
 
 def test_the_tracker_mpe_is_the_clis(demo, cli, tmp_path):
