@@ -613,6 +613,23 @@ fn the_demo_answers_each_tolerance_from_the_interval_of_its_rms() {
         element(&read(&run.join("t15/report.html")), "fitness"),
         "Does not meet 15 µm RMS"
     );
+    // Given to calibrate with nowhere to go, it is refused, not ignored.
+    let r = tau(
+        &run,
+        &[
+            "calibrate",
+            "--measurements",
+            "measurements.csv",
+            "--tolerance-um",
+            "25",
+        ],
+    );
+    assert_eq!(r.code, 2, "{r:?}");
+    assert!(
+        r.stderr.contains("--tolerance-um") && r.stderr.contains("--report"),
+        "{}",
+        r.stderr
+    );
     for bad in ["0", "-3", "nan", "2e6"] {
         let flag = format!("--tolerance-um={bad}");
         let r = tau(&run, &["report", "result-full.json", "--out", "bad", &flag]);

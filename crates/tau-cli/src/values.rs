@@ -260,6 +260,17 @@ pub fn nest_frame(
 impl CalibrateJob {
     /// Reads the nominal machine, the bounds and the measurements the flags name.
     pub fn new(a: &CalibrateArgs) -> anyhow::Result<CalibrateJob> {
+        // A flag is honoured or refused: the tolerance goes into the report or the result.
+        if a.tolerance_um.is_some()
+            && a.report.is_none()
+            && a.output.is_none()
+            && a.format != SummaryFormat::Json
+        {
+            anyhow::bail!(
+                "--tolerance-um is what the report holds the validated accuracy against: give \
+                 --report DIR, or --output FILE (or --format json) for tau report to read it"
+            );
+        }
         let settings = calibrate_settings(a);
         settings.check()?;
         let nominal = machine(a.geometry.as_deref(), a.angles)?;
