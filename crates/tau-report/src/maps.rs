@@ -256,6 +256,23 @@ font-family=\"sans-serif\" font-size=\"13\" role=\"img\" aria-label=\"Predicted 
             panel_h / 2.0
         }
     };
+    // A pose outside the map's box in x or y (by more than half a cell) is not drawn; the
+    // legend counts them.
+    let inside = |p: &[f64; 3]| {
+        let (hx, hy) = (
+            (x1 - x0) / (2.0 * nx.max(2) as f64 - 2.0),
+            (y1 - y0) / (2.0 * ny.max(2) as f64 - 2.0),
+        );
+        p[0] >= x0 - hx && p[0] <= x1 + hx && p[1] >= y0 - hy && p[1] <= y1 + hy
+    };
+    let outside = |ps: &[[f64; 3]]| ps.iter().filter(|p| !inside(p)).count();
+    let counted = |n: usize, out: usize| {
+        if out > 0 {
+            format!("{n}; {out} outside the map")
+        } else {
+            n.to_string()
+        }
+    };
     for (s, slice) in map.std_um.iter().enumerate() {
         let ox = left + s as f64 * (panel_w + gap);
         let _ = writeln!(
@@ -291,7 +308,7 @@ font-family=\"sans-serif\" font-size=\"13\" role=\"img\" aria-label=\"Predicted 
             "<rect width=\"{panel_w:.1}\" height=\"{panel_h:.1}\" fill=\"none\" stroke=\"#444\"/>"
         );
         for p in &map.calibration_m {
-            if nearest(&map.z_m, p[2]) == s {
+            if nearest(&map.z_m, p[2]) == s && inside(p) {
                 let _ = writeln!(
                     out,
                     "<circle class=\"calibration\" cx=\"{:.1}\" cy=\"{:.1}\" r=\"4\" fill=\"none\" stroke=\"white\" stroke-width=\"2.5\"/>\
@@ -304,7 +321,7 @@ font-family=\"sans-serif\" font-size=\"13\" role=\"img\" aria-label=\"Predicted 
             }
         }
         for p in &map.validation_m {
-            if nearest(&map.z_m, p[2]) == s {
+            if nearest(&map.z_m, p[2]) == s && inside(p) {
                 let (x, y) = (sx(p[0]), sy(p[1]));
                 let _ = writeln!(
                     out,
@@ -380,12 +397,12 @@ font-family=\"sans-serif\" font-size=\"13\" role=\"img\" aria-label=\"Predicted 
         my + 26.0,
         mx + 10.0,
         my + 30.0,
-        map.calibration_m.len(),
+        counted(map.calibration_m.len(), outside(&map.calibration_m)),
         mx + 180.0,
         my + 22.0,
         mx + 194.0,
         my + 30.0,
-        map.validation_m.len(),
+        counted(map.validation_m.len(), outside(&map.validation_m)),
         mx + 500.0,
         my + 21.0,
         mx + 514.0,
@@ -444,6 +461,25 @@ mod tests {
         let second = svg.split("z = 1.400 m").nth(1).unwrap();
         assert_eq!(second.matches("class=\"calibration\"").count(), 2);
         assert!(svg.contains(">2.0</text>") && svg.contains(">6.0</text>"));
+        assert!(svg.contains("calibration pose (3)") && svg.contains("validation pose (1)"));
+    }
+
+    /// A pose far outside the box (a tracker-frame coordinate, say) is not drawn off the
+    /// panel; the legend counts it. Half a cell beyond the edge still is drawn.
+    #[test]
+    fn poses_outside_the_map_are_counted_not_drawn() {
+        let mut m = map();
+        m.calibration_m.push([-1.4, 3.0, 1.0]);
+        m.calibration_m.push([2.4, 1.0, 1.0]);
+        m.validation_m.push([0.6, 0.5, 1.0]);
+        let svg = workspace_map(&m);
+        assert_eq!(svg.matches("class=\"calibration\"").count(), 4);
+        assert_eq!(svg.matches("class=\"validation\"").count(), 2);
+        assert!(
+            svg.contains("calibration pose (5; 1 outside the map)"),
+            "{svg}"
+        );
+        assert!(svg.contains("validation pose (2), on"), "{svg}");
     }
 
     #[test]
