@@ -386,6 +386,8 @@ fn a_gross_validation_shot_is_left_out_of_the_verdict_and_named() {
             "25",
             "--output",
             "r.json",
+            "--output-geometry",
+            "g.json",
             "--report",
             "rep",
         ],
@@ -393,6 +395,17 @@ fn a_gross_validation_shot_is_left_out_of_the_verdict_and_named() {
     assert_eq!(r.code, 0, "{r:?}");
     let html = read(&run.join("rep/report.html"));
     let result = json(&run.join("r.json"));
+    // The file to deploy and the command that wrote it, on the first screen.
+    let deploy = element(&html, "deploy");
+    assert!(
+        deploy.contains("<code>g.json</code> (the calibrated geometry"),
+        "{deploy}"
+    );
+    assert!(
+        deploy.contains("made by <code>tau calibrate --measurements measurements.csv"),
+        "{deploy}"
+    );
+    assert!(run.join("g.json").exists());
     let after = &result["validation_after"];
     let clean = &after["without_outliers"];
     assert_eq!(clean["poses"], 39);

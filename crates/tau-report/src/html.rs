@@ -251,7 +251,13 @@ fn first_screen(out: &mut String, data: &ReportData, figures: &[Figure]) {
         },
         opt_um(a.noise_floor_um)
     );
-    if !data.deploy.is_empty() {
+    if data.deploy.is_empty() {
+        out.push_str(
+            "<p class=\"deploy\" id=\"deploy\">To deploy: no calibrated geometry was written \
+with this result; write it with <code>--output-geometry FILE</code> (the input of <code>tau \
+compensate --geometry</code>).</p>\n",
+        );
+    } else {
         out.push_str("<p class=\"deploy\" id=\"deploy\">To deploy: ");
         let items: Vec<String> = data
             .deploy
@@ -658,5 +664,15 @@ mod tests {
         assert!(html.contains("<th>seed</th><td>7</td>"));
         // Self-contained: nothing is loaded from elsewhere.
         assert!(!html.contains("<script") && !html.contains("<link") && !html.contains(" src="));
+        // Nothing to deploy: the page says how to write it.
+        assert!(html.contains("no calibrated geometry was written"));
+        let mut d = data();
+        d.deploy = vec![("g.json".into(), "the calibrated geometry".into())];
+        d.made_by = "tau calibrate --measurements m.csv --output-geometry g.json".into();
+        let html = page(&d, &figs);
+        assert!(html.contains(
+            "To deploy: <code>g.json</code> (the calibrated geometry); made by <code>tau \
+             calibrate --measurements m.csv --output-geometry g.json</code>."
+        ));
     }
 }
