@@ -4,7 +4,7 @@
 
 use serde_json::Value;
 use std::path::Path;
-use tau_tests::{tau, temp_dir, write};
+use tau_tests::{tau, temp_dir, thesis_geometry_json, write};
 
 fn read(p: &Path) -> String {
     std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
@@ -28,10 +28,56 @@ fn demo(dir: &Path, out: &str, seed: &str) {
 /// two below.
 fn shown_um(v: f64) -> String {
     match v.abs() {
-        a if a >= 100.0 => format!("{v:.0}"),
-        a if a >= 10.0 => format!("{v:.1}"),
+        a if a >= 99.95 => format!("{v:.0}"),
+        a if a >= 9.995 => format!("{v:.1}"),
         _ => format!("{v:.2}"),
     }
+}
+
+/// A length of `v` micrometres as a sentence of the report writes it: `shown_um` and `µm`
+/// below 1 mm, millimetres to three figures from 1 mm.
+fn shown_length(v: f64) -> String {
+    if v >= 999.5 {
+        let mm = v / 1000.0;
+        match mm {
+            a if a >= 99.95 => format!("{mm:.0} mm"),
+            a if a >= 9.995 => format!("{mm:.1} mm"),
+            _ => format!("{mm:.2} mm"),
+        }
+    } else {
+        format!("{} µm", shown_um(v))
+    }
+}
+
+/// The 95 % interval of an RMS on `poses` poses with per-axis RMS `axes`, written apart from
+/// tau's: Satterthwaite's degrees of freedom and the Wilson-Hilferty approximation of the
+/// chi-square quantiles, `k (1 - 2/(9k) + z sqrt(2/(9k)))^3` (good to about 0.1 % from 100
+/// degrees of freedom).
+fn rms_interval_wh(rms: f64, axes: [f64; 3], poses: usize) -> (f64, f64) {
+    let m = axes.map(|a| a * a);
+    let k = poses as f64 * m.iter().sum::<f64>().powi(2) / m.iter().map(|v| v * v).sum::<f64>();
+    let q = |z: f64| k * (1.0 - 2.0 / (9.0 * k) + z * (2.0 / (9.0 * k)).sqrt()).powi(3);
+    let z = 1.959_964;
+    (rms * (k / q(z)).sqrt(), rms * (k / q(-z)).sqrt())
+}
+
+/// The per-axis RMS of a validation report's `per_axis_rms_um`.
+fn axes(v: &Value) -> [f64; 3] {
+    let a = v["per_axis_rms_um"].as_array().unwrap();
+    [0, 1, 2].map(|i| a[i].as_f64().unwrap())
+}
+
+/// The content of the paragraph or span with `id` (up to its `</p>` or `</span>`).
+fn element<'a>(html: &'a str, id: &str) -> &'a str {
+    let open = format!("id=\"{id}\">");
+    let k = at(html, &open) + open.len();
+    let rest = &html[k..];
+    let end = [rest.find("</p>"), rest.find("</span>")]
+        .into_iter()
+        .flatten()
+        .min()
+        .unwrap();
+    &rest[..end]
 }
 
 #[test]
@@ -53,11 +99,14 @@ fn the_demo_reports_first_screen_holds_verdict_badge_figures_and_plot() {
     let row = format!("machine = R tracker + t: t = ({t:.6},");
     assert!(at(&html, "Summary of the identification") < at(&html, &row));
     for id in [
+        "id=\"fitness\"",
         "id=\"badge\"",
         "id=\"verdict\"",
         "id=\"figures\"",
+        "id=\"deploy\"",
+        "id=\"metadata\"",
         "<figure id=\"validation\">",
-        "Badge rule: pass: validated RMS within 1.3x the predicted RMS",
+        "Badge rule: pass: validated RMS (gross shots left out) within 1.3x the predicted RMS",
     ] {
         let k = at(&html, id);
         assert!(
@@ -74,16 +123,56 @@ fn the_demo_reports_first_screen_holds_verdict_badge_figures_and_plot() {
     let sentence = &sentence[..sentence.find("</p>").unwrap()];
     assert!(
         sentence.contains(&format!(
-            "{rms:.1} um RMS ({max:.1} um max) on {poses} validation poses"
+            "{} RMS ({} max) on {poses} validation poses",
+            shown_length(rms),
+            shown_length(max)
         )),
         "{sentence}"
     );
     assert!(sentence.contains(&format!(
-        "down from {:.0} um RMS",
-        before["rms_um"].as_f64().unwrap()
+        "down from {} RMS",
+        shown_length(before["rms_um"].as_f64().unwrap())
     )));
     let floor = result["accuracy"]["noise_floor_um"].as_f64().unwrap();
-    assert!(sentence.contains(&format!("noise alone gives {floor:.1} um")));
+    assert!(sentence.contains(&format!("noise alone gives {}", shown_length(floor))));
+    // Good enough: the default tolerance, named as one, held against the interval of the RMS
+    // (derived here apart from tau's code).
+    let (lo, hi) = rms_interval_wh(rms, axes(after), poses as usize);
+    let answer = element(&html, "fitness");
+    let want = if hi <= 50.0 {
+        "Meets 50 µm RMS"
+    } else if lo > 50.0 {
+        "Does not meet 50 µm RMS"
+    } else {
+        "Cannot tell whether it meets 50 µm RMS"
+    };
+    assert_eq!(answer, want);
+    let figures = element(&html, "headline");
+    assert!(
+        figures.contains(&format!(
+            "(95 % interval {} to {} µm) on {poses} poses",
+            shown_um(lo),
+            shown_um(hi)
+        )),
+        "{figures} vs {lo} {hi}"
+    );
+    assert!(figures.contains("the tolerance is the default: set it with --tolerance-um"));
+    // What to deploy and what made it, and where the page comes from.
+    let deploy = element(&html, "deploy");
+    assert!(deploy.contains("calibrated-full.json") && deploy.contains("table-full.csv"));
+    assert!(html.contains("made by <code>tau demo --seed 2026 --out run</code>"));
+    let meta = element(&html, "metadata");
+    for key in [
+        "report drawn: 20",
+        "tau: ",
+        "noise: tracker 10.0 µm per axis",
+    ] {
+        assert!(meta.contains(key), "{key}: {meta}");
+    }
+    assert!(
+        !html.contains(" um ") && !html.contains("(um)"),
+        "micrometres as µm"
+    );
     // The floor of 10 um per axis tracker noise and 1 um encoder noise: about sqrt(3) 10.
     assert!((floor - 17.3).abs() < 1.0, "{floor}");
     // The badge follows the rule from the file's numbers.
@@ -107,7 +196,7 @@ fn the_demo_reports_first_screen_holds_verdict_badge_figures_and_plot() {
         "ratio {ratio}"
     );
     assert!(html.contains(&format!(
-        "is {ratio:.2}x the predicted {} um",
+        "is {ratio:.2}x the predicted {} µm",
         shown_um(predicted)
     )));
     // The plot: one dot per validation pose before and after.
@@ -236,7 +325,7 @@ fn calibrate_report_of_a_simpler_model_advises_full_and_report_redraws_it() {
     assert!(rms > 3.0 * floor, "{rms} {floor}");
     assert!(html.contains("[use-full]"));
     assert!(html.contains(&format!(
-        "The model `link6` leaves {} um RMS on validation",
+        "The model link6 leaves {} µm RMS on validation",
         shown_um(rms)
     )));
     // The badge follows the rule from the file's numbers. (With the tracker's frame
@@ -267,18 +356,123 @@ fn calibrate_report_of_a_simpler_model_advises_full_and_report_redraws_it() {
     assert_eq!(html, read(&run.join("again/report.html")));
 }
 
+/// One bad shot never fails a good machine (issue 31): a validation pose 3 mm off is left out
+/// of the verdict's figures, named beside it, listed in the trust section and in the advice;
+/// the verdict is the one of the other 39 poses, and the reason line says what the trust
+/// section lists.
 #[test]
-fn a_gross_validation_error_is_in_the_trust_section_and_the_advice() {
+fn a_gross_validation_shot_is_left_out_of_the_verdict_and_named() {
     let d = temp_dir();
     demo(d.path(), "run", "2026");
     let run = d.path().join("run");
-    // Move validation pose 5 (line 6) by 2 mm in x.
+    // Move validation pose 5 (line 6) by 3 mm in x.
     let text = read(&run.join("validation.csv"));
-    let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
-    let mut cols: Vec<String> = lines[5].split(',').map(str::to_string).collect();
-    cols[0] = (cols[0].parse::<f64>().unwrap() + 2e-3).to_string();
-    lines[5] = cols.join(",");
-    write(&run, "bad-validation.csv", &(lines.join("\n") + "\n"));
+    write(&run, "bad-validation.csv", &with_gross_shots(&text, &[5]));
+    let r = tau(
+        &run,
+        &[
+            "calibrate",
+            "--measurements",
+            "measurements.csv",
+            "--validation",
+            "bad-validation.csv",
+            "--error-model",
+            "full",
+            "--tracker-sigma-um",
+            "10",
+            "--encoder-sigma-um",
+            "1",
+            "--tolerance-um",
+            "25",
+            "--output",
+            "r.json",
+            "--output-geometry",
+            "g.json",
+            "--report",
+            "rep",
+        ],
+    );
+    assert_eq!(r.code, 0, "{r:?}");
+    let html = read(&run.join("rep/report.html"));
+    let result = json(&run.join("r.json"));
+    // The file to deploy and the command that wrote it, on the first screen.
+    let deploy = element(&html, "deploy");
+    assert!(
+        deploy.contains("<code>g.json</code> (the calibrated geometry"),
+        "{deploy}"
+    );
+    assert!(
+        deploy.contains("made by <code>tau calibrate --measurements measurements.csv"),
+        "{deploy}"
+    );
+    assert!(run.join("g.json").exists());
+    let after = &result["validation_after"];
+    let clean = &after["without_outliers"];
+    assert_eq!(clean["poses"], 39);
+    // The verdict is the clean poses' one, with its interval derived here.
+    let rms = clean["rms_um"].as_f64().unwrap();
+    let (lo, hi) = rms_interval_wh(rms, axes(clean), 39);
+    let want = if hi <= 25.0 {
+        "Meets 25 µm RMS"
+    } else if lo > 25.0 {
+        "Does not meet 25 µm RMS"
+    } else {
+        "Cannot tell whether it meets 25 µm RMS"
+    };
+    assert_eq!(element(&html, "fitness"), want);
+    // A good machine: with the shot its RMS is far above the tolerance, without it within.
+    assert!(
+        after["rms_um"].as_f64().unwrap() > 100.0 && hi < 25.0,
+        "{rms} {hi}"
+    );
+    let figures = element(&html, "headline");
+    assert!(
+        figures.contains(&format!("validated {} µm RMS", shown_um(rms)))
+            && figures.contains("on 39 poses, 1 gross shot left out"),
+        "{figures}"
+    );
+    let detail = element(&html, "fitness-detail");
+    assert!(
+        detail.contains("bad-validation.csv:6: measurement 5"),
+        "{detail}"
+    );
+    // The trust badge follows the clean ratio, and says what the trust section lists.
+    let predicted = result["accuracy"]["predicted_validation"]["predicted_rms_um"]
+        .as_f64()
+        .unwrap();
+    let ratio = rms / predicted;
+    assert!(ratio <= 1.3, "{ratio}");
+    assert!(
+        html.contains("<span class=\"badge pass\""),
+        "{}",
+        element(&html, "reason")
+    );
+    let reason = element(&html, "reason");
+    assert!(
+        reason.contains(&format!("is {ratio:.2}x the predicted")),
+        "{reason}"
+    );
+    assert!(
+        reason.contains("1 gross validation shot(s) left out"),
+        "{reason}"
+    );
+    let trust = &html[at(&html, "<h2 id=\"trust\">")..at(&html, "<h2 id=\"next\">")];
+    assert!(trust.contains("1 validation pose(s) flagged"), "{trust}");
+    assert!(
+        trust.contains("bad-validation.csv:6: measurement 5"),
+        "{trust}"
+    );
+    let next = &html[at(&html, "<h2 id=\"next\">")..at(&html, "<details")];
+    assert!(next.contains("[remeasure-outliers]") && next.contains("bad-validation.csv:6"));
+    // The noise was given: noise-unknown is silent, and a model that explains the data draws
+    // no misfit advice from one bad shot.
+    assert!(
+        !next.contains("[noise-unknown]") && !next.contains("[model-misfit]"),
+        "{next}"
+    );
+    assert!(html.contains("calibrated, 1 gross shot(s) left out"));
+    // Without a given noise the identification estimates it; the report says so and asks
+    // for it.
     let r = tau(
         &run,
         &[
@@ -290,27 +484,298 @@ fn a_gross_validation_error_is_in_the_trust_section_and_the_advice() {
             "--error-model",
             "full",
             "--report",
-            "rep",
+            "rep2",
         ],
     );
     assert_eq!(r.code, 0, "{r:?}");
-    let html = read(&run.join("rep/report.html"));
-    let trust = &html[at(&html, "<h2 id=\"trust\">")..at(&html, "<h2 id=\"next\">")];
-    assert!(trust.contains("1 validation pose(s) flagged"), "{trust}");
-    assert!(
-        trust.contains("bad-validation.csv:6: measurement 5"),
-        "{trust}"
+    let html = read(&run.join("rep2/report.html"));
+    assert!(html.contains("[noise-unknown]"));
+    assert!(html.contains("(estimated by the identification; no noise was given)"));
+}
+
+/// Neither the 10-pose `full` calibration (3 spare residuals) nor three gross shots fitted
+/// with the outlier test off is PASS (issue 31), however the validation compares with the
+/// prediction.
+#[test]
+fn too_few_spare_residuals_or_gross_shots_with_the_test_off_never_pass() {
+    let d = temp_dir();
+    demo(d.path(), "run", "2026");
+    let run = d.path().join("run");
+    let text = read(&run.join("measurements.csv"));
+    let ten: Vec<&str> = text.lines().take(11).collect();
+    write(&run, "m10.csv", &(ten.join("\n") + "\n"));
+    write(&run, "m3.csv", &with_gross_shots(&text, &[5, 17, 33]));
+    for (m, extra, why) in [
+        ("m10.csv", &[][..], "only 3 spare residuals"),
+        (
+            "m3.csv",
+            &["--outliers", "off"][..],
+            "the outlier test was off and 3 calibration",
+        ),
+        (
+            "m3.csv",
+            &[
+                "--outliers",
+                "off",
+                "--tracker-sigma-um",
+                "10",
+                "--encoder-sigma-um",
+                "1",
+            ][..],
+            "x the stated noise",
+        ),
+    ] {
+        let mut args = vec![
+            "calibrate",
+            "--measurements",
+            m,
+            "--validation",
+            "validation.csv",
+            "--error-model",
+            "full",
+            "--output",
+            "r.json",
+            "--report",
+            "rep",
+            "--force",
+        ];
+        args.extend(extra);
+        let r = tau(&run, &args);
+        assert_eq!(r.code, 0, "{r:?}");
+        let html = read(&run.join("rep/report.html"));
+        assert!(
+            !html.contains("<span class=\"badge pass\""),
+            "{m} {extra:?}"
+        );
+        assert!(
+            element(&html, "reason").contains(why),
+            "{}",
+            element(&html, "reason")
+        );
+        let result = json(&run.join("r.json"));
+        if m == "m10.csv" {
+            assert_eq!(result["degrees_of_freedom"], 3);
+        }
+    }
+}
+
+/// `--tolerance-um` on the demo (issue 31): 25 um meets, 15 does not, 19 lies inside the
+/// interval; each answer as the interval derived here says, the interval shown.
+#[test]
+fn the_demo_answers_each_tolerance_from_the_interval_of_its_rms() {
+    let d = temp_dir();
+    for (t, want) in [
+        ("25", "Meets 25 µm RMS"),
+        ("15", "Does not meet 15 µm RMS"),
+        ("19", "Cannot tell whether it meets 19 µm RMS"),
+    ] {
+        let out = format!("run{t}");
+        let r = tau(
+            d.path(),
+            &["demo", "--out", &out, "--tolerance-um", t, "--quiet"],
+        );
+        assert_eq!(r.code, 0, "{r:?}");
+        let run = d.path().join(&out);
+        let result = json(&run.join("result-full.json"));
+        assert_eq!(result["tolerance_um"].as_f64().unwrap().to_string(), t);
+        let after = &result["validation_after"];
+        let rms = after["rms_um"].as_f64().unwrap();
+        let poses = after["poses"].as_u64().unwrap() as usize;
+        let (lo, hi) = rms_interval_wh(rms, axes(after), poses);
+        let tol: f64 = t.parse().unwrap();
+        let derived = if hi <= tol {
+            "Meets"
+        } else if lo > tol {
+            "Does not meet"
+        } else {
+            "Cannot tell"
+        };
+        assert!(want.starts_with(derived), "{t}: {lo} {hi}");
+        let html = read(&run.join("report/report.html"));
+        assert_eq!(element(&html, "fitness"), want);
+        let shown = format!("(95 % interval {} to {} µm)", shown_um(lo), shown_um(hi));
+        assert!(element(&html, "headline").contains(&shown), "{shown}");
+        assert!(
+            r.stdout
+                .contains(&format!("is it good enough (full): {want}")),
+            "{}",
+            r.stdout
+        );
+        // `tau report` takes the result's tolerance, or its own.
+        let r = tau(&run, &["report", "result-full.json", "--out", "again"]);
+        assert_eq!(r.code, 0, "{r:?}");
+        assert_eq!(
+            element(&read(&run.join("again/report.html")), "fitness"),
+            want
+        );
+    }
+    let run = d.path().join("run25");
+    let r = tau(
+        &run,
+        &[
+            "report",
+            "result-full.json",
+            "--out",
+            "t15",
+            "--tolerance-um",
+            "15",
+        ],
     );
-    let next = &html[at(&html, "<h2 id=\"next\">")..at(&html, "<details")];
-    assert!(next.contains("[remeasure-outliers]") && next.contains("bad-validation.csv:6"));
-    // Without a given noise the identification estimates it (variance components), so the
-    // noise is known and the noise-unknown rule (unit-tested in assess/advice.rs) is silent.
-    assert!(!next.contains("[noise-unknown]"), "{next}");
-    assert!(
-        html.contains("<span class=\"badge attention\"")
-            || html.contains("<span class=\"badge fail\"")
+    assert_eq!(r.code, 0, "{r:?}");
+    assert_eq!(
+        element(&read(&run.join("t15/report.html")), "fitness"),
+        "Does not meet 15 µm RMS"
     );
-    assert!(html.contains("calibrated, without 1 outlier(s)"));
+    // Given to calibrate with nowhere to go, it is refused, not ignored.
+    let r = tau(
+        &run,
+        &[
+            "calibrate",
+            "--measurements",
+            "measurements.csv",
+            "--tolerance-um",
+            "25",
+        ],
+    );
+    assert_eq!(r.code, 2, "{r:?}");
+    assert!(
+        r.stderr.contains("--tolerance-um") && r.stderr.contains("--report"),
+        "{}",
+        r.stderr
+    );
+    for bad in ["0", "-3", "nan", "2e6"] {
+        let flag = format!("--tolerance-um={bad}");
+        let r = tau(&run, &["report", "result-full.json", "--out", "bad", &flag]);
+        assert_eq!(r.code, 2, "{bad}: {r:?}");
+        assert!(r.stderr.contains("--tolerance-um"), "{}", r.stderr);
+        assert!(!run.join("bad").exists());
+    }
+}
+
+/// Compare done right (issue 31): the demo's link6 and full results, each on the other's
+/// validation set in its own tracker frame, at its own validation accuracy (the set is the
+/// same: within 1 %); every link length matched by name; two halves of one session flag
+/// nothing at 3 standard deviations, frames included.
+#[test]
+fn compare_validates_in_the_right_frame_and_matches_names() {
+    let d = temp_dir();
+    demo(d.path(), "run", "2026");
+    let run = d.path().join("run");
+    let r = tau(
+        &run,
+        &[
+            "report",
+            "--compare",
+            "result-link6.json",
+            "result-full.json",
+            "--out",
+            "cmp",
+        ],
+    );
+    assert_eq!(r.code, 0, "{r:?}");
+    let html = read(&run.join("cmp/compare.html"));
+    for (model, other) in [("link6", "full"), ("full", "link6")] {
+        let own = json(&run.join(format!("result-{model}.json")))["validation_after"]["rms_um"]
+            .as_f64()
+            .unwrap();
+        let label = format!(
+            "<td class=\"name\">result-{model}.json on result-{other}.json's validation set</td><td>"
+        );
+        let k = at(&html, &label) + label.len();
+        let shown: f64 = html[k..k + html[k..].find('<').unwrap()].parse().unwrap();
+        assert!(
+            (shown / own - 1.0).abs() < 0.01,
+            "{model}: {shown} vs its own {own}"
+        );
+    }
+    for j in 1..=6 {
+        assert!(
+            html.contains(&format!(
+                "<td class=\"name\">link{j}.length</td><td class=\"name\">m</td>"
+            )),
+            "link{j}.length not matched"
+        );
+    }
+    assert!(
+        !html.contains("<td class=\"name\">frame."),
+        "frame parameters compared as such"
+    );
+    assert!(html.contains("id=\"frame-change\"") && html.contains("<figure id=\"significance\">"));
+    assert!(html.contains("Warning: different error models (link6 and full)"));
+
+    // Two halves of one session, calibrated apart with the stated noise.
+    let m = read(&run.join("measurements.csv"));
+    let v = read(&run.join("validation.csv"));
+    let (m, v): (Vec<&str>, Vec<&str>) = (m.lines().collect(), v.lines().collect());
+    for (h, mr, vr) in [("a", 1..31, 1..21), ("b", 31..61, 21..41)] {
+        let half = |lines: &[&str], r: std::ops::Range<usize>| {
+            std::iter::once(lines[0])
+                .chain(lines[r].iter().copied())
+                .collect::<Vec<_>>()
+                .join("\n")
+                + "\n"
+        };
+        write(&run, &format!("m_{h}.csv"), &half(&m, mr));
+        write(&run, &format!("v_{h}.csv"), &half(&v, vr));
+        let (mf, vf, out) = (
+            format!("m_{h}.csv"),
+            format!("v_{h}.csv"),
+            format!("half_{h}.json"),
+        );
+        let r = tau(
+            &run,
+            &[
+                "calibrate",
+                "--measurements",
+                &mf,
+                "--validation",
+                &vf,
+                "--error-model",
+                "full",
+                "--tracker-sigma-um",
+                "10",
+                "--encoder-sigma-um",
+                "1",
+                "--output",
+                &out,
+                "--quiet",
+            ],
+        );
+        assert_eq!(r.code, 0, "{r:?}");
+    }
+    let r = tau(
+        &run,
+        &[
+            "report",
+            "--compare",
+            "half_a.json",
+            "half_b.json",
+            "--out",
+            "halves",
+        ],
+    );
+    assert_eq!(r.code, 0, "{r:?}");
+    assert!(
+        r.stdout
+            .contains("no parameter changed by more than 3 standard deviations"),
+        "{}",
+        r.stdout
+    );
+    let html = read(&run.join("halves/compare.html"));
+    assert_eq!(html.matches("<tr class=\"significant\">").count(), 0);
+    assert!(element(&html, "verdict").contains("(within their uncertainty)"));
+    // The frames' difference: its significance below 3 in both rows.
+    let frames = &html[at(&html, "id=\"frame-change\"")..];
+    let frames = &frames[..frames.find("</table>").unwrap()];
+    for row in frames.split("<tr>").skip(2) {
+        let cells: Vec<&str> = row
+            .split("<td>")
+            .skip(1)
+            .map(|c| c.split('<').next().unwrap())
+            .collect();
+        let significance: f64 = cells[2].parse().unwrap();
+        assert!(significance < 3.0, "{row}");
+    }
 }
 
 #[test]
@@ -340,7 +805,10 @@ fn compare_names_the_parameters_changed_by_more_than_three_sigma() {
             .as_array()
             .unwrap()
             .iter()
+            // The frame's parameters are corrections of each run's own registration: the
+            // frames are compared as rigid motions instead.
             .filter(|p| !p["fixed"].as_bool().unwrap() && p["std"].is_f64())
+            .filter(|p| !p["name"].as_str().unwrap().starts_with("frame."))
             .map(|p| {
                 (
                     p["name"].as_str().unwrap().to_string(),
@@ -431,7 +899,7 @@ fn change_rows(html: &str) -> Vec<(String, String, String)> {
                     &c[..c.find("</td>").unwrap()]
                 })
                 .collect();
-            (cells[0].into(), cells[1].into(), cells[2].into())
+            (cells[0].into(), cells[2].into(), cells[3].into())
         })
         .collect()
 }
@@ -487,6 +955,8 @@ fn a_result_written_before_the_renaming_reports_and_compares_under_the_current_n
         .unwrap()
         .iter()
         .filter(|p| !p["fixed"].as_bool().unwrap() && p["std"].is_f64())
+        // The frame is compared as a rigid motion, not by its parameters.
+        .filter(|p| !p["name"].as_str().unwrap().starts_with("frame."))
         .count();
     assert_eq!(rows.len(), estimated);
     for j in 1..=6 {
@@ -612,4 +1082,203 @@ fn compare_refuses_bad_input_with_exit_2() {
         r.stderr
     );
     assert!(!d.path().join("x").exists());
+}
+
+/// `text` (a measurements CSV, header first) with the TCP x of the measurements at `rows`
+/// (1-based) moved by 3 mm.
+fn with_gross_shots(text: &str, rows: &[usize]) -> String {
+    let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
+    for &k in rows {
+        let mut cols: Vec<String> = lines[k].split(',').map(str::to_string).collect();
+        cols[0] = (cols[0].parse::<f64>().unwrap() + 3e-3).to_string();
+        lines[k] = cols.join(",");
+    }
+    lines.join("\n") + "\n"
+}
+
+/// Every result `tau calibrate` writes reads back: each error model with each way of giving
+/// the noise (none, tracker, tracker and encoder, encoder alone, the data-sheet error) and
+/// each outlier action, on measurements with three gross shots (whose test values overflow:
+/// they were written as `null`, which did not read back), and one gross validation shot.
+/// `tau report` on the file draws the page `--report` drew from the run itself, byte for
+/// byte, so nothing was lost on the way through the file.
+#[test]
+fn every_result_tau_writes_reads_back_and_redraws_the_same_page() {
+    let d = temp_dir();
+    demo(d.path(), "run", "2026");
+    let run = d.path().join("run");
+    write(
+        &run,
+        "m.csv",
+        &with_gross_shots(&read(&run.join("measurements.csv")), &[5, 17, 33]),
+    );
+    write(
+        &run,
+        "v.csv",
+        &with_gross_shots(&read(&run.join("validation.csv")), &[12]),
+    );
+    write(&run, "thesis.json", &thesis_geometry_json());
+    for (poses, seed, out) in [("60", "3", "tm.csv"), ("40", "8", "tv.csv")] {
+        let r = tau(
+            &run,
+            &[
+                "path",
+                "random",
+                "--geometry",
+                "thesis.json",
+                "--count",
+                poses,
+                "--seed",
+                seed,
+                "--output",
+                "tp.csv",
+            ],
+        );
+        assert_eq!(r.code, 0, "{r:?}");
+        let r = tau(
+            &run,
+            &[
+                "simulate",
+                "--geometry",
+                "thesis.json",
+                "--poses",
+                "tp.csv",
+                "--seed",
+                seed,
+                "--output",
+                out,
+            ],
+        );
+        assert_eq!(r.code, 0, "{r:?}");
+    }
+    let tm = with_gross_shots(&read(&run.join("tm.csv")), &[5, 17, 33]);
+    write(&run, "tm.csv", &tm);
+    let tv = with_gross_shots(&read(&run.join("tv.csv")), &[12]);
+    write(&run, "tv.csv", &tv);
+    let noises: [&[&str]; 5] = [
+        &[],
+        &["--tracker-sigma-um", "10"],
+        &["--tracker-sigma-um", "10", "--encoder-sigma-um", "1"],
+        &["--tracker-sigma-um", "0", "--encoder-sigma-um", "1"],
+        &["--tracker-mpe", "15um+6um/m"],
+    ];
+    let mut infinite_tests = 0;
+    let mut cases = 0;
+    for model in ["thesis3", "arm3", "link6", "link6-enc", "full"] {
+        for noise in noises {
+            for outliers in ["remove", "flag", "off"] {
+                let (m, v) = if model == "thesis3" {
+                    ("tm.csv", "tv.csv")
+                } else {
+                    ("m.csv", "v.csv")
+                };
+                let mut args = vec![
+                    "calibrate",
+                    "--measurements",
+                    m,
+                    "--validation",
+                    v,
+                    "--error-model",
+                    model,
+                    "--outliers",
+                    outliers,
+                    "--output",
+                    "r.json",
+                    "--report",
+                    "first",
+                    "--force",
+                    "--quiet",
+                ];
+                if model == "thesis3" {
+                    args.extend(["--geometry", "thesis.json"]);
+                }
+                args.extend(noise);
+                let r = tau(&run, &args);
+                let case = format!("{model} {noise:?} --outliers {outliers}");
+                if r.code != 0 {
+                    // The data-sheet error needs the tracker's frame; a refusal is a clear
+                    // one, not a result that cannot be read.
+                    assert_eq!(r.code, 2, "{case}: {r:?}");
+                    assert!(r.stderr.contains("--tracker-mpe"), "{case}: {}", r.stderr);
+                    continue;
+                }
+                cases += 1;
+                let text = read(&run.join("r.json"));
+                let doc: Value = serde_json::from_str(&text).unwrap();
+                for o in doc["outliers"].as_array().unwrap() {
+                    let t = &o["test"];
+                    assert!(t.is_f64() || t == "inf", "{case}: test {t}");
+                    infinite_tests += usize::from(t == "inf");
+                }
+                let r = tau(&run, &["report", "r.json", "--out", "again", "--force"]);
+                assert_eq!(r.code, 0, "{case}: {r:?}");
+                assert_eq!(
+                    read(&run.join("first/report.html")),
+                    read(&run.join("again/report.html")),
+                    "{case}: the redrawn page differs"
+                );
+            }
+        }
+    }
+    // Every model with at least the four ways that need no frame, and the overflowing test
+    // value met (it is what failed to read back).
+    assert!(cases >= 5 * 4 * 3, "{cases}");
+    assert!(infinite_tests > 0);
+}
+
+/// Thin regions come with the planner's count and the command that plans them (issue 31):
+/// 20 calibration poses leave the map above the noise floor; each advised `tau plan` command,
+/// run here, chooses the number of poses the advice names.
+#[test]
+fn thin_region_advice_names_the_planners_count_and_its_command() {
+    let d = temp_dir();
+    demo(d.path(), "run", "2026");
+    let run = d.path().join("run");
+    let text = read(&run.join("measurements.csv"));
+    let twenty: Vec<&str> = text.lines().take(21).collect();
+    write(&run, "m20.csv", &(twenty.join("\n") + "\n"));
+    let r = tau(
+        &run,
+        &[
+            "calibrate",
+            "--measurements",
+            "m20.csv",
+            "--validation",
+            "validation.csv",
+            "--error-model",
+            "full",
+            "--tracker-sigma-um",
+            "10",
+            "--encoder-sigma-um",
+            "1",
+            "--report",
+            "rep",
+        ],
+    );
+    assert_eq!(r.code, 0, "{r:?}");
+    let html = read(&run.join("rep/report.html"));
+    let items: Vec<&str> = html
+        .split("<li>")
+        .skip(1)
+        .filter(|l| l.contains("[thin-region]"))
+        .collect();
+    assert!(!items.is_empty(), "no thin region with 20 poses");
+    let mut planned = 0;
+    for item in items {
+        let Some(k) = item.find("the planner reaches it there with ") else {
+            continue;
+        };
+        let rest = &item[k + "the planner reaches it there with ".len()..];
+        let count: usize = rest.split(' ').next().unwrap().parse().unwrap();
+        let command = &rest[rest.find("): ").unwrap() + 3..rest.find("; measure").unwrap()];
+        let args: Vec<&str> = command.split(' ').collect();
+        assert_eq!(args[..2], ["tau", "plan"]);
+        let r = tau(&run, &args[1..]);
+        assert_eq!(r.code, 0, "{command}: {r:?}");
+        let out = args[args.iter().position(|a| *a == "--output").unwrap() + 1];
+        let poses = read(&run.join(out)).lines().count() - 1;
+        assert_eq!(poses, count, "{command}");
+        planned += 1;
+    }
+    assert!(planned > 0);
 }

@@ -258,6 +258,8 @@ pub struct CalibrateJob {
     pub output_frame: Option<PathBuf>,
     /// The report's folder, if a report is wanted.
     pub report: Option<PathBuf>,
+    /// The tolerance the report holds the accuracy against, micrometres (`None`: default).
+    pub tolerance_um: Option<f64>,
     /// Overwrite an existing report.
     pub force: bool,
     /// Summary as text or the result as JSON.
@@ -291,6 +293,17 @@ pub fn nest_frame(
 impl CalibrateJob {
     /// Reads the nominal machine, the bounds and the measurements the flags name.
     pub fn new(a: &CalibrateArgs) -> anyhow::Result<CalibrateJob> {
+        // A flag is honoured or refused: the tolerance goes into the report or the result.
+        if a.tolerance_um.is_some()
+            && a.report.is_none()
+            && a.output.is_none()
+            && a.format != SummaryFormat::Json
+        {
+            anyhow::bail!(
+                "--tolerance-um is what the report holds the validated accuracy against: give \
+                 --report DIR, or --output FILE (or --format json) for tau report to read it"
+            );
+        }
         let settings = calibrate_settings(a);
         settings.check()?;
         let nominal = machine(a.geometry.as_deref(), a.angles)?;
@@ -345,11 +358,18 @@ impl CalibrateJob {
             inputs.push((
                 "reference sigma".to_string(),
                 format!(
-                    "{} um",
+                    "{} µm",
                     a.reference_sigma_um.unwrap_or(DEFAULT_NEST_SIGMA_UM)
                 ),
             ));
             inputs.extend(checksums(&files));
+        }
+        // The command as typed (the program named `tau`), so the report can say what made the
+        // files it names.
+        for (k, v) in inputs.iter_mut() {
+            if k == "command" {
+                *v = command_line();
+            }
         }
         Ok(CalibrateJob {
             model: framed,
@@ -361,6 +381,7 @@ impl CalibrateJob {
             output_geometry: a.output_geometry.clone(),
             output_frame: a.output_frame.clone(),
             report: a.report.clone(),
+            tolerance_um: a.tolerance_um,
             force: a.force,
             format: a.format,
             quiet: a.quiet,
@@ -386,6 +407,21 @@ fn calibrate_settings(a: &CalibrateArgs) -> CalibrateSettings {
         encoder_sigma_um: a.encoder_sigma_um,
         outliers: a.outliers,
     }
+}
+
+/// The command line as typed, the program named `tau`, each argument that holds a space or
+/// a quote in single quotes.
+pub fn command_line() -> String {
+    std::iter::once("tau".to_string())
+        .chain(std::env::args().skip(1).map(|a| {
+            if a.is_empty() || a.contains([' ', '\'', '"', '\t']) {
+                format!("'{}'", a.replace('\'', "'\\''"))
+            } else {
+                a
+            }
+        }))
+        .collect::<Vec<_>>()
+        .join(" ")
 }
 
 /// `LABEL sha256` and the SHA-256 of each file given (not standard input), for the inputs of
@@ -511,6 +547,8 @@ pub struct ReportJob {
     pub input: ReportInput,
     /// The report's folder.
     pub out: PathBuf,
+    /// The tolerance given (`--tolerance-um`), micrometres.
+    pub tolerance_um: Option<f64>,
     /// Overwrite an existing report.
     pub force: bool,
 }
@@ -569,6 +607,7 @@ impl ReportJob {
         Ok(ReportJob {
             input,
             out: a.out.clone(),
+            tolerance_um: a.tolerance_um,
             force: a.force,
         })
     }
@@ -588,6 +627,8 @@ pub struct DemoJob {
     pub noise: Noise,
     /// The noise as given, micrometres: tracker and encoder sigma, for the texts.
     pub sigma_um: (f64, f64),
+    /// The tolerance the report holds the accuracy against, micrometres (`None`: default).
+    pub tolerance_um: Option<f64>,
     /// Overwrite an existing demo.
     pub force: bool,
     /// No progress bar.
@@ -606,6 +647,7 @@ impl DemoJob {
             validation_poses: a.validation_poses,
             noise: noise_from_um(a.tracker_sigma_um, a.encoder_sigma_um, 0.0),
             sigma_um: (a.tracker_sigma_um, a.encoder_sigma_um),
+            tolerance_um: a.tolerance_um,
             force: a.force,
             quiet: a.quiet,
             format: a.format,

@@ -5,6 +5,7 @@ mod checksum;
 mod dialect;
 mod frame;
 pub mod ids;
+pub mod json_number;
 mod measurement;
 mod nests;
 pub mod sa_ascii;

@@ -4,10 +4,10 @@
 use crate::MapData;
 use std::fmt::Write;
 
-const BEFORE: &str = "#d6604d";
-const AFTER: &str = "#4393c3";
+const BEFORE: &str = "#b2182b";
+const AFTER: &str = "#2166ac";
 const PREDICTED: &str = "#1b7837";
-const FLOOR: &str = "#777777";
+const FLOOR: &str = "#666666";
 
 /// Viridis at five stops, for the colour scale of the workspace map.
 const VIRIDIS: [(f64, [f64; 3]); 5] = [
@@ -60,8 +60,10 @@ pub fn validation_plot(
     predicted_um: Option<f64>,
     floor_um: Option<f64>,
 ) -> String {
-    let (w, h) = (640.0, 330.0);
-    let (left, right, top, bottom) = (64.0, 16.0, 34.0, 44.0);
+    let (w, h) = (640.0, 350.0);
+    // The legend has its own row under the title, so that a wide font cannot run them into
+    // each other.
+    let (left, right, top, bottom) = (64.0, 16.0, 54.0, 44.0);
     let mut out = format!(
         "<svg xmlns=\"http://www.w3.org/2000/svg\" viewBox=\"0 0 {w} {h}\" width=\"{w}\" height=\"{h}\" \
 font-family=\"sans-serif\" font-size=\"13\" role=\"img\" aria-label=\"Validation TCP error per pose\">\n\
@@ -101,7 +103,7 @@ font-family=\"sans-serif\" font-size=\"13\" role=\"img\" aria-label=\"Validation
     };
     let _ = writeln!(
         out,
-        "<text x=\"{}\" y=\"20\" font-size=\"15\" font-weight=\"bold\">Validation TCP error per pose (um, log scale)</text>",
+        "<text x=\"{}\" y=\"20\" font-size=\"15\" font-weight=\"bold\">Validation TCP error per pose (µm, log scale)</text>",
         left
     );
     for d in decades(lo, hi) {
@@ -141,13 +143,14 @@ font-family=\"sans-serif\" font-size=\"13\" role=\"img\" aria-label=\"Validation
             );
             let _ = writeln!(
                 out,
-                "<text x=\"{}\" y=\"{:.1}\" text-anchor=\"end\" fill=\"{colour}\">{label} {v:.1}</text>",
+                "<text x=\"{}\" y=\"{:.1}\" text-anchor=\"end\" fill=\"{colour}\" stroke=\"white\" stroke-width=\"3\" paint-order=\"stroke\">{label} {} µm</text>",
                 w - right - 4.0,
                 if label == "noise floor" {
                     y + 15.0
                 } else {
                     y - 5.0
-                }
+                },
+                crate::policy::um(v)
             );
         }
     }
@@ -169,14 +172,14 @@ font-family=\"sans-serif\" font-size=\"13\" role=\"img\" aria-label=\"Validation
         out,
         "<circle cx=\"{}\" cy=\"{}\" r=\"4\" fill=\"{BEFORE}\"/><text x=\"{}\" y=\"{}\">nominal geometry</text>\
 <circle cx=\"{}\" cy=\"{}\" r=\"4\" fill=\"{AFTER}\"/><text x=\"{}\" y=\"{}\">calibrated</text>",
-        lx + 360.0,
-        16,
-        lx + 368.0,
-        20,
-        lx + 500.0,
-        16,
-        lx + 508.0,
-        20
+        lx,
+        36,
+        lx + 8.0,
+        40,
+        lx + 160.0,
+        36,
+        lx + 168.0,
+        40
     );
     out.push_str("</svg>");
     out
@@ -253,6 +256,23 @@ font-family=\"sans-serif\" font-size=\"13\" role=\"img\" aria-label=\"Predicted 
             panel_h / 2.0
         }
     };
+    // A pose outside the map's box in x or y (by more than half a cell) is not drawn; the
+    // legend counts them.
+    let inside = |p: &[f64; 3]| {
+        let (hx, hy) = (
+            (x1 - x0) / (2.0 * nx.max(2) as f64 - 2.0),
+            (y1 - y0) / (2.0 * ny.max(2) as f64 - 2.0),
+        );
+        p[0] >= x0 - hx && p[0] <= x1 + hx && p[1] >= y0 - hy && p[1] <= y1 + hy
+    };
+    let outside = |ps: &[[f64; 3]]| ps.iter().filter(|p| !inside(p)).count();
+    let counted = |n: usize, out: usize| {
+        if out > 0 {
+            format!("{n}; {out} outside the map")
+        } else {
+            n.to_string()
+        }
+    };
     for (s, slice) in map.std_um.iter().enumerate() {
         let ox = left + s as f64 * (panel_w + gap);
         let _ = writeln!(
@@ -268,7 +288,7 @@ font-family=\"sans-serif\" font-size=\"13\" role=\"img\" aria-label=\"Predicted 
                     None => "#e8e8e8".to_string(),
                 };
                 let title = match v {
-                    Some(v) => format!("{v:.2} um"),
+                    Some(v) => format!("{} µm", crate::policy::um(*v)),
                     None => "not reached".to_string(),
                 };
                 let _ = writeln!(
@@ -288,7 +308,7 @@ font-family=\"sans-serif\" font-size=\"13\" role=\"img\" aria-label=\"Predicted 
             "<rect width=\"{panel_w:.1}\" height=\"{panel_h:.1}\" fill=\"none\" stroke=\"#444\"/>"
         );
         for p in &map.calibration_m {
-            if nearest(&map.z_m, p[2]) == s {
+            if nearest(&map.z_m, p[2]) == s && inside(p) {
                 let _ = writeln!(
                     out,
                     "<circle class=\"calibration\" cx=\"{:.1}\" cy=\"{:.1}\" r=\"4\" fill=\"none\" stroke=\"white\" stroke-width=\"2.5\"/>\
@@ -301,7 +321,7 @@ font-family=\"sans-serif\" font-size=\"13\" role=\"img\" aria-label=\"Predicted 
             }
         }
         for p in &map.validation_m {
-            if nearest(&map.z_m, p[2]) == s {
+            if nearest(&map.z_m, p[2]) == s && inside(p) {
                 let (x, y) = (sx(p[0]), sy(p[1]));
                 let _ = writeln!(
                     out,
@@ -363,7 +383,7 @@ font-family=\"sans-serif\" font-size=\"13\" role=\"img\" aria-label=\"Predicted 
     }
     let _ = writeln!(
         out,
-        "<text x=\"{:.1}\" y=\"{:.1}\">predicted TCP error (um, RMS of the 3-D error)</text>",
+        "<text x=\"{:.1}\" y=\"{:.1}\">predicted TCP error (µm, RMS of the 3-D error)</text>",
         left + bar_w + 14.0,
         ly + 12.0
     );
@@ -377,12 +397,12 @@ font-family=\"sans-serif\" font-size=\"13\" role=\"img\" aria-label=\"Predicted 
         my + 26.0,
         mx + 10.0,
         my + 30.0,
-        map.calibration_m.len(),
+        counted(map.calibration_m.len(), outside(&map.calibration_m)),
         mx + 180.0,
         my + 22.0,
         mx + 194.0,
         my + 30.0,
-        map.validation_m.len(),
+        counted(map.validation_m.len(), outside(&map.validation_m)),
         mx + 500.0,
         my + 21.0,
         mx + 514.0,
@@ -427,11 +447,11 @@ mod tests {
         // The lowest (2 um) is the scale's bottom, the highest (6 um) its top.
         assert_eq!(map_range(&map()), Some((2.0, 6.0)));
         assert!(svg.contains(&format!(
-            "fill=\"{}\"><title>x 1.000 m, y 0.000 m: 2.00 um",
+            "fill=\"{}\"><title>x 1.000 m, y 0.000 m: 2.00 µm",
             scale_colour(0.0)
         )));
         assert!(svg.contains(&format!(
-            "fill=\"{}\"><title>x 2.000 m, y 1.000 m: 6.00 um",
+            "fill=\"{}\"><title>x 2.000 m, y 1.000 m: 6.00 µm",
             scale_colour(1.0)
         )));
         assert_eq!(svg.matches("not reached</title>").count(), 2);
@@ -441,6 +461,25 @@ mod tests {
         let second = svg.split("z = 1.400 m").nth(1).unwrap();
         assert_eq!(second.matches("class=\"calibration\"").count(), 2);
         assert!(svg.contains(">2.0</text>") && svg.contains(">6.0</text>"));
+        assert!(svg.contains("calibration pose (3)") && svg.contains("validation pose (1)"));
+    }
+
+    /// A pose far outside the box (a tracker-frame coordinate, say) is not drawn off the
+    /// panel; the legend counts it. Half a cell beyond the edge still is drawn.
+    #[test]
+    fn poses_outside_the_map_are_counted_not_drawn() {
+        let mut m = map();
+        m.calibration_m.push([-1.4, 3.0, 1.0]);
+        m.calibration_m.push([2.4, 1.0, 1.0]);
+        m.validation_m.push([0.6, 0.5, 1.0]);
+        let svg = workspace_map(&m);
+        assert_eq!(svg.matches("class=\"calibration\"").count(), 4);
+        assert_eq!(svg.matches("class=\"validation\"").count(), 2);
+        assert!(
+            svg.contains("calibration pose (5; 1 outside the map)"),
+            "{svg}"
+        );
+        assert!(svg.contains("validation pose (2), on"), "{svg}");
     }
 
     #[test]

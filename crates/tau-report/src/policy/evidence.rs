@@ -44,6 +44,138 @@ pub struct ThinRegion {
     pub worst_m: [f64; 2],
     /// The share of the slice's reached points above the target (0 to 1).
     pub share: f64,
+    /// What `tau plan --target-um` gives for this region ([`plan_region`]), when computed.
+    #[serde(default)]
+    pub plan: Option<RegionPlan>,
+}
+
+/// A calibration planned to the target over a thin region (`tau plan --target-um`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RegionPlan {
+    /// The planner's box, metres: lower and upper corner.
+    pub min_m: [f64; 3],
+    /// Upper corner, metres.
+    pub max_m: [f64; 3],
+    /// Poses the planner chooses to reach the target; `None` when all the candidates cannot.
+    pub poses: Option<usize>,
+    /// What the planned poses reach (or all the candidates, when they cannot), micrometres.
+    pub reached_um: f64,
+    /// The command that plans them.
+    pub command: String,
+}
+
+/// Candidates `tau plan` draws by default.
+pub const PLAN_CANDIDATES: usize = 400;
+/// The seed `tau plan` uses by default.
+pub const PLAN_SEED: u64 = 1;
+
+/// The planner on region `r` of `map` (the slice's box in x and y, half the slice spacing
+/// above and below it, a cell wider where the box is a line) for error model `kind` on
+/// `machine` (the built-in nominal one, which the command's `tau plan` uses) with `noise`,
+/// to `target_um`: exactly what the command it returns computes.
+pub fn plan_region(
+    r: &ThinRegion,
+    map: &WorkspaceMap,
+    kind: tau_error::ErrorModelKind,
+    machine: &tau_kin::Machine,
+    noise: &tau_error::Noise,
+    target_um: f64,
+) -> Option<RegionPlan> {
+    let step = |v: &[f64]| {
+        if v.len() > 1 {
+            (v[v.len() - 1] - v[0]) / (v.len() - 1) as f64
+        } else {
+            0.1
+        }
+    };
+    let (dx, dy, dz) = (step(&map.x_m), step(&map.y_m), step(&map.z_m));
+    let widen = |lo: f64, hi: f64, d: f64| {
+        if hi > lo {
+            (lo, hi)
+        } else {
+            (lo - d / 2.0, hi + d / 2.0)
+        }
+    };
+    let (x0, x1) = widen(r.x_m[0], r.x_m[1], dx);
+    let (y0, y1) = widen(r.y_m[0], r.y_m[1], dy);
+    let (zlo, zhi) = (
+        map.z_m.first().copied().unwrap_or(r.z_m),
+        map.z_m.last().copied().unwrap_or(r.z_m),
+    );
+    let (z0, z1) = widen((r.z_m - dz / 2.0).max(zlo), (r.z_m + dz / 2.0).min(zhi), dz);
+    let round = |v: f64| (v * 1000.0).round() / 1000.0;
+    let min_m = [round(x0), round(y0), round(z0)];
+    let max_m = [round(x1), round(y1), round(z1)];
+    let region = tau_error::Region::new(min_m, max_m).ok()?;
+    let model = tau_error::ErrorModel::new(kind, machine).ok()?;
+    let config = tau_kin::Config::new(map.config).ok()?;
+    let (ts, es) = match noise.tracker {
+        tau_error::TrackerNoise::Isotropic { sigma } => (sigma * 1e6, noise.encoder.sigma * 1e6),
+        _ => (
+            tau_plan::DEFAULT_TRACKER_SIGMA_UM,
+            tau_plan::DEFAULT_ENCODER_SIGMA_UM,
+        ),
+    };
+    let plan_noise = tau_error::Noise::isotropic(ts * 1e-6, es * 1e-6);
+    let target = (target_um * 100.0).round() / 100.0;
+    let result = tau_plan::plan_region_to_target(
+        &model,
+        &region,
+        PLAN_CANDIDATES,
+        config,
+        tau_error::DEFAULT_MAX_CONDITION,
+        PLAN_SEED,
+        tau_error::ResidualKind::Joint,
+        &plan_noise,
+        target,
+    );
+    let (poses, reached_um) = match result {
+        Ok(p) => (Some(p.poses.len()), p.predicted_rms_um),
+        Err(tau_plan::PlanError::TargetUnreachable { reached_um, .. }) => (None, reached_um),
+        Err(_) => return None,
+    };
+    let c = map.config;
+    let command = format!(
+        "tau plan --error-model {} --min {},{},{} --max {},{},{} --config {},{},{} \
+         --target-um {target} --tracker-sigma-um {ts} --encoder-sigma-um {es} --output \
+         poses-z{:.0}.csv",
+        kind.as_str(),
+        min_m[0],
+        min_m[1],
+        min_m[2],
+        max_m[0],
+        max_m[1],
+        max_m[2],
+        c[0],
+        c[1],
+        c[2],
+        r.z_m * 1000.0
+    );
+    Some(RegionPlan {
+        min_m,
+        max_m,
+        poses,
+        reached_um,
+        command,
+    })
+}
+
+/// The tolerance when none is given, micrometres RMS of the TCP position error
+/// ([`super::fitness()`]).
+pub const DEFAULT_TOLERANCE_UM: f64 = 50.0;
+
+/// The validation figures the verdict holds against the tolerance: those of the poses that are
+/// not gross shots (all poses when none is), micrometres.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct CleanFigures {
+    /// Poses.
+    pub poses: usize,
+    /// RMS of the 3-D error.
+    pub rms_um: f64,
+    /// Largest 3-D error.
+    pub max_um: f64,
+    /// RMS per axis x, y, z.
+    pub per_axis_rms_um: [f64; 3],
 }
 
 /// The facts of a calibration the verdict and the advice use.
@@ -73,6 +205,37 @@ pub struct Evidence {
     pub validation_outliers: Vec<FlaggedPose>,
     /// The identification's outliers.
     pub identification_outliers: Vec<IdentificationOutlier>,
+    /// The validation figures without the gross shots (`None`: no validation set).
+    pub clean: Option<CleanFigures>,
+    /// The tolerance the verdict holds the accuracy against, micrometres RMS.
+    pub tolerance_um: f64,
+    /// Whether that is the default tolerance.
+    pub tolerance_is_default: bool,
+    /// Where the noise floor's noise comes from, in words (`given`, `estimated by the
+    /// identification`, ...).
+    pub noise_source: String,
+    /// Whether the noise the calibration was weighted with was stated by the user (so that
+    /// its variance factor tests the model).
+    pub noise_stated: bool,
+    /// The calibration's variance factor `|W r|^2 / (3M - rank)`.
+    pub variance_factor: f64,
+    /// The calibration's spare residuals `3M - rank`.
+    pub spare_residuals: usize,
+    /// Whether the identification's outlier test was off.
+    pub outlier_test_off: bool,
+    /// Calibration residuals above validate's gross-error threshold (of their own
+    /// magnitudes); counted whatever the outlier action, read when the test was off.
+    pub gross_calibration_residuals: usize,
+    /// The condition number of the identified base set: `s_1 / s_rank` of the column-scaled
+    /// Jacobian's singular values (0 when not known).
+    pub base_condition: f64,
+    /// The estimation part of the predicted validation RMS, micrometres.
+    pub predicted_estimation_um: Option<f64>,
+    /// Whether the floor's noise is the identification's estimate (not given).
+    pub noise_floor_from_estimate: bool,
+    /// The smallest number of poses the model needs (its base set over 3, rounded up); 0
+    /// when not known.
+    pub poses_needed: usize,
     /// Condition number of the identification Jacobian.
     pub condition_number: f64,
     /// Calibration measurements outside the track ranges: their messages.
@@ -82,6 +245,20 @@ pub struct Evidence {
     pub thin_regions: Vec<ThinRegion>,
     /// The target of `thin_regions`, micrometres.
     pub region_target_um: Option<f64>,
+}
+
+/// A number as a result document writes it: a JSON number, or `"inf"`, `"-inf"`, `"nan"`
+/// (`tau_data::json_number`).
+fn number(v: &serde_json::Value) -> Option<f64> {
+    match v {
+        serde_json::Value::String(s) => match s.as_str() {
+            "inf" => Some(f64::INFINITY),
+            "-inf" => Some(f64::NEG_INFINITY),
+            "nan" => Some(f64::NAN),
+            _ => None,
+        },
+        other => other.as_f64(),
+    }
 }
 
 /// The identification outliers of a result document, read leniently from its `outliers`
@@ -108,23 +285,59 @@ pub fn identification_outliers(document: &serde_json::Value) -> Vec<Identificati
             test: o
                 .get("test")
                 .or_else(|| o.get("test_value"))
-                .and_then(|v| v.as_f64()),
+                .and_then(number),
             action: text(o.get("action")).unwrap_or_else(|| "flagged".to_string()),
         })
         .collect()
 }
 
 impl Evidence {
+    /// The validated RMS the verdicts use: without the gross shots when known, else of all
+    /// poses.
+    pub fn validated_rms_um(&self) -> Option<f64> {
+        self.clean.as_ref().map(|c| c.rms_um).or(self.after_rms_um)
+    }
+
     /// The evidence of a result file, with the identification outliers found in its
-    /// document ([`identification_outliers`]).
-    pub fn from_result(r: &ResultFile, outliers: Vec<IdentificationOutlier>) -> Evidence {
+    /// document ([`identification_outliers`]);
+    /// `tolerance_um`: the user's tolerance, `None` for the default.
+    pub fn from_result(
+        r: &ResultFile,
+        outliers: Vec<IdentificationOutlier>,
+        tolerance_um: Option<f64>,
+    ) -> Evidence {
         let c = &r.calibration;
         let acc = r.accuracy.as_ref();
         let after = r.validation_after.as_ref();
         let floor = acc.and_then(|a| a.noise_floor_um);
         let target = floor.map(|f| f * REGION_TARGET_OF_FLOOR);
+        // The planner plans on the nominal machine (`tau plan` without --geometry), so that
+        // the command shown computes the count shown; a thesis machine needs its geometry
+        // file, which the result does not name: no plan there.
+        let machine = acc
+            .filter(|a| !a.calibrated_geometry.is_null())
+            .and_then(|a| {
+                tau_plan::parse_geometry(
+                    &a.calibrated_geometry.to_string(),
+                    tau_kin::AngleReading::Radians,
+                )
+                .ok()
+            })
+            .filter(|g| matches!(g.machine, tau_kin::Machine::Links(_)))
+            .map(|_| tau_kin::Machine::links_nominal());
+        let noise = acc
+            .and_then(|a| a.noise)
+            .unwrap_or_else(|| tau_error::Noise::isotropic(10e-6, 1e-6));
         let thin_regions = match (acc.and_then(|a| a.workspace.as_ref()), target) {
-            (Some(map), Some(t)) => thin_regions(map, t),
+            (Some(map), Some(t)) => thin_regions(map, t)
+                .into_iter()
+                .map(|mut r| {
+                    r.plan = machine
+                        .as_ref()
+                        .and_then(|m| plan_region(&r, map, c.error_model, m, &noise, t));
+                    r
+                })
+                .collect(),
             _ => Vec::new(),
         };
         Evidence {
@@ -154,6 +367,43 @@ impl Evidence {
                 })
                 .unwrap_or_default(),
             identification_outliers: outliers,
+            clean: after.map(|v| match &v.without_outliers {
+                Some(w) => CleanFigures {
+                    poses: w.poses,
+                    rms_um: w.rms_um,
+                    max_um: w.max_um,
+                    per_axis_rms_um: w.per_axis_rms_um,
+                },
+                None => CleanFigures {
+                    poses: v.poses,
+                    rms_um: v.rms_um,
+                    max_um: v.max_um,
+                    per_axis_rms_um: v.per_axis_rms_um,
+                },
+            }),
+            tolerance_um: tolerance_um.unwrap_or(DEFAULT_TOLERANCE_UM),
+            tolerance_is_default: tolerance_um.is_none(),
+            noise_source: noise_source_words(r),
+            noise_stated: c
+                .noise_estimate
+                .as_ref()
+                .is_some_and(|n| n.source == tau_error::NoiseSource::Given),
+            variance_factor: c.sigma2,
+            spare_residuals: c.degrees_of_freedom,
+            outlier_test_off: c.outlier_action == tau_error::OutlierAction::Off,
+            gross_calibration_residuals: gross_residuals(&c.residuals_after),
+            poses_needed: c.rank.div_ceil(3),
+            base_condition: match (c.singular_values.first(), c.rank) {
+                (Some(&top), k) if k > 0 && k <= c.singular_values.len() => {
+                    let low = c.singular_values[k - 1];
+                    if low > 0.0 { top / low } else { f64::INFINITY }
+                }
+                _ => 0.0,
+            },
+            predicted_estimation_um: acc
+                .and_then(|a| a.predicted_validation.as_ref())
+                .map(|p| p.predicted_estimation_rms_um),
+            noise_floor_from_estimate: noise_source_words(r).starts_with("estimated by"),
             condition_number: c.condition_number,
             out_of_range: r
                 .measurements_out_of_range
@@ -164,6 +414,45 @@ impl Evidence {
             region_target_um: target,
         }
     }
+}
+
+/// Where the noise floor's noise comes from, in words: the noise given to the run (or the
+/// demo's simulated noise), the identification's estimate, or the residuals' variance.
+pub fn noise_source_words(r: &ResultFile) -> String {
+    let Some(acc) = r.accuracy.as_ref() else {
+        return String::new();
+    };
+    let c = &r.calibration;
+    match acc.noise_source {
+        tau_pipeline::NoiseSource::Residuals => {
+            "estimated from the residuals; no noise was given".to_string()
+        }
+        tau_pipeline::NoiseSource::Given => {
+            let estimated = c
+                .noise_estimate
+                .as_ref()
+                .is_some_and(|n| n.source == tau_error::NoiseSource::Estimated);
+            if estimated && acc.noise == c.noise {
+                "estimated by the identification; no noise was given".to_string()
+            } else {
+                "from the noise given".to_string()
+            }
+        }
+    }
+}
+
+/// Residual magnitudes (metres, 3-D) above validate's gross-error threshold
+/// ([`tau_plan::outlier_threshold_um`]) of their own magnitudes.
+fn gross_residuals(residuals: &[[f64; 3]]) -> usize {
+    if residuals.is_empty() {
+        return 0;
+    }
+    let d: Vec<f64> = residuals
+        .iter()
+        .map(|r| (r[0] * r[0] + r[1] * r[1] + r[2] * r[2]).sqrt() * 1e6)
+        .collect();
+    let t = tau_plan::outlier_threshold_um(&d);
+    d.iter().filter(|&&v| v > t).count()
 }
 
 /// Names of a fixed parameter's reason shown at most.
@@ -246,6 +535,7 @@ pub fn thin_regions(map: &WorkspaceMap, target_um: f64) -> Vec<ThinRegion> {
                 max_um,
                 worst_m,
                 share: above as f64 / reached as f64,
+                plan: None,
             });
         }
     }
@@ -287,10 +577,12 @@ mod tests {
     fn outliers_are_read_leniently_and_absent_lists_give_none() {
         let doc = serde_json::json!({"outliers": [
             {"id": "P3", "residual": 4.0e-4, "test": 9.5, "action": "removed"},
-            {"measurement": 7, "residual_um": 250.0}
+            {"measurement": 7, "residual_um": 250.0},
+            {"id": "P9", "test": "inf", "action": "removed"}
         ]});
         let o = identification_outliers(&doc);
-        assert_eq!(o.len(), 2);
+        assert_eq!(o.len(), 3);
+        assert_eq!(o[2].test, Some(f64::INFINITY));
         assert_eq!(o[0].id, "P3");
         assert!((o[0].residual_um.unwrap() - 400.0).abs() < 1e-9);
         assert_eq!(o[0].test, Some(9.5));
