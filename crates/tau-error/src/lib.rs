@@ -13,7 +13,7 @@ pub use frame_fit::{FrameFit, fit_frame};
 pub use identify::minimum::needed as measurements_needed;
 pub use identify::stats::singular_values;
 pub use identify::{
-    Calibration, FixedParameter, GrossMeasurement, IdentifyError, IdentifyOptions, NoiseEstimate,
+    Calibration, FixedParameter, GrossMeasurement, IdentifyError, IdentifyOptions, NoiseEstimate, PriorClass, PriorKind, PriorScale,
     NoiseSource, OutlierAction, ParameterEstimate, SolverKind, SolverStats, identify, weights,
 };
 pub use model::{

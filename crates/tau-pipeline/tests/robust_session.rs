@@ -202,7 +202,7 @@ fn table() {
         row("nominal", s.accuracy_of(&Machine::links_nominal()));
         row("defaults", s.run(&IdentifyOptions::default()).1);
         let old = IdentifyOptions {
-            prior: false,
+            prior: tau_error::PriorKind::Off,
             outliers: OutlierAction::Off,
             ..IdentifyOptions::default()
         };

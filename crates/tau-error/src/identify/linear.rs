@@ -267,6 +267,15 @@ impl Linearization {
         })
     }
 
+    /// The normal matrix `B^T B` and `B^T W r` at the linearisation point, `B = W J` over the
+    /// free parameters of `spec` and its measurements (no prior rows).
+    pub fn normal(&self, spec: &Spec<'_>) -> (DMatrix<f64>, DVector<f64>) {
+        let k = spec.free.len();
+        let rf = self.factor(spec.weights, spec.active, spec.free, Some(&self.rs));
+        let ra = rf.columns(0, k);
+        (ra.transpose() * ra, ra.transpose() * rf.column(k))
+    }
+
     /// Measurement `i`'s block `W J_i` over `cols` (for the prediction test of a removed pose).
     pub fn block(&self, i: usize, w: &Mat3, cols: &[usize]) -> DMatrix<f64> {
         self.weighted_block(i, w, cols)

@@ -65,6 +65,7 @@ pub mod stats;
 
 pub use crate::rank::FixedParameter;
 pub use noise::{NoiseEstimate, NoiseSource};
+pub use prior::{PriorClass, PriorKind, PriorScale};
 pub use robust::{GrossMeasurement, OutlierAction};
 pub use run::identify;
 
@@ -219,9 +220,10 @@ pub struct IdentifyOptions {
     pub noise: Option<Noise>,
     /// What to do with gross measurements (`identify/robust.rs`; default remove; `complex` only flags).
     pub outliers: OutlierAction,
-    /// Shrink the parameters towards nominal by their class prior (`identify/prior.rs`; default on;
-    /// `lm` and `hybrid` only).
-    pub prior: bool,
+    /// The class prior that shrinks the parameters towards nominal (`identify/prior.rs`):
+    /// the documented scales (the default), scales estimated from the data, or none (`lm`
+    /// and `hybrid` only; `complex` has none).
+    pub prior: PriorKind,
     /// Relative pivot threshold of the rank analysis (default 1e-8).
     pub rank_rtol: f64,
     /// The largest predicted standard deviation of a parameter added to the base set at the
@@ -245,7 +247,7 @@ impl Default for IdentifyOptions {
             bound_half_width: 0.02,
             noise: None,
             outliers: OutlierAction::Remove,
-            prior: true,
+            prior: PriorKind::Documented,
             rank_rtol: 1e-8,
             max_std: 1e-3,
             lm: LmOptions::default(),
@@ -368,6 +370,15 @@ pub struct Calibration {
     /// Whether the class prior shrank the parameters towards nominal (`identify/prior.rs`).
     #[serde(default)]
     pub prior: bool,
+    /// Which prior was used (`off` when none); `None` in files written before it was
+    /// recorded ([`Calibration::prior_used`] reads those from `prior`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub prior_kind: Option<PriorKind>,
+    /// The scale of each class of the prior over the free parameters (documented or
+    /// estimated; empty without a prior, and in files written before the scales were
+    /// recorded).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub prior_scales: Vec<PriorScale>,
     /// Solver statistics.
     pub stats: SolverStats,
     /// Things the user should know (rank deficiency, poor conditioning, ...).
@@ -381,6 +392,16 @@ pub struct Calibration {
 }
 
 impl Calibration {
+    /// The prior used: `prior_kind`, or for files without it `documented` when `prior` holds
+    /// and `off` when not.
+    pub fn prior_used(&self) -> PriorKind {
+        self.prior_kind.unwrap_or(if self.prior {
+            PriorKind::Documented
+        } else {
+            PriorKind::Off
+        })
+    }
+
     /// The estimated parameter vector, in model order.
     pub fn estimate(&self) -> Vec<f64> {
         self.parameters.iter().map(|p| p.estimate).collect()

@@ -7,7 +7,7 @@
 
 use super::linear::{LinearFit, Linearization, Spec};
 use super::noise::{self, ENCODER_TO_TRACKER, NoiseEstimate, NoiseSource, Sensitivities};
-use super::prior::Prior;
+use super::prior::{self, Prior, PriorKind};
 use super::problem::{Problem, fitness};
 use super::robust::{self, ALPHA, GrossMeasurement, MAX_OUTLIER_SHARE, OutlierAction};
 use super::solve::{Solved, solve};
@@ -124,6 +124,40 @@ impl State<'_> {
             prior: self.problem.prior.as_ref(),
             step: self.step,
         })
+    }
+
+    /// The prior's class scales estimated at the current linearisation (see
+    /// `identify/prior.rs`), then the linear fit at them adopted as the estimate; whether a
+    /// scale moved by more than 1 %.
+    fn estimate_prior(&mut self) -> bool {
+        let Some(prior) = &self.problem.prior else {
+            return false;
+        };
+        let free = &self.problem.free;
+        let active = self.active_indices();
+        let (a, g) = self.lin.normal(&Spec {
+            weights: &self.problem.weights,
+            active: &active,
+            free,
+            prior: None,
+            step: true,
+        });
+        // z = B d0 - W r0 with d0 = x0 - nominal: b = B^T z = A d0 - B^T W r0.
+        let d0 = nalgebra::DVector::from_iterator(
+            free.len(),
+            free.iter().map(|&j| self.lin.x[j] - prior.centre[j]),
+        );
+        let b = &a * d0 - g;
+        let names = self.problem.model.param_names();
+        let inv = prior::estimate_scales(&a, &b, names, free, &prior.inv_sigma);
+        let moved = free
+            .iter()
+            .any(|&j| (inv[j] / prior.inv_sigma[j]).ln().abs() > 0.01);
+        if let Some(p) = &mut self.problem.prior {
+            p.inv_sigma = inv;
+        }
+        self.settle();
+        moved
     }
 
     /// The linear fit adopted as the estimate; the fit, `None` when singular.
@@ -312,6 +346,8 @@ struct Rounds<'s, 'a> {
     estimating_lm: bool,
     /// The outlier test is on.
     outliers: bool,
+    /// The prior's class scales are estimated (and follow the noise).
+    estimating_prior: bool,
 }
 
 impl LinearizedProblem for Rounds<'_, '_> {
@@ -357,6 +393,9 @@ impl LinearizedProblem for Rounds<'_, '_> {
         let mut changed = false;
         if self.estimating_lm {
             changed |= self.vce.run(s, noise::VCE_ROUNDS, false)?;
+        }
+        if self.estimating_prior {
+            changed |= s.estimate_prior();
         }
         // The outlier test once more at the first re-linearised estimate; after that the
         // set stands (a pose at the test's boundary would otherwise flip from round to
@@ -559,7 +598,8 @@ pub fn identify(
     // machine tells apart what the nominal one cannot. With the prior only the rank decides
     // (the prior holds weakly seen parameters near nominal); without it the predicted
     // standard deviation must also be within `max_std`.
-    let with_prior = opts.prior && !complex;
+    let with_prior = opts.prior != PriorKind::Off && !complex;
+    let estimating_prior = with_prior && opts.prior == PriorKind::Estimated;
     if with_prior {
         s.problem.prior = Some(Prior::by_class(model.param_names(), &nominal));
         s.settle();
@@ -595,6 +635,10 @@ pub fn identify(
         s.settle();
     }
     s.stats.rank_rounds = rounds;
+    // The class scales at the estimate of the grown set, with the noise of the first fit.
+    if estimating_prior {
+        s.estimate_prior();
+    }
     // The noise, then gross measurements (see `robust`), on the linear model; the estimate
     // polished by LM, and the rounds repeated at the polished estimate while it leaves the
     // linear model.
@@ -617,6 +661,10 @@ pub fn identify(
             vce.run(&mut s, noise::VCE_ROUNDS, false)?;
         }
     }
+    // The scales again, on the measurements kept at the noise estimated on them.
+    if estimating_prior {
+        s.estimate_prior();
+    }
     // Flagged, not removed: back into the fit, with the noise of the others.
     if !remove && !found.is_empty() {
         s.active = vec![true; mcount];
@@ -638,6 +686,7 @@ pub fn identify(
             most,
             estimating_lm,
             outliers: opts.outliers != OutlierAction::Off,
+            estimating_prior,
         };
         let r = gauss_newton_rounds(&mut gn, &ROUNDS)?;
         // The LM polishes' work is the solver's: their evaluations, iterations and traces
@@ -862,6 +911,11 @@ fn finish(
     };
     let (source, vinfo, rounds) = info.noise;
     let noise_estimate = noise_report(&s, source, vinfo, rounds);
+    let prior_scales = s
+        .problem
+        .prior
+        .as_ref()
+        .map_or_else(Vec::new, |p| p.scales(model.param_names(), &base.free));
     let mut solver_stats = s.stats.clone();
     solver_stats.value = stats_value;
     Ok(Calibration {
@@ -892,6 +946,12 @@ fn finish(
         outlier_action: opts.outliers,
         rms_with_outliers: info.rms_with_outliers,
         prior: s.problem.prior.is_some(),
+        prior_kind: Some(if s.problem.prior.is_some() {
+            opts.prior
+        } else {
+            PriorKind::Off
+        }),
+        prior_scales,
         stats: solver_stats,
         warnings,
         identity_test: None,
