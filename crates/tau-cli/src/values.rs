@@ -352,6 +352,7 @@ fn calibrate_settings(a: &CalibrateArgs) -> CalibrateSettings {
         tracker_mpe: a.tracker_mpe,
         encoder_sigma_um: a.encoder_sigma_um,
         outliers: a.outliers,
+        prior: a.prior,
     }
 }
 

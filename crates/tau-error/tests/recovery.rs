@@ -147,7 +147,7 @@ fn full_reproduces_the_true_machine_on_other_poses() {
     // Seed 1 passes too but takes 6700 evaluations (15 s); left out for time.
     let e = all_errors();
     for seed in [0, 2, 3, 4] {
-        let (prior, tol) = (true, 1e-8);
+        let (prior, tol) = (tau_error::PriorKind::default(), 1e-8);
         let g = perturbed_machine(seed, &e);
         let truth = links(g);
         let ms = simulate(&truth, &box_poses(seed + 200, 60), &Noise::none(), 1).unwrap();

@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 use tau_data::sha256_hex;
 use tau_data::{input_name, is_stdin};
 use tau_error::{ErrorModel, ErrorModelKind, ModelError, ResidualKind};
-use tau_error::{IdentifyOptions, OutlierAction, SolverKind};
+use tau_error::{IdentifyOptions, OutlierAction, PriorKind, SolverKind};
 use tau_error::{Noise, TrackerMpe};
 use tau_kin::Machine;
 
@@ -106,6 +106,9 @@ pub struct CalibrateSettings {
     pub encoder_sigma_um: Option<f64>,
     /// Gross measurements; default remove (flag for complex).
     pub outliers: Option<OutlierAction>,
+    /// The class prior (`documented`, `estimated`, `off`); default the identification's
+    /// ([`IdentifyOptions::default`]), none for complex, which refuses one.
+    pub prior: Option<PriorKind>,
 }
 
 impl Default for CalibrateSettings {
@@ -125,6 +128,7 @@ impl Default for CalibrateSettings {
             tracker_mpe: None,
             encoder_sigma_um: None,
             outliers: None,
+            prior: None,
         }
     }
 }
@@ -158,6 +162,14 @@ impl CalibrateSettings {
                  keeps every measurement; use --outliers flag (complex's default) or --solver lm"
                     .to_string(),
             ));
+        }
+        if self.solver == SolverKind::Complex
+            && let Some(p @ (PriorKind::Documented | PriorKind::Estimated)) = self.prior
+        {
+            return Err(refused(format!(
+                "--prior {p} is not available with --solver complex: the thesis fitness has no \
+                 prior; use --prior off (complex's only one) or --solver lm"
+            )));
         }
         if self.tracker_mpe.is_some() && self.tracker_sigma_um.is_some() {
             return Err(refused(
@@ -267,6 +279,15 @@ impl CalibrateSettings {
             })
     }
 
+    /// The class prior: as set, else the identification's default (off for complex).
+    pub fn prior_kind(&self) -> PriorKind {
+        self.prior.unwrap_or(if self.solver == SolverKind::Complex {
+            PriorKind::Off
+        } else {
+            IdentifyOptions::default().prior
+        })
+    }
+
     /// The half-width of the default bounds, millimetres.
     pub fn bound_half_width_mm(&self) -> f64 {
         self.bound_half_width_mm
@@ -291,6 +312,7 @@ impl CalibrateSettings {
             seed: self.seed.unwrap_or(DEFAULT_SEED),
             bound_half_width: self.bound_half_width_mm() * 1e-3,
             outliers: self.outlier_action(),
+            prior: self.prior_kind(),
             noise: self.noise(),
             ..IdentifyOptions::default()
         };
@@ -324,7 +346,7 @@ impl CalibrateSettings {
             (None, Some(t)) => format!("given: tracker {t} um, encoder {encoder} um"),
             (None, None) => "estimated from the residuals".to_string(),
         };
-        let pairs: [(&str, String); 14] = [
+        let pairs: [(&str, String); 15] = [
             ("command", "tau calibrate".to_string()),
             ("measurements", sources.measurements.label()),
             (
@@ -343,6 +365,7 @@ impl CalibrateSettings {
             ("seed", self.seed.unwrap_or(DEFAULT_SEED).to_string()),
             ("bounds", bounds),
             ("outliers", self.outlier_action().to_string()),
+            ("prior", self.prior_kind().to_string()),
             ("noise", noise),
             ("tau version", env!("CARGO_PKG_VERSION").to_string()),
         ];

@@ -47,8 +47,15 @@ pub struct Accuracy {
 impl Session {
     /// The session of seed `seed` with `calibration` planned poses (as `tau demo` does).
     pub fn new(seed: u64, calibration: usize) -> Session {
+        Session::with_errors(seed, calibration, &Perturbation::DEMO)
+    }
+
+    /// [`Session::new`] with the true machine's errors `errors` (drawn as `tau demo`'s, see
+    /// `tau_error::perturbed_machine`), everything else as there (the same poses: they are
+    /// planned on the nominal machine).
+    pub fn with_errors(seed: u64, calibration: usize, errors: &Perturbation) -> Session {
         let nominal = Machine::links_nominal();
-        let g = perturbed_machine(seed, &Perturbation::DEMO);
+        let g = perturbed_machine(seed, errors);
         let truth = Machine::Links(LinkModel::new(g).unwrap());
         let region = Region::links_default();
         let full = ErrorModel::new(ErrorModelKind::Full, &nominal).unwrap();
@@ -325,4 +332,134 @@ pub fn oracle_at(
         taken += 1;
     }
     fits
+}
+
+/// The true machine's errors of the sessions whose tracks are off: `tau demo`'s (lengths
+/// +-2 mm, joints +-1 mm, encoder offsets +-0.5 mm) and track origins +-0.5 mm per
+/// coordinate, track direction vectors +-0.5e-3 per component (+-0.5 mrad about the two axes
+/// normal to a track).
+pub const TRACKS_OFF: Perturbation = Perturbation {
+    track_origin: 0.5e-3,
+    track_direction: 0.5e-3,
+    ..Perturbation::DEMO
+};
+
+/// The prior variance of `full`'s parameter `name` under the truth's distribution `errors`:
+/// `h^2 / 3` of a uniform error in `[-h, h]` (a direction angle: the component of the
+/// direction vector's error normal to the track, to first order); 0 for an exact class;
+/// `None` (no prior) for the measurement frame's.
+pub fn true_prior_variance(name: &str, errors: &Perturbation) -> Option<f64> {
+    let h = if name.starts_with("frame.") {
+        return None;
+    } else if name.ends_with(".length") {
+        errors.length
+    } else if name.contains(".base.") || name.contains(".platform.") {
+        errors.joint
+    } else if name.ends_with(".encoder_offset") {
+        errors.encoder_offset
+    } else if name.contains(".origin.") {
+        errors.track_origin
+    } else if name.contains(".dir.") {
+        errors.track_direction
+    } else {
+        panic!("no class for {name}")
+    };
+    Some(h * h / 3.0)
+}
+
+/// The Bayes limit's estimate: the MAP of `full` on the clean shots `clean` with the true
+/// noise's weights and the truth's own prior ([`true_prior_variance`], centred on nominal;
+/// an exact class held at nominal), by Levenberg-Marquardt from nominal on the
+/// column-scaled stacked residuals `[W r; (x - x_nom) / s]` until no step lowers the cost
+/// by 1e-14 of it (at most 500 steps); the machine and the steps taken. The code is this
+/// file's: its own weighting, prior and solver (the residual and its Jacobian are the
+/// model's), not the library's identification.
+pub fn true_prior_map(
+    session: &Session,
+    clean: &[Measurement],
+    errors: &Perturbation,
+) -> (Machine, usize) {
+    use nalgebra::{DMatrix, DVector};
+    let model = session.full_model();
+    let noise = Noise::isotropic(TRACKER_SIGMA, ENCODER_SIGMA);
+    let names = model.param_names();
+    let var: Vec<Option<f64>> = names
+        .iter()
+        .map(|n| true_prior_variance(n, errors))
+        .collect();
+    let free: Vec<usize> = (0..model.len())
+        .filter(|&j| var[j].is_none_or(|v| v > 0.0))
+        .collect();
+    let k = free.len();
+    let nominal = model.nominal().to_vec();
+    let rows = 3 * clean.len();
+    let stacked = |x: &[f64]| -> Option<(DVector<f64>, DMatrix<f64>)> {
+        let kin = model.apply(x).ok()?;
+        let mut r = DVector::zeros(rows + k);
+        let mut j = DMatrix::zeros(rows + k, k);
+        for (i, m) in clean.iter().enumerate() {
+            let pj = model
+                .residual_jacobian(&kin, x, m, ResidualKind::Joint)
+                .ok()?;
+            let cov = pj.d_tracker * pj.d_tracker.transpose() * TRACKER_SIGMA.powi(2)
+                + pj.d_encoder * pj.d_encoder.transpose() * noise.encoder_variance();
+            let w = cov.cholesky()?.l().try_inverse()?;
+            r.rows_mut(3 * i, 3).copy_from(&(w * pj.residual));
+            let wj = w * &pj.jacobian;
+            for (c, &p) in free.iter().enumerate() {
+                for a in 0..3 {
+                    j[(3 * i + a, c)] = wj[(a, p)];
+                }
+            }
+        }
+        for (c, &p) in free.iter().enumerate() {
+            if let Some(v) = var[p] {
+                let s = v.sqrt();
+                r[rows + c] = (x[p] - nominal[p]) / s;
+                j[(rows + c, c)] = 1.0 / s;
+            }
+        }
+        Some((r, j))
+    };
+    let mut x = nominal.clone();
+    let (mut r, mut j) = stacked(&x).expect("the nominal machine explains the shots");
+    let norms: Vec<f64> = (0..k).map(|c| j.column(c).norm().max(1e-300)).collect();
+    let mut cost = r.norm_squared();
+    let mut lambda = 1e-3;
+    let mut steps = 0;
+    while steps < 500 {
+        let js = DMatrix::from_fn(j.nrows(), k, |row, c| j[(row, c)] / norms[c]);
+        let jtj = js.transpose() * &js;
+        let g = js.transpose() * &r;
+        let mut decrease = None;
+        while decrease.is_none() && lambda < 1e12 {
+            let mut a = jtj.clone();
+            for d in 0..k {
+                a[(d, d)] += lambda * (1.0 + jtj[(d, d)]);
+            }
+            let trial = a.cholesky().and_then(|c| {
+                let step = c.solve(&(-&g));
+                let mut xt = x.clone();
+                for (c, &p) in free.iter().enumerate() {
+                    xt[p] += step[c] / norms[c];
+                }
+                let (rt, jt) = stacked(&xt)?;
+                let ct = rt.norm_squared();
+                (ct < cost).then_some((xt, rt, jt, ct))
+            });
+            match trial {
+                Some((xt, rt, jt, ct)) => {
+                    decrease = Some((cost - ct) / cost);
+                    (x, r, j, cost) = (xt, rt, jt, ct);
+                    lambda = (lambda / 10.0).max(1e-15);
+                }
+                None => lambda *= 10.0,
+            }
+        }
+        steps += 1;
+        if decrease.is_none_or(|d| d < 1e-14) {
+            break;
+        }
+    }
+    (model.apply(&x).unwrap(), steps)
 }

@@ -7,5 +7,6 @@ mod accuracy;
 #[path = "../../tau-error/tests/common.rs"]
 mod common;
 mod frame_calibration;
+mod prior_study;
 mod robust_session;
 mod session;

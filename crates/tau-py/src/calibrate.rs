@@ -9,7 +9,7 @@ use numpy::ndarray::{Array1, Array2};
 use numpy::{IntoPyArray, PyArray1, PyArray2};
 use pyo3::prelude::*;
 use std::path::PathBuf;
-use tau_error::{OutlierAction, ResidualKind, SolverKind, TrackerMpe};
+use tau_error::{OutlierAction, PriorKind, ResidualKind, SolverKind, TrackerMpe};
 use tau_pipeline::fault::{self, Fault};
 use tau_pipeline::{
     CalibrateSettings, CalibrationRun, FrameMode, FramedModel, ResultFile, Source, Sources,
@@ -49,7 +49,7 @@ fn file_or_array(p: &Option<PathBuf>) -> Source<'_> {
     measurements, *, geometry = None, validation = None, units = "m", error_model = None,
     frame = None, solver = "lm", residual = "joint", restarts = 1, seed = None, bounds = None,
     bound_half_width_mm = None, tracker_sigma_um = None, tracker_mpe = None,
-    encoder_sigma_um = None, outliers = None,
+    encoder_sigma_um = None, outliers = None, prior = None,
 ))]
 #[allow(clippy::too_many_arguments)]
 pub fn calibrate_py(
@@ -70,6 +70,7 @@ pub fn calibrate_py(
     tracker_mpe: Option<&str>,
     encoder_sigma_um: Option<f64>,
     outliers: Option<&str>,
+    prior: Option<&str>,
 ) -> PyResult<PyCalibration> {
     for (name, v) in [
         ("bound_half_width_mm", bound_half_width_mm),
@@ -100,6 +101,7 @@ pub fn calibrate_py(
         tracker_mpe: parsed::<TrackerMpe>(tracker_mpe)?,
         encoder_sigma_um,
         outliers: parsed::<OutlierAction>(outliers)?,
+        prior: parsed::<PriorKind>(prior)?,
     };
     settings.check().map_err(input)?;
     let nominal = PyMachine::from_any(geometry)?;

@@ -2,13 +2,13 @@
 
 use super::SummaryFormat;
 use super::parse::{
-    ErrorModelName, demo_poses, demo_validation_poses, outliers, positive, residual, restarts,
+    ErrorModelName, demo_poses, demo_validation_poses, outliers, positive, prior, residual, restarts,
     sigma_um, solver,
 };
 use clap::Args;
 use std::path::PathBuf;
 use tau_data::LengthUnit;
-use tau_error::{ErrorModelKind, OutlierAction, ResidualKind, SolverKind, TrackerMpe};
+use tau_error::{ErrorModelKind, OutlierAction, PriorKind, ResidualKind, SolverKind, TrackerMpe};
 use tau_kin::AngleReading;
 use tau_pipeline::FrameMode;
 
@@ -258,6 +258,14 @@ pub struct CalibrateArgs {
     /// fit). Default: remove; flag with complex, which refuses remove.
     #[arg(long, value_parser = outliers)]
     pub outliers: Option<OutlierAction>,
+    /// The prior on the machine's parameters, per class (lengths, base and platform joints,
+    /// track origins, track directions, encoder offsets; the tracker frame has none):
+    /// documented (each class at its documented tolerance, 2 mm lengths, 1 mm, 1 mrad),
+    /// estimated (each class's scale from the data, at most the documented one) or off
+    /// (least squares on the base set identifiable by rank). Default: estimated; off with
+    /// complex, which refuses the others.
+    #[arg(long, value_parser = prior)]
+    pub prior: Option<PriorKind>,
     /// A separate measurement set to validate the result on (`-`: standard input).
     #[arg(long, value_name = "FILE")]
     pub validation: Option<PathBuf>,

@@ -4,7 +4,7 @@ use clap::builder::{PossibleValue, PossibleValuesParser, TypedValueParser};
 use std::fmt::Display;
 use std::str::FromStr;
 use tau_data::LengthUnit;
-use tau_error::{ErrorModelKind, OutlierAction, ResidualKind, SolverKind};
+use tau_error::{ErrorModelKind, OutlierAction, PriorKind, ResidualKind, SolverKind};
 use tau_kin::{AngleReading, Config, Family};
 use tau_pipeline::FrameMode;
 
@@ -176,6 +176,11 @@ pub(super) fn solver(s: &str) -> Result<SolverKind, String> {
 
 /// An outlier action's name: off, flag or remove.
 pub(super) fn outliers(s: &str) -> Result<OutlierAction, String> {
+    s.parse()
+}
+
+/// A prior's name: documented, estimated or off.
+pub(super) fn prior(s: &str) -> Result<PriorKind, String> {
     s.parse()
 }
 

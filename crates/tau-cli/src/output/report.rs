@@ -87,6 +87,9 @@ pub fn report_data(r: &ResultFile, outliers: Vec<IdentificationOutlier>) -> Repo
             ),
         ),
     ];
+    if let Some(p) = c.prior_description() {
+        summary.push(("prior".to_string(), p));
+    }
     if let Some(f) = &r.frame {
         summary.push(("measurement frame".to_string(), f.describe()));
     }

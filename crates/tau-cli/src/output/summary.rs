@@ -45,6 +45,9 @@ pub fn summary_text(run: &CalibrationRun) -> String {
             n.tracker_sigma_um, n.encoder_sigma_um
         );
     }
+    if let Some(p) = c.prior_description() {
+        s += &format!("prior {p}\n");
+    }
     if !c.outliers.is_empty() {
         s += &format!(
             "{} gross measurements ({}); residual RMS with them in the fit {:.3} um\n",

@@ -221,8 +221,8 @@ pub struct IdentifyOptions {
     /// What to do with gross measurements (`identify/robust.rs`; default remove; `complex` only flags).
     pub outliers: OutlierAction,
     /// The class prior that shrinks the parameters towards nominal (`identify/prior.rs`):
-    /// the documented scales (the default), scales estimated from the data, or none (`lm`
-    /// and `hybrid` only; `complex` has none).
+    /// scales estimated from the data within the documented ones (the default), the
+    /// documented scales, or none (`lm` and `hybrid` only; `complex` has none).
     pub prior: PriorKind,
     /// Relative pivot threshold of the rank analysis (default 1e-8).
     pub rank_rtol: f64,
@@ -247,7 +247,7 @@ impl Default for IdentifyOptions {
             bound_half_width: 0.02,
             noise: None,
             outliers: OutlierAction::Remove,
-            prior: PriorKind::Documented,
+            prior: PriorKind::default(),
             rank_rtol: 1e-8,
             max_std: 1e-3,
             lm: LmOptions::default(),
@@ -400,6 +400,34 @@ impl Calibration {
         } else {
             PriorKind::Off
         })
+    }
+
+    /// The prior in one line for a summary or report: `off (least squares)`, or the kind
+    /// and each class's scale used beside its documented one, micrometres (microradians for
+    /// track directions): `estimated: length 1520 um (documented 2000), ...`; `None` for a
+    /// file without the scales that had a prior.
+    pub fn prior_description(&self) -> Option<String> {
+        let kind = self.prior_used();
+        if kind == PriorKind::Off {
+            return Some("off (least squares on the base set)".to_string());
+        }
+        if self.prior_scales.is_empty() {
+            return None;
+        }
+        let classes: Vec<String> = self
+            .prior_scales
+            .iter()
+            .map(|s| {
+                let unit = if s.unit == "rad" { "urad" } else { "um" };
+                format!(
+                    "{} {:.3} {unit} (documented {})",
+                    s.class,
+                    s.used * 1e6,
+                    s.documented * 1e6
+                )
+            })
+            .collect();
+        Some(format!("{kind}: {}", classes.join(", ")))
     }
 
     /// The estimated parameter vector, in model order.

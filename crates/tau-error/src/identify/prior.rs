@@ -75,9 +75,10 @@ pub fn prior_sigma(name: &str) -> f64 {
 #[serde(rename_all = "kebab-case")]
 pub enum PriorKind {
     /// The documented class scales (the table above).
-    #[default]
     Documented,
-    /// Per-class scales estimated from the data, bounded by the documented ones.
+    /// Per-class scales estimated from the data, bounded by the documented ones (the
+    /// default: on sessions of 60 poses it is nearer the Bayes limit; docs/calibration.md).
+    #[default]
     Estimated,
     /// No prior: least squares on the identifiable base set chosen by rank.
     Off,

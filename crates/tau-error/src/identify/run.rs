@@ -26,6 +26,11 @@ use tau_opt::{
     gauss_newton_rounds,
 };
 
+/// The largest departure of the model's residuals from the linear model's at the MAP of new
+/// prior scales, in standard deviations of the noise, at which the scales are taken (see
+/// `State::estimate_prior`).
+const LINEAR_EVIDENCE: f64 = 10.0;
+
 /// The tracker's standard deviation the estimation starts from, metres (any scale does: the
 /// first fit has no prior and does not depend on it).
 const START_SIGMA: f64 = 10e-6;
@@ -74,6 +79,8 @@ struct State<'a> {
     step: bool,
     /// The first fit's statistics, with the counts of the LM polishes added after the rounds.
     stats: SolverStats,
+    /// Whether estimated prior scales were not taken because the linear model did not hold.
+    prior_kept: bool,
 }
 
 impl State<'_> {
@@ -128,17 +135,21 @@ impl State<'_> {
 
     /// The prior's class scales estimated at the current linearisation (see
     /// `identify/prior.rs`), then the linear fit at them adopted as the estimate; whether a
-    /// scale moved by more than 1 %.
-    fn estimate_prior(&mut self) -> bool {
-        let Some(prior) = &self.problem.prior else {
-            return false;
+    /// scale moved by more than 1 %. The evidence is the linear model's, Laplace's
+    /// approximation at the MAP when the model is linear between the linearisation point and
+    /// the MAP at the new scales: where the model's residuals there leave the linear model's
+    /// by more than [`LINEAR_EVIDENCE`] standard deviations of the noise, the scales stay as
+    /// they were (noise-free data, where the second-order terms dwarf the noise).
+    fn estimate_prior(&mut self) -> Result<bool, IdentifyError> {
+        let Some(prior) = self.problem.prior.clone() else {
+            return Ok(false);
         };
-        let free = &self.problem.free;
+        let free = self.problem.free.clone();
         let active = self.active_indices();
         let (a, g) = self.lin.normal(&Spec {
             weights: &self.problem.weights,
             active: &active,
-            free,
+            free: &free,
             prior: None,
             step: true,
         });
@@ -149,15 +160,31 @@ impl State<'_> {
         );
         let b = &a * d0 - g;
         let names = self.problem.model.param_names();
-        let inv = prior::estimate_scales(&a, &b, names, free, &prior.inv_sigma);
+        let inv = prior::estimate_scales(&a, &b, names, &free, &prior.inv_sigma);
         let moved = free
             .iter()
             .any(|&j| (inv[j] / prior.inv_sigma[j]).ln().abs() > 0.01);
         if let Some(p) = &mut self.problem.prior {
             p.inv_sigma = inv;
         }
+        let departure = match self.fit() {
+            Some(f) => match self.problem.raw_residuals(&f.x) {
+                Ok(raw) => active
+                    .iter()
+                    .map(|&i| (self.problem.weights[i] * (raw[i] - f.rs[i])).norm())
+                    .fold(0.0, f64::max),
+                Err(_) => f64::INFINITY,
+            },
+            None => f64::INFINITY,
+        };
+        if !(departure <= LINEAR_EVIDENCE) {
+            self.problem.prior = Some(prior);
+            self.prior_kept = true;
+            self.settle();
+            return Ok(false);
+        }
         self.settle();
-        moved
+        Ok(moved)
     }
 
     /// The linear fit adopted as the estimate; the fit, `None` when singular.
@@ -395,7 +422,7 @@ impl LinearizedProblem for Rounds<'_, '_> {
             changed |= self.vce.run(s, noise::VCE_ROUNDS, false)?;
         }
         if self.estimating_prior {
-            changed |= s.estimate_prior();
+            changed |= s.estimate_prior()?;
         }
         // The outlier test once more at the first re-linearised estimate; after that the
         // set stands (a pose at the test's boundary would otherwise flip from round to
@@ -586,6 +613,7 @@ pub fn identify(
         lin,
         step: !complex,
         stats: solved.stats,
+        prior_kept: false,
     };
     let mut vce = VceLog::default();
     let estimating_lm = estimating && !complex;
@@ -635,10 +663,6 @@ pub fn identify(
         s.settle();
     }
     s.stats.rank_rounds = rounds;
-    // The class scales at the estimate of the grown set, with the noise of the first fit.
-    if estimating_prior {
-        s.estimate_prior();
-    }
     // The noise, then gross measurements (see `robust`), on the linear model; the estimate
     // polished by LM, and the rounds repeated at the polished estimate while it leaves the
     // linear model.
@@ -661,9 +685,11 @@ pub fn identify(
             vce.run(&mut s, noise::VCE_ROUNDS, false)?;
         }
     }
-    // The scales again, on the measurements kept at the noise estimated on them.
+    // The class scales, on the measurements kept at the noise estimated on them (not
+    // before: gross shots inflate the noise, and the evidence would take a class they hide
+    // for exact); again in every Gauss-Newton round after the noise.
     if estimating_prior {
-        s.estimate_prior();
+        s.estimate_prior()?;
     }
     // Flagged, not removed: back into the fit, with the noise of the others.
     if !remove && !found.is_empty() {
@@ -847,6 +873,14 @@ fn finish(
                 opts.max_std
             ));
         }
+    }
+    if s.prior_kept {
+        warnings.push(
+            "the prior's scales were not all estimated from the data: at the scales the \
+             evidence chose, the residuals left the linearised model by more than the noise \
+             (as with noise-free data); the last scales that held were kept (`prior_scales`)"
+                .to_string(),
+        );
     }
     if dof < k {
         warnings.push(format!(

@@ -137,6 +137,7 @@ def calibrate(
     tracker_mpe: Optional[str] = None,
     encoder_sigma_um: Optional[float] = None,
     outliers: Optional[Literal["off", "flag", "remove"]] = None,
+    prior: Optional[Literal["documented", "estimated", "off"]] = None,
 ) -> Calibration:
     """``tau calibrate``: the same settings, defaults, refusals and result."""
 
