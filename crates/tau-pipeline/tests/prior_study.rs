@@ -75,7 +75,7 @@ fn study(name: &str, errors: &Perturbation, seeds: impl Iterator<Item = u64>) ->
 /// The bounds on sessions 1-6 of each kind: with exact tracks the estimated prior's
 /// mean true TCP error is at most 1.05 times the Bayes limit's (measured 5.85 against 5.61
 /// um, 1.043; the documented prior 6.25, 1.114), and with tracks off at most 1.02 times the
-/// documented prior's (measured 6.28 against 6.25, 1.005). The scale of the track
+/// documented prior's (measured 6.29 against 6.25, 1.006). The scale of the track
 /// directions comes out below 10 urad where they are exact (measured 1.0-3.2) and above 100
 /// urad where they are off (115-326; their true spread is 289 urad).
 #[test]

@@ -31,6 +31,9 @@ use tau_opt::{
 /// `State::estimate_prior`).
 const LINEAR_EVIDENCE: f64 = 10.0;
 
+/// Alternations of the prior's scales and the noise at most, before the Gauss-Newton rounds.
+const PRIOR_ROUNDS: usize = 8;
+
 /// The tracker's standard deviation the estimation starts from, metres (any scale does: the
 /// first fit has no prior and does not depend on it).
 const START_SIGMA: f64 = 10e-6;
@@ -689,7 +692,15 @@ pub fn identify(
     // before: gross shots inflate the noise, and the evidence would take a class they hide
     // for exact); again in every Gauss-Newton round after the noise.
     if estimating_prior {
-        s.estimate_prior()?;
+        // Scales and noise depend on each other (the noise's redundancies are the fit's):
+        // alternated until neither moves.
+        for _ in 0..PRIOR_ROUNDS {
+            let moved = s.estimate_prior()?;
+            let reweighted = estimating_lm && vce.run(&mut s, noise::VCE_ROUNDS, false)?;
+            if !moved && !reweighted {
+                break;
+            }
+        }
     }
     // Flagged, not removed: back into the fit, with the noise of the others.
     if !remove && !found.is_empty() {
