@@ -16,6 +16,7 @@ mod nests;
 mod outliers;
 mod planning;
 mod predict;
+mod prior;
 mod ranges;
 mod report;
 mod safety;

@@ -13,8 +13,9 @@ pub use frame_fit::{FrameFit, fit_frame};
 pub use identify::minimum::needed as measurements_needed;
 pub use identify::stats::singular_values;
 pub use identify::{
-    Calibration, FixedParameter, GrossMeasurement, IdentifyError, IdentifyOptions, NoiseEstimate, PriorClass, PriorKind, PriorScale,
-    NoiseSource, OutlierAction, ParameterEstimate, SolverKind, SolverStats, identify, weights,
+    Calibration, FixedParameter, GrossMeasurement, IdentifyError, IdentifyOptions, NoiseEstimate,
+    NoiseSource, OutlierAction, ParameterEstimate, PriorClass, PriorKind, PriorScale, SolverKind,
+    SolverStats, identify, weights,
 };
 pub use model::{
     ErrorModel, ErrorModelKind, FRAME_PARAM_NAMES, ModelError, ResidualKind, current_name, renamed,

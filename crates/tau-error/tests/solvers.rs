@@ -188,9 +188,15 @@ fn a_rank_deficient_pose_set_is_a_warning_naming_the_fixed_parameters() {
         assert!(p.fixed && p.std.is_none() && p.estimate == p.nominal);
     }
     // With tracker noise the ten TCPs differ by micrometres: numerically rank 6, but the
-    // standard deviations are huge, and each such parameter is a warning.
+    // standard deviations are huge, and each such parameter is a warning. (With the
+    // documented 2 mm prior on the lengths: the estimated one narrows the scale to what these
+    // data show, about 1 mm, and with it the posterior standard deviations to the limit.)
     let ms = simulate(&truth, &poses, &Noise::isotropic(1e-6, 1e-6), 4).unwrap();
-    let cal = identify(&model, &ms, &IdentifyOptions::default()).unwrap();
+    let documented = IdentifyOptions {
+        prior: tau_error::PriorKind::Documented,
+        ..IdentifyOptions::default()
+    };
+    let cal = identify(&model, &ms, &documented).unwrap();
     let poor: Vec<&String> = cal
         .parameters
         .iter()

@@ -83,9 +83,15 @@ fn the_estimated_prior_reaches_the_bayes_limit() {
     let exact = study("tracks exact", &Perturbation::DEMO, 1..=6);
     let off = study("tracks off", &TRACKS_OFF, 1..=6);
     let ratio = mean(&exact, |r| r.estimated) / mean(&exact, |r| r.bayes);
-    assert!(ratio <= 1.05, "tracks exact: {ratio:.3} times the Bayes limit");
+    assert!(
+        ratio <= 1.05,
+        "tracks exact: {ratio:.3} times the Bayes limit"
+    );
     let ratio = mean(&off, |r| r.estimated) / mean(&off, |r| r.documented);
-    assert!(ratio <= 1.02, "tracks off: {ratio:.3} times the documented prior");
+    assert!(
+        ratio <= 1.02,
+        "tracks off: {ratio:.3} times the documented prior"
+    );
     assert!(exact.iter().all(|r| r.direction_urad < 10.0), "{exact:?}");
     assert!(off.iter().all(|r| r.direction_urad > 100.0), "{off:?}");
     // The Bayes limit is a limit: no calibration beats it on average.
@@ -96,7 +102,10 @@ fn the_estimated_prior_reaches_the_bayes_limit() {
             ("estimated", mean(rows, |r| r.estimated)),
             ("least squares", mean(rows, |r| r.least_squares)),
         ] {
-            assert!(bayes <= v, "{what}: {v:.3} below the Bayes limit {bayes:.3}");
+            assert!(
+                bayes <= v,
+                "{what}: {v:.3} below the Bayes limit {bayes:.3}"
+            );
         }
     }
 }
@@ -109,7 +118,9 @@ fn the_estimated_prior_reaches_the_bayes_limit() {
 #[test]
 #[ignore]
 fn table() {
-    eprintln!("| truth | session | Bayes limit | documented | estimated | least squares | direction scale (urad) |");
+    eprintln!(
+        "| truth | session | Bayes limit | documented | estimated | least squares | direction scale (urad) |"
+    );
     let exact = study("tracks exact", &Perturbation::DEMO, 1..=12);
     let off = study("tracks off", &TRACKS_OFF, 1..=12);
     eprintln!(
@@ -122,7 +133,10 @@ fn table() {
         mean(&off, |r| r.estimated) / mean(&off, |r| r.bayes),
         mean(&off, |r| r.least_squares) / mean(&off, |r| r.bayes),
     );
-    for (name, errors) in [("tracks exact", Perturbation::DEMO), ("tracks off", TRACKS_OFF)] {
+    for (name, errors) in [
+        ("tracks exact", Perturbation::DEMO),
+        ("tracks off", TRACKS_OFF),
+    ] {
         for seed in 1..=6 {
             let clean = Session::with_errors(seed, 60, &errors);
             let mut s = Session::with_errors(seed, 60, &errors);

@@ -387,8 +387,11 @@ fn planning_to_a_target_stops_at_the_first_set_below_it_and_refuses_an_unreachab
     // statistics. Measurements of the nominal machine, so that the estimate is nominal to
     // within the noise (with 2 mm errors the figure moves by about 2 %).
     let ms = simulate(&nominal, &p.pose_specs(), &noise, 9).unwrap();
+    // Without a prior: the planner's figure is least squares' (an estimated prior would
+    // shrink the lengths of this nominal machine, rightly, and the covariance with them).
     let opts = IdentifyOptions {
         noise: Some(noise),
+        prior: tau_error::PriorKind::Off,
         ..IdentifyOptions::default()
     };
     let cal = identify(&model, &ms, &opts).unwrap();

@@ -2,8 +2,8 @@
 
 use super::SummaryFormat;
 use super::parse::{
-    ErrorModelName, demo_poses, demo_validation_poses, outliers, positive, prior, residual, restarts,
-    sigma_um, solver,
+    ErrorModelName, demo_poses, demo_validation_poses, outliers, positive, prior, residual,
+    restarts, sigma_um, solver,
 };
 use clap::Args;
 use std::path::PathBuf;

@@ -253,7 +253,11 @@ pub const SCALE_FLOOR: f64 = 1e-3;
 /// over the free parameters: `-b^T (A + S^-1)^-1 b + log det S + log det(A + S^-1)` (the
 /// constant `z^T z` left out); `inv_sigma[c] = 0` for a parameter without a prior.
 /// `None` when `A + S^-1` is not positive definite.
-pub(crate) fn neg_log_evidence(a: &DMatrix<f64>, b: &DVector<f64>, inv_sigma: &[f64]) -> Option<f64> {
+pub(crate) fn neg_log_evidence(
+    a: &DMatrix<f64>,
+    b: &DVector<f64>,
+    inv_sigma: &[f64],
+) -> Option<f64> {
     let mut n = a.clone();
     let mut log_det_s = 0.0;
     for (c, &s) in inv_sigma.iter().enumerate() {
@@ -386,10 +390,16 @@ mod tests {
     /// A linear model of two classes, base joints off by `s_base` and track directions by
     /// `s_dir` (20 parameters each, drawn normal), 120 whitened residuals whose data
     /// standard deviation per parameter is about 20 um (urad).
-    fn linear_model(seed: u64, s_base: f64, s_dir: f64) -> (DMatrix<f64>, DVector<f64>, Vec<String>) {
+    fn linear_model(
+        seed: u64,
+        s_base: f64,
+        s_dir: f64,
+    ) -> (DMatrix<f64>, DVector<f64>, Vec<String>) {
         let mut u = Stream::chacha8(seed);
         let (m, k) = (120, 40);
-        let bm = DMatrix::from_fn(m, k, |_, _| normal(&mut u) * 50.0 / (m as f64).sqrt() / 1e-3);
+        let bm = DMatrix::from_fn(m, k, |_, _| {
+            normal(&mut u) * 50.0 / (m as f64).sqrt() / 1e-3
+        });
         let d = DVector::from_fn(k, |c, _| {
             normal(&mut u) * if c < 20 { s_base } else { s_dir }
         });
@@ -414,13 +424,18 @@ mod tests {
         for seed in 0..20 {
             let (bm, z, _) = linear_model(seed, 0.5e-3, 0.0);
             let mut u = Stream::chacha8(seed + 100);
-            let sigma: Vec<f64> = (0..bm.ncols()).map(|_| 1e-3 * 10f64.powf(-3.0 * u.uniform())).collect();
+            let sigma: Vec<f64> = (0..bm.ncols())
+                .map(|_| 1e-3 * 10f64.powf(-3.0 * u.uniform()))
+                .collect();
             let inv: Vec<f64> = sigma.iter().map(|s| 1.0 / s).collect();
             let a = bm.transpose() * &bm;
             let b = bm.transpose() * &z;
             let ours = neg_log_evidence(&a, &b, &inv).unwrap();
             let theirs = dense(&bm, &z, &sigma);
-            assert!((ours - theirs).abs() < 1e-6 * theirs.abs().max(1.0), "seed {seed}: {ours} vs {theirs}");
+            assert!(
+                (ours - theirs).abs() < 1e-6 * theirs.abs().max(1.0),
+                "seed {seed}: {ours} vs {theirs}"
+            );
         }
     }
 
@@ -442,7 +457,10 @@ mod tests {
             assert!(inv[..20].iter().all(|v| *v == inv[0]));
             assert!(inv[20..].iter().all(|v| *v == inv[20]));
             for s in [s_base, s_dir] {
-                assert!((1e-6 * (1.0 - 1e-9)..=1e-3 * (1.0 + 1e-9)).contains(&s), "{s}");
+                assert!(
+                    (1e-6 * (1.0 - 1e-9)..=1e-3 * (1.0 + 1e-9)).contains(&s),
+                    "{s}"
+                );
             }
             let value = |sb: f64, sd: f64| {
                 let sigma: Vec<f64> = (0..40).map(|c| if c < 20 { sb } else { sd }).collect();
@@ -457,11 +475,18 @@ mod tests {
                     grid_best = grid_best.min(value(sb, sd));
                 }
             }
-            assert!(ours <= grid_best + 1e-6, "seed {seed}: {ours} vs grid {grid_best}");
+            assert!(
+                ours <= grid_best + 1e-6,
+                "seed {seed}: {ours} vs grid {grid_best}"
+            );
             // The data see each parameter to about 20 um: the evidence puts an exact class
             // above that only when its 20 squared residuals exceed twice their expectation
             // (chi^2_20 > 40, p = 0.005).
-            eprintln!("seed {seed}: base {:.1} um, directions {:.1} urad", s_base * 1e6, s_dir * 1e6);
+            eprintln!(
+                "seed {seed}: base {:.1} um, directions {:.1} urad",
+                s_base * 1e6,
+                s_dir * 1e6
+            );
             low += usize::from(s_dir < 20e-6);
             near += usize::from((s_base / 0.4e-3 - 1.0).abs() < 0.35);
         }
