@@ -92,7 +92,7 @@ def test_every_setting_of_the_cli_is_honoured_as_the_cli_honours_it(demo, cli, t
         "--error-model", "link6-enc", "--frame", "estimate", "--solver", "hybrid",
         "--residual", "cartesian", "--restarts", "2", "--seed", "5", "--bounds", "b.csv",
         "--bound-half-width-mm", "10", "--tracker-sigma-um", "10", "--encoder-sigma-um", "1",
-        "--outliers", "flag", "--output", "r.json", "--quiet",
+        "--outliers", "flag", "--prior", "documented", "--output", "r.json", "--quiet",
     )
     import os
 
@@ -103,7 +103,7 @@ def test_every_setting_of_the_cli_is_honoured_as_the_cli_honours_it(demo, cli, t
             "measurements.csv", geometry="true-geometry.json", error_model="link6-enc",
             frame="estimate", solver="hybrid", residual="cartesian", restarts=2, seed=5,
             bounds="b.csv", bound_half_width_mm=10, tracker_sigma_um=10, encoder_sigma_um=1,
-            outliers="flag",
+            outliers="flag", prior="documented",
         )
     finally:
         os.chdir(here)
@@ -133,6 +133,7 @@ def test_settings_without_effect_are_refused_with_the_clis_message(demo, cli, tm
         (["--tracker-mpe", "15um", "--tracker-sigma-um", "10"], dict(tracker_mpe="15um", tracker_sigma_um=10.0)),
         (["--tracker-mpe", "15um", "--frame", "machine"], dict(tracker_mpe="15um", frame="machine")),
         (["--solver", "complex", "--outliers", "remove"], dict(solver="complex", outliers="remove")),
+        (["--solver", "complex", "--prior", "estimated"], dict(solver="complex", prior="estimated")),
         (["--geometry", "true-geometry.json", "--frame", "machine", "--error-model", "thesis3"], None),
     ]
     for flags, kwargs in cases:
