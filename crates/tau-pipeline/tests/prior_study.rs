@@ -7,7 +7,22 @@
 //! poses, in the session's (the machine's) frame.
 
 use crate::session::*;
-use tau_error::{IdentifyOptions, Perturbation, PriorKind};
+use tau_error::{Calibration, ErrorModel, IdentifyOptions, Perturbation, PriorKind};
+use tau_plan::{ParameterCovariance, predict_workspace};
+
+/// The workspace RMS the calibration's covariance predicts on the session's grid
+/// (micrometres), as `tau calibrate`'s accuracy section computes it.
+fn predicted_um(s: &Session, cal: &Calibration) -> f64 {
+    let model = s.full_model();
+    let calibrated = cal.kinematics(&model).unwrap();
+    let cov = ParameterCovariance::from_calibration(cal).unwrap();
+    let around = ErrorModel::new(cov.error_model, &calibrated).unwrap();
+    let x = around.nominal().to_vec();
+    let block = cov.block(&around, &x).unwrap();
+    predict_workspace(&around, &x, &block, &s.grid)
+        .unwrap()
+        .rms_um
+}
 
 /// The true TCP errors of one session, micrometres: the Bayes limit, and `full` with the
 /// documented, estimated and no prior; the estimated scale of the track directions, urad.
@@ -18,6 +33,8 @@ struct Row {
     estimated: f64,
     least_squares: f64,
     direction_urad: f64,
+    /// The predicted workspace RMS of the documented and the estimated prior, um.
+    predicted: [f64; 2],
 }
 
 fn with(prior: PriorKind) -> IdentifyOptions {
@@ -38,9 +55,11 @@ fn row(seed: u64, errors: &Perturbation) -> Row {
         .iter()
         .find(|c| c.class == "track direction")
         .map_or(f64::NAN, |c| c.used * 1e6);
+    let (doc, d) = s.run(&with(PriorKind::Documented));
     Row {
         bayes: s.accuracy_of(&map).true_um,
-        documented: s.run(&with(PriorKind::Documented)).1.true_um,
+        documented: d.true_um,
+        predicted: [predicted_um(&s, &doc), predicted_um(&s, &est)],
         estimated: e.true_um,
         least_squares: s.run(&with(PriorKind::Off)).1.true_um,
         direction_urad,
@@ -133,6 +152,19 @@ fn table() {
         mean(&off, |r| r.estimated) / mean(&off, |r| r.bayes),
         mean(&off, |r| r.least_squares) / mean(&off, |r| r.bayes),
     );
+    // The predicted accuracy against the true: sqrt(sum true^2 / sum predicted^2).
+    for (name, rows) in [("tracks exact", &exact), ("tracks off", &off)] {
+        let ratio = |k: usize, f: &dyn Fn(&Row) -> f64| {
+            (rows.iter().map(|r| f(r).powi(2)).sum::<f64>()
+                / rows.iter().map(|r| r.predicted[k].powi(2)).sum::<f64>())
+            .sqrt()
+        };
+        eprintln!(
+            "{name}: true / predicted workspace RMS, documented {:.3}, estimated {:.3}",
+            ratio(0, &|r| r.documented),
+            ratio(1, &|r| r.estimated)
+        );
+    }
     for (name, errors) in [
         ("tracks exact", Perturbation::DEMO),
         ("tracks off", TRACKS_OFF),

@@ -180,7 +180,7 @@ impl State<'_> {
             },
             None => f64::INFINITY,
         };
-        if !(departure <= LINEAR_EVIDENCE) {
+        if departure.is_nan() || departure > LINEAR_EVIDENCE {
             self.problem.prior = Some(prior);
             self.prior_kept = true;
             self.settle();
