@@ -504,10 +504,99 @@ mod tests {
         for name in crate::model::FRAME_PARAM_NAMES {
             assert_eq!(prior_sigma(name), f64::INFINITY, "{name}");
         }
+        for (name, class) in [
+            ("link3.length", Some(PriorClass::Length)),
+            ("L2_1", Some(PriorClass::Length)),
+            ("link1.base.x", Some(PriorClass::BaseJoint)),
+            ("link6.platform.z", Some(PriorClass::PlatformJoint)),
+            ("track2.origin.y", Some(PriorClass::TrackOrigin)),
+            ("track3.dir.b", Some(PriorClass::TrackDirection)),
+            ("track1.encoder_offset", Some(PriorClass::EncoderOffset)),
+            ("frame.rz", None),
+        ] {
+            assert_eq!(PriorClass::of(name), class, "{name}");
+        }
         let p = Prior::by_class(&["frame.x".to_string()], &[0.5]);
         assert_eq!(p.inv_sigma[0], 0.0);
         assert_eq!(p.residual(0, 7.0), 0.0);
         let p = Prior::by_class(&["L1".to_string()], &[1.25]);
         assert!((p.residual(0, 1.254) - 2.0).abs() < 1e-12);
+    }
+}
+
+#[cfg(test)]
+mod files {
+    use crate::identify::{IdentifyOptions, PriorKind, identify};
+    use crate::model::{ErrorModel, ErrorModelKind};
+    use crate::simulate::{Noise, simulate};
+    use crate::workspace::{DEFAULT_MAX_CONDITION, Region, random};
+    use tau_kin::{Config, Machine};
+
+    /// A result file written before the prior's kind and scales were recorded still reads,
+    /// and says which prior it used from `prior`; a new one reads back as written, with the
+    /// documented scales as the documented table gives them.
+    #[test]
+    fn older_result_files_read_and_new_ones_round_trip() {
+        let nominal = Machine::links_nominal();
+        let model = ErrorModel::new(ErrorModelKind::Link6, &nominal).unwrap();
+        let poses = random(
+            &nominal,
+            &Region::links_default(),
+            30,
+            Config::THESIS_DEFAULT,
+            DEFAULT_MAX_CONDITION,
+            3,
+        )
+        .unwrap();
+        let ms = simulate(&nominal, &poses, &Noise::isotropic(10e-6, 1e-6), 4).unwrap();
+        for (prior, with) in [
+            (PriorKind::Documented, true),
+            (PriorKind::Estimated, true),
+            (PriorKind::Off, false),
+        ] {
+            let opts = IdentifyOptions {
+                prior,
+                ..IdentifyOptions::default()
+            };
+            let cal = identify(&model, &ms, &opts).unwrap();
+            assert_eq!(cal.prior, with);
+            assert_eq!(cal.prior_used(), prior);
+            let text = serde_json::to_string(&cal).unwrap();
+            let back: crate::identify::Calibration = serde_json::from_str(&text).unwrap();
+            assert_eq!(back, cal);
+            if prior == PriorKind::Documented {
+                assert_eq!(cal.prior_scales.len(), 1);
+                assert_eq!(cal.prior_scales[0].class, "length");
+                assert_eq!(cal.prior_scales[0].parameters, 6);
+                assert_eq!(cal.prior_scales[0].used, 2e-3);
+            }
+            let mut old: serde_json::Value = serde_json::from_str(&text).unwrap();
+            let map = old.as_object_mut().unwrap();
+            assert!(map.remove("prior_kind").is_some());
+            assert_eq!(map.remove("prior_scales").is_some(), with);
+            let old: crate::identify::Calibration = serde_json::from_value(old).unwrap();
+            assert_eq!(old.prior_kind, None);
+            assert!(old.prior_scales.is_empty());
+            let expect = if with {
+                PriorKind::Documented
+            } else {
+                PriorKind::Off
+            };
+            assert_eq!(old.prior_used(), expect);
+            assert_eq!(old.prior_description().is_none(), with);
+        }
+    }
+
+    #[test]
+    fn prior_names_parse_and_print_alike() {
+        for k in [PriorKind::Documented, PriorKind::Estimated, PriorKind::Off] {
+            assert_eq!(k.as_str().parse::<PriorKind>().unwrap(), k);
+            assert_eq!(
+                serde_json::to_string(&k).unwrap(),
+                format!("\"{}\"", k.as_str())
+            );
+        }
+        let e = "flat".parse::<PriorKind>().unwrap_err();
+        assert!(e.contains("expected documented, estimated or off"), "{e}");
     }
 }
