@@ -17,6 +17,7 @@ mod nests;
 mod outliers;
 mod planning;
 mod predict;
+mod prior;
 mod ranges;
 mod report;
 mod safety;

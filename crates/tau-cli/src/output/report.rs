@@ -140,6 +140,9 @@ pub fn report_data(
             ),
         ),
     ];
+    if let Some(p) = c.prior_description() {
+        summary.push(("prior".to_string(), p));
+    }
     if let Some(f) = &r.frame {
         summary.push(("measurement frame".to_string(), f.describe()));
     }

@@ -7,7 +7,7 @@
 
 use super::linear::{LinearFit, Linearization, Spec};
 use super::noise::{self, ENCODER_TO_TRACKER, NoiseEstimate, NoiseSource, Sensitivities};
-use super::prior::Prior;
+use super::prior::{self, Prior, PriorKind};
 use super::problem::{Problem, fitness};
 use super::robust::{self, ALPHA, GrossMeasurement, MAX_OUTLIER_SHARE, OutlierAction};
 use super::solve::{Solved, solve};
@@ -25,6 +25,14 @@ use tau_opt::{
     Bounds, GaussNewtonStep, LinearizedProblem, RoundsOptions, SolverResult, StopReason,
     gauss_newton_rounds,
 };
+
+/// The largest departure of the model's residuals from the linear model's at the MAP of new
+/// prior scales, in standard deviations of the noise, at which the scales are taken (see
+/// `State::estimate_prior`).
+const LINEAR_EVIDENCE: f64 = 10.0;
+
+/// Alternations of the prior's scales and the noise at most, before the Gauss-Newton rounds.
+const PRIOR_ROUNDS: usize = 8;
 
 /// The tracker's standard deviation the estimation starts from, metres (any scale does: the
 /// first fit has no prior and does not depend on it).
@@ -74,6 +82,8 @@ struct State<'a> {
     step: bool,
     /// The first fit's statistics, with the counts of the LM polishes added after the rounds.
     stats: SolverStats,
+    /// Whether estimated prior scales were not taken because the linear model did not hold.
+    prior_kept: bool,
 }
 
 impl State<'_> {
@@ -124,6 +134,60 @@ impl State<'_> {
             prior: self.problem.prior.as_ref(),
             step: self.step,
         })
+    }
+
+    /// The prior's class scales estimated at the current linearisation (see
+    /// `identify/prior.rs`), then the linear fit at them adopted as the estimate; whether a
+    /// scale moved by more than 1 %. The evidence is the linear model's, Laplace's
+    /// approximation at the MAP when the model is linear between the linearisation point and
+    /// the MAP at the new scales: where the model's residuals there leave the linear model's
+    /// by more than [`LINEAR_EVIDENCE`] standard deviations of the noise, the scales stay as
+    /// they were (noise-free data, where the second-order terms dwarf the noise).
+    fn estimate_prior(&mut self) -> Result<bool, IdentifyError> {
+        let Some(prior) = self.problem.prior.clone() else {
+            return Ok(false);
+        };
+        let free = self.problem.free.clone();
+        let active = self.active_indices();
+        let (a, g) = self.lin.normal(&Spec {
+            weights: &self.problem.weights,
+            active: &active,
+            free: &free,
+            prior: None,
+            step: true,
+        });
+        // z = B d0 - W r0 with d0 = x0 - nominal: b = B^T z = A d0 - B^T W r0.
+        let d0 = nalgebra::DVector::from_iterator(
+            free.len(),
+            free.iter().map(|&j| self.lin.x[j] - prior.centre[j]),
+        );
+        let b = &a * d0 - g;
+        let names = self.problem.model.param_names();
+        let inv = prior::estimate_scales(&a, &b, names, &free, &prior.inv_sigma);
+        let moved = free
+            .iter()
+            .any(|&j| (inv[j] / prior.inv_sigma[j]).ln().abs() > 0.01);
+        if let Some(p) = &mut self.problem.prior {
+            p.inv_sigma = inv;
+        }
+        let departure = match self.fit() {
+            Some(f) => match self.problem.raw_residuals(&f.x) {
+                Ok(raw) => active
+                    .iter()
+                    .map(|&i| (self.problem.weights[i] * (raw[i] - f.rs[i])).norm())
+                    .fold(0.0, f64::max),
+                Err(_) => f64::INFINITY,
+            },
+            None => f64::INFINITY,
+        };
+        if departure.is_nan() || departure > LINEAR_EVIDENCE {
+            self.problem.prior = Some(prior);
+            self.prior_kept = true;
+            self.settle();
+            return Ok(false);
+        }
+        self.settle();
+        Ok(moved)
     }
 
     /// The linear fit adopted as the estimate; the fit, `None` when singular.
@@ -312,6 +376,8 @@ struct Rounds<'s, 'a> {
     estimating_lm: bool,
     /// The outlier test is on.
     outliers: bool,
+    /// The prior's class scales are estimated (and follow the noise).
+    estimating_prior: bool,
 }
 
 impl LinearizedProblem for Rounds<'_, '_> {
@@ -357,6 +423,9 @@ impl LinearizedProblem for Rounds<'_, '_> {
         let mut changed = false;
         if self.estimating_lm {
             changed |= self.vce.run(s, noise::VCE_ROUNDS, false)?;
+        }
+        if self.estimating_prior {
+            changed |= s.estimate_prior()?;
         }
         // The outlier test once more at the first re-linearised estimate; after that the
         // set stands (a pose at the test's boundary would otherwise flip from round to
@@ -547,6 +616,7 @@ pub fn identify(
         lin,
         step: !complex,
         stats: solved.stats,
+        prior_kept: false,
     };
     let mut vce = VceLog::default();
     let estimating_lm = estimating && !complex;
@@ -559,7 +629,8 @@ pub fn identify(
     // machine tells apart what the nominal one cannot. With the prior only the rank decides
     // (the prior holds weakly seen parameters near nominal); without it the predicted
     // standard deviation must also be within `max_std`.
-    let with_prior = opts.prior && !complex;
+    let with_prior = opts.prior != PriorKind::Off && !complex;
+    let estimating_prior = with_prior && opts.prior == PriorKind::Estimated;
     if with_prior {
         s.problem.prior = Some(Prior::by_class(model.param_names(), &nominal));
         s.settle();
@@ -617,6 +688,20 @@ pub fn identify(
             vce.run(&mut s, noise::VCE_ROUNDS, false)?;
         }
     }
+    // The class scales, on the measurements kept at the noise estimated on them (not
+    // before: gross shots inflate the noise, and the evidence would take a class they hide
+    // for exact); again in every Gauss-Newton round after the noise.
+    if estimating_prior {
+        // Scales and noise depend on each other (the noise's redundancies are the fit's):
+        // alternated until neither moves.
+        for _ in 0..PRIOR_ROUNDS {
+            let moved = s.estimate_prior()?;
+            let reweighted = estimating_lm && vce.run(&mut s, noise::VCE_ROUNDS, false)?;
+            if !moved && !reweighted {
+                break;
+            }
+        }
+    }
     // Flagged, not removed: back into the fit, with the noise of the others.
     if !remove && !found.is_empty() {
         s.active = vec![true; mcount];
@@ -638,6 +723,7 @@ pub fn identify(
             most,
             estimating_lm,
             outliers: opts.outliers != OutlierAction::Off,
+            estimating_prior,
         };
         let r = gauss_newton_rounds(&mut gn, &ROUNDS)?;
         // The LM polishes' work is the solver's: their evaluations, iterations and traces
@@ -799,6 +885,14 @@ fn finish(
             ));
         }
     }
+    if s.prior_kept {
+        warnings.push(
+            "the prior's scales were not all estimated from the data: at the scales the \
+             evidence chose, the residuals left the linearised model by more than the noise \
+             (as with noise-free data); the last scales that held were kept (`prior_scales`)"
+                .to_string(),
+        );
+    }
     if dof < k {
         warnings.push(format!(
             "only {dof} residuals more than identifiable parameters ({k}): the standard \
@@ -862,6 +956,11 @@ fn finish(
     };
     let (source, vinfo, rounds) = info.noise;
     let noise_estimate = noise_report(&s, source, vinfo, rounds);
+    let prior_scales = s
+        .problem
+        .prior
+        .as_ref()
+        .map_or_else(Vec::new, |p| p.scales(model.param_names(), &base.free));
     let mut solver_stats = s.stats.clone();
     solver_stats.value = stats_value;
     Ok(Calibration {
@@ -892,6 +991,12 @@ fn finish(
         outlier_action: opts.outliers,
         rms_with_outliers: info.rms_with_outliers,
         prior: s.problem.prior.is_some(),
+        prior_kind: Some(if s.problem.prior.is_some() {
+            opts.prior
+        } else {
+            PriorKind::Off
+        }),
+        prior_scales,
         stats: solver_stats,
         warnings,
         identity_test: None,
