@@ -39,7 +39,7 @@ fn documented() -> IdentifyOptions {
 /// the others within 1.01) and validation 0.99-1.021; those bounds (8 %, 2.5 %) record what
 /// the defaults reach.
 #[test]
-fn defaults_are_as_good_as_the_oracle() {
+fn the_documented_prior_is_as_good_as_the_oracle() {
     let mut worst = [0.0f64; 4];
     for seed in std::iter::once(2026).chain(1..=10) {
         let s = Session::new(seed, 60);
