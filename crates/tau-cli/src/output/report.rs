@@ -140,7 +140,7 @@ pub fn report_data(
             ),
         ),
     ];
-    if let Some(p) = c.prior_description() {
+    if let Some(p) = c.prior_description("µ") {
         summary.push(("prior".to_string(), p));
     }
     if let Some(f) = &r.frame {

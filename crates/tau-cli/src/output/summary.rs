@@ -45,7 +45,7 @@ pub fn summary_text(run: &CalibrationRun) -> String {
             n.tracker_sigma_um, n.encoder_sigma_um
         );
     }
-    if let Some(p) = c.prior_description() {
+    if let Some(p) = c.prior_description("u") {
         s += &format!("prior {p}\n");
     }
     if !c.outliers.is_empty() {

@@ -410,9 +410,10 @@ impl Calibration {
 
     /// The prior in one line for a summary or report: `off (least squares)`, or the kind
     /// and each class's scale used beside its documented one, micrometres (microradians for
-    /// track directions): `estimated: length 1520 um (documented 2000), ...`; `None` for a
-    /// file without the scales that had a prior.
-    pub fn prior_description(&self) -> Option<String> {
+    /// track directions): `estimated: length 1520 um (documented 2000), ...`, with `micro`
+    /// written for the prefix (`u` in a terminal, `µ` on a page); `None` for a file without
+    /// the scales that had a prior.
+    pub fn prior_description(&self, micro: &str) -> Option<String> {
         let kind = self.prior_used();
         if kind == PriorKind::Off {
             return Some("off (least squares on the base set)".to_string());
@@ -424,9 +425,9 @@ impl Calibration {
             .prior_scales
             .iter()
             .map(|s| {
-                let unit = if s.unit == "rad" { "urad" } else { "um" };
+                let unit = if s.unit == "rad" { "rad" } else { "m" };
                 format!(
-                    "{} {:.3} {unit} (documented {})",
+                    "{} {:.3} {micro}{unit} (documented {})",
                     s.class,
                     s.used * 1e6,
                     s.documented * 1e6

@@ -583,7 +583,7 @@ mod files {
                 PriorKind::Off
             };
             assert_eq!(old.prior_used(), expect);
-            assert_eq!(old.prior_description().is_none(), with);
+            assert_eq!(old.prior_description("u").is_none(), with);
         }
     }
 
