@@ -475,3 +475,105 @@ fn a_result_file_with_a_key_given_twice_is_refused_and_no_report_is_written() {
     refused(&r, &["r2.json:3", "`tau_version` is given twice"]);
     assert!(!d.path().join("rep").exists());
 }
+
+/// Every file in `dir` and its subfolders with its bytes, by path from `dir`.
+fn tree(dir: &std::path::Path) -> Vec<(String, Vec<u8>)> {
+    let mut v = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                stack.push(p);
+            } else {
+                let name = p.strip_prefix(dir).unwrap().display().to_string();
+                v.push((name, std::fs::read(&p).unwrap()));
+            }
+        }
+    }
+    v.sort();
+    v
+}
+
+#[test]
+fn a_demo_into_a_folder_holding_any_file_it_writes_is_refused_without_force() {
+    let d = temp_dir();
+    let run = d.path().join("run");
+    std::fs::create_dir(&run).unwrap();
+    // A user's own files under names the demo writes; no report in the folder.
+    for name in ["poses.csv", "measurements.csv", "result-full.json"] {
+        write(&run, name, "mine\n");
+    }
+    let before = tree(d.path());
+    let r = tau(d.path(), &["demo", "--out", "run", "--quiet"]);
+    refused(
+        &r,
+        &[
+            "--out run holds files this would replace: ",
+            "run/poses.csv",
+            "run/measurements.csv",
+            "run/result-full.json",
+            "nothing was written, add --force",
+        ],
+    );
+    assert_eq!(tree(d.path()), before);
+    // With --force the demo replaces them.
+    let r = tau(d.path(), &["demo", "--out", "run", "--quiet", "--force"]);
+    assert_eq!(r.code, 0, "{r:?}");
+    assert_ne!(std::fs::read(run.join("poses.csv")).unwrap(), b"mine\n");
+    // The refusal of a second run names every file the first wrote: the list the check
+    // covers is the list the demo writes.
+    let written = tree(&run).len();
+    let r = tau(d.path(), &["demo", "--out", "run", "--quiet"]);
+    assert_eq!(r.code, 2, "{r:?}");
+    assert!(
+        r.stderr.contains(&format!("and {} more;", written - 8)),
+        "{written} files: {}",
+        r.stderr
+    );
+}
+
+#[test]
+fn a_report_folder_holding_any_file_the_report_writes_is_refused_before_anything_is_written() {
+    let d = temp_dir();
+    random_measurements(d.path(), ("20", "5", "poses.csv"), ("5", &[]), "m.csv");
+    std::fs::create_dir(d.path().join("rep")).unwrap();
+    write(&d.path().join("rep"), "workspace.svg", "<svg>mine</svg>");
+    let before = tree(d.path());
+    let calibrate = [
+        "calibrate",
+        "--measurements",
+        "m.csv",
+        "--quiet",
+        "--output",
+        "r.json",
+        "--report",
+        "rep",
+    ];
+    let r = tau(d.path(), &calibrate);
+    refused(
+        &r,
+        &[
+            "--report rep holds a file this would replace: rep/workspace.svg; nothing was \
+             written, add --force to replace it",
+        ],
+    );
+    // Not even the result file: the check comes before the calibration.
+    assert_eq!(tree(d.path()), before);
+    let mut forced = calibrate.to_vec();
+    forced.push("--force");
+    let r = tau(d.path(), &forced);
+    assert_eq!(r.code, 0, "{r:?}");
+    let svg = std::fs::read(d.path().join("rep/workspace.svg")).unwrap();
+    assert_ne!(svg, b"<svg>mine</svg>");
+    // `tau report` the same: only residuals.svg is there, and it is named.
+    std::fs::create_dir(d.path().join("rep2")).unwrap();
+    write(&d.path().join("rep2"), "residuals.svg", "mine");
+    let before = tree(d.path());
+    let r = tau(d.path(), &["report", "r.json", "--out", "rep2"]);
+    refused(
+        &r,
+        &["--out rep2 holds a file this would replace: rep2/residuals.svg"],
+    );
+    assert_eq!(tree(d.path()), before);
+}

@@ -13,7 +13,8 @@ use crate::flags::{
     CalibrateArgs, Command, CompensateArgs, DemoArgs, MeasurementsCommand, MergeArgs, PathKind,
     ProgramFormat, ReportArgs, SimulateArgs, SummaryFormat, ValidateArgs,
 };
-use crate::output::report::{compare_files, report_files};
+use crate::output::demo_files;
+use crate::output::report::{compare_files, list_files, report_files};
 use crate::output::{JobFailed, by_fault};
 use anyhow::Context;
 use std::path::{Path, PathBuf};
@@ -985,6 +986,8 @@ struct Output {
     flag: &'static str,
     given: PathBuf,
     file: PathBuf,
+    /// Whether an existing file is replaced only with `--force` (a folder's files).
+    guarded: bool,
 }
 
 impl Output {
@@ -1008,6 +1011,8 @@ impl Output {
 pub struct Files {
     inputs: Vec<Input>,
     outputs: Vec<Output>,
+    /// `--force`: a folder's existing files may be replaced.
+    force: bool,
 }
 
 impl Files {
@@ -1027,38 +1032,46 @@ impl Files {
                 flag,
                 given: p.to_path_buf(),
                 file: p.to_path_buf(),
+                guarded: false,
             });
         }
         self
     }
 
-    fn report(mut self, flag: &'static str, dir: Option<&Path>) -> Files {
-        if let Some(d) = dir {
-            for file in report_files(d) {
-                self.outputs.push(Output {
-                    flag,
-                    given: d.to_path_buf(),
-                    file,
-                });
-            }
-        }
-        self
-    }
-
-    fn compare(mut self, flag: &'static str, dir: &Path) -> Files {
-        for file in compare_files(dir) {
+    /// The files `files` written into the folder `dir` named by `flag`, guarded by `--force`.
+    fn folder(mut self, flag: &'static str, dir: &Path, files: Vec<PathBuf>) -> Files {
+        for file in files {
             self.outputs.push(Output {
                 flag,
                 given: dir.to_path_buf(),
                 file,
+                guarded: true,
             });
         }
         self
     }
 
+    fn report(self, flag: &'static str, dir: Option<&Path>) -> Files {
+        match dir {
+            Some(d) => self.folder(flag, d, report_files(d)),
+            None => self,
+        }
+    }
+
+    fn compare(self, flag: &'static str, dir: &Path) -> Files {
+        self.folder(flag, dir, compare_files(dir))
+    }
+
+    fn force(mut self, force: bool) -> Files {
+        self.force = force;
+        self
+    }
+
     /// Refuses (exit 2, before anything is read or written) two inputs on standard input, an
-    /// output that is one of the inputs, and two outputs that are one file; a file is the same
-    /// however its path is spelt: relative or absolute, through a symbolic or a hard link.
+    /// output that is one of the inputs, two outputs that are one file (a file is the same
+    /// however its path is spelt: relative or absolute, through a symbolic or a hard link),
+    /// and, without `--force`, a folder output (a report, the demo) that would replace any
+    /// existing file, naming every such file.
     pub fn check(&self) -> anyhow::Result<()> {
         let stdin: Vec<&Input> = self.inputs.iter().filter(|i| is_stdin(&i.path)).collect();
         if let [first, second, ..] = stdin.as_slice() {
@@ -1108,6 +1121,31 @@ impl Files {
                 );
             }
         }
+        if !self.force {
+            let mut taken: Vec<(&Output, Vec<PathBuf>)> = Vec::new();
+            for o in self.outputs.iter().filter(|o| o.guarded) {
+                let exists = std::fs::symlink_metadata(&o.file).is_ok();
+                match taken
+                    .iter_mut()
+                    .find(|(t, _)| t.flag == o.flag && t.given == o.given)
+                {
+                    Some((_, files)) if exists => files.push(o.file.clone()),
+                    Some(_) => {}
+                    None => taken.push((o, if exists { vec![o.file.clone()] } else { vec![] })),
+                }
+            }
+            if let Some((o, files)) = taken.iter().find(|(_, files)| !files.is_empty()) {
+                anyhow::bail!(
+                    "{} {} holds {} this would replace: {}; nothing was written, add --force to \
+                     replace {}",
+                    o.flag,
+                    o.given.display(),
+                    if files.len() == 1 { "a file" } else { "files" },
+                    list_files(files),
+                    if files.len() == 1 { "it" } else { "them" },
+                );
+            }
+        }
         Ok(())
     }
 }
@@ -1141,7 +1179,7 @@ fn resolved(p: &Path) -> Option<PathBuf> {
     Some(std::fs::canonicalize(dir).ok()?.join(name))
 }
 
-/// The files the command reads and writes (`tau demo` reads none).
+/// The files the command reads and writes (`tau demo` reads none and writes many).
 pub(crate) fn files(command: &Command) -> Files {
     let f = Files::default();
     match command {
@@ -1175,7 +1213,8 @@ pub(crate) fn files(command: &Command) -> Files {
             )
             .output("--output-geometry", a.output_geometry.as_deref())
             .output("--output-frame", a.output_frame.as_deref())
-            .report("--report", a.report.as_deref()),
+            .report("--report", a.report.as_deref())
+            .force(a.force),
         Command::Validate(a) => f
             .input("--geometry", a.geometry.as_deref())
             .input("--measurements", Some(&a.measurements))
@@ -1187,12 +1226,14 @@ pub(crate) fn files(command: &Command) -> Files {
             Some(pair) => f
                 .input("--compare", pair.first().map(PathBuf::as_path))
                 .input("--compare", pair.get(1).map(PathBuf::as_path))
-                .compare("--out", &a.out),
+                .compare("--out", &a.out)
+                .force(a.force),
             None => f
                 .input("RESULT", a.result.as_deref())
-                .report("--out", Some(&a.out)),
+                .report("--out", Some(&a.out))
+                .force(a.force),
         },
-        Command::Demo(_) => f,
+        Command::Demo(a) => f.folder("--out", &a.out, demo_files(&a.out)).force(a.force),
         Command::Path(a) => {
             let geometry = match &a.kind {
                 PathKind::Random { geometry, .. } => geometry.as_deref(),

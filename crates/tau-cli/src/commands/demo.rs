@@ -7,9 +7,10 @@
 //! model's calibration is deployed as a compensated sample program and a volumetric table.
 
 use crate::flags::SummaryFormat;
-use crate::output::report::write_report;
+use crate::output::report::{existing, list_files, write_report};
 use crate::output::summary::summary_text;
 use crate::output::{by_fault, pipeline_failure};
+use crate::output::{demo_files, demo_report_dir};
 use crate::values::{DemoJob, checksums};
 use anyhow::Context;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -58,6 +59,10 @@ fn progress(quiet: bool, steps: u64) -> ProgressBar {
 }
 
 fn write_text(dir: &Path, name: &str, text: &str) -> anyhow::Result<()> {
+    debug_assert!(
+        demo_files(dir).contains(&dir.join(name)),
+        "{name} is not in demo_files"
+    );
     Ok(write_atomic(&dir.join(name), text.as_bytes())?)
 }
 
@@ -187,11 +192,16 @@ pub fn run(job: &DemoJob) -> anyhow::Result<ExitCode> {
     let dir = &job.dir;
     let seed = job.seed;
     let (tracker_sigma_um, encoder_sigma_um) = job.sigma_um;
-    if dir.join("report").join("report.html").exists() && !job.force {
-        anyhow::bail!(
-            "{} holds a demo already; add --force to overwrite it",
-            dir.display()
-        );
+    if !job.force {
+        let taken = existing(&demo_files(dir));
+        if !taken.is_empty() {
+            anyhow::bail!(
+                "--out {} holds files the demo would replace: {}; nothing was written, add \
+                 --force to replace them",
+                dir.display(),
+                list_files(&taken)
+            );
+        }
     }
     std::fs::create_dir_all(dir)
         .with_context(|| format!("cannot create folder {}", dir.display()))?;
@@ -308,7 +318,7 @@ pub fn run(job: &DemoJob) -> anyhow::Result<ExitCode> {
     let deployed = deploy(dir, &full_run.calibrated, &full_run.geometry_json())?;
     bar.set_message("writing the report");
     let page = write_report(
-        &dir.join("report"),
+        &demo_report_dir(dir),
         full_file,
         &serde_json::to_value(full_file)?,
         true,

@@ -51,7 +51,8 @@ pub struct DemoArgs {
     /// Limits: 0, or 1e-6 to 1e6 um.
     #[arg(long, default_value_t = 1.0, value_parser = sigma_um)]
     pub encoder_sigma_um: f64,
-    /// Overwrite an existing demo in DIR.
+    /// Replace files in DIR the demo writes (without it, a run that would replace any is
+    /// refused).
     #[arg(long)]
     pub force: bool,
     /// No progress bar.
@@ -279,7 +280,8 @@ pub struct CalibrateArgs {
     /// Write an HTML report with SVG plots into folder DIR.
     #[arg(long, value_name = "DIR")]
     pub report: Option<PathBuf>,
-    /// Overwrite an existing report (with --report).
+    /// Replace files in the --report folder the report writes (without it, a run that would
+    /// replace any is refused).
     #[arg(long, requires = "report")]
     pub force: bool,
     /// Print the summary as text or the whole result as JSON.
@@ -368,7 +370,8 @@ pub struct ReportArgs {
     /// Folder to write the report into (created if missing).
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
-    /// Overwrite an existing report.
+    /// Replace files in the --out folder the report writes (without it, a run that would
+    /// replace any is refused).
     #[arg(long)]
     pub force: bool,
 }

@@ -12,9 +12,45 @@ pub use exit::{
 
 use anyhow::Context;
 use std::io::Write;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use tau_data::write_atomic;
 use tau_plan::ValidationReport;
+
+/// The files `tau demo` writes into its folder, besides its report in `report/`.
+const DEMO_FILES: &[&str] = &[
+    "true-geometry.json",
+    "poses.csv",
+    "tracker-frame-true.json",
+    "tracker-export.csv",
+    "controller-log.csv",
+    "measurements.csv",
+    "validation-tracker-export.csv",
+    "validation-controller-log.csv",
+    "validation.csv",
+    "frame-link6.json",
+    "result-link6.json",
+    "calibrated-link6.json",
+    "frame-full.json",
+    "result-full.json",
+    "calibrated-full.json",
+    "sample.nc",
+    "sample-compensated.nc",
+    "table-full.csv",
+];
+
+/// The folder of `tau demo`'s report in its folder `dir`.
+pub fn demo_report_dir(dir: &Path) -> PathBuf {
+    dir.join("report")
+}
+
+/// Every file `tau demo --out dir` writes: its own and its report's.
+pub fn demo_files(dir: &Path) -> Vec<PathBuf> {
+    DEMO_FILES
+        .iter()
+        .map(|name| dir.join(name))
+        .chain(report::report_files(&demo_report_dir(dir)))
+        .collect()
+}
 
 /// A number with enough digits to round-trip (Rust's shortest exact representation).
 pub fn num(v: f64) -> String {

@@ -236,14 +236,50 @@ pub fn report_files(dir: &Path) -> Vec<PathBuf> {
         .collect()
 }
 
+/// The files of `files` that exist (as anything: a file, a folder, a link, even a dangling one).
+pub fn existing(files: &[PathBuf]) -> Vec<PathBuf> {
+    files
+        .iter()
+        .filter(|f| std::fs::symlink_metadata(f).is_ok())
+        .cloned()
+        .collect()
+}
+
+/// At most this many files are named in a message; the rest are counted.
+const LISTED: usize = 8;
+
+/// `files` for a message: `a, b, c`, the first [`LISTED`] and a count of the rest.
+pub fn list_files(files: &[PathBuf]) -> String {
+    let mut s = files
+        .iter()
+        .take(LISTED)
+        .map(|f| f.display().to_string())
+        .collect::<Vec<_>>()
+        .join(", ");
+    if files.len() > LISTED {
+        s += &format!(" and {} more", files.len() - LISTED);
+    }
+    s
+}
+
 /// Every file [`write_compare`] writes into `dir`.
 pub fn compare_files(dir: &Path) -> Vec<PathBuf> {
     vec![dir.join(COMPARE_PAGE)]
 }
 
-fn prepare(dir: &Path, page: &Path, force: bool) -> anyhow::Result<()> {
-    if page.exists() && !force {
-        anyhow::bail!("{} exists; add --force to overwrite it", page.display());
+/// Refuses, unless `force`, to replace any of `files` (every file the folder's writer writes,
+/// not only its page); creates `dir` if missing.
+fn prepare(dir: &Path, files: &[PathBuf], force: bool) -> anyhow::Result<()> {
+    if !force {
+        let taken = existing(files);
+        if !taken.is_empty() {
+            anyhow::bail!(
+                "{} holds files this would replace: {}; nothing was written, add --force to \
+                 replace them",
+                dir.display(),
+                list_files(&taken)
+            );
+        }
     }
     if !dir.exists() {
         std::fs::create_dir(dir)
@@ -262,7 +298,7 @@ pub fn write_report(
     force: bool,
 ) -> anyhow::Result<PathBuf> {
     let page = dir.join(PAGE);
-    prepare(dir, &page, force)?;
+    prepare(dir, &report_files(dir), force)?;
     let data = report_data(result, document_outliers(document));
     let figures = figures(&data)?;
     for f in &figures {
@@ -318,7 +354,7 @@ pub fn write_compare(
     force: bool,
 ) -> anyhow::Result<(PathBuf, Vec<String>)> {
     let page = dir.join(COMPARE_PAGE);
-    prepare(dir, &page, force)?;
+    prepare(dir, &compare_files(dir), force)?;
     let data = compare_data(a, b, names);
     write_atomic(&page, compare_page(&data).as_bytes())?;
     Ok((page, data.significant))
