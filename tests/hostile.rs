@@ -577,3 +577,164 @@ fn a_report_folder_holding_any_file_the_report_writes_is_refused_before_anything
     );
     assert_eq!(tree(d.path()), before);
 }
+
+/// `tau path line` of three poses, written to `output`.
+fn line_to(output: &str) -> Vec<&str> {
+    vec![
+        "path",
+        "line",
+        "--from",
+        "1.4,0.1,1.1",
+        "--to",
+        "1.5,0.1,1.1",
+        "--count",
+        "3",
+        "--output",
+        output,
+    ]
+}
+
+/// What `tau path line` of [`line_to`] prints without `--output`.
+fn line_text() -> String {
+    let d = temp_dir();
+    let mut args = line_to("x");
+    args.truncate(args.len() - 2);
+    let r = tau(d.path(), &args);
+    assert_eq!(r.code, 0, "{r:?}");
+    r.stdout
+}
+
+fn kind(p: &std::path::Path) -> std::fs::FileType {
+    std::fs::symlink_metadata(p).unwrap().file_type()
+}
+
+#[test]
+fn a_symbolic_link_output_writes_its_target_and_stays_a_link() {
+    let d = temp_dir();
+    std::fs::create_dir(d.path().join("real")).unwrap();
+    write(&d.path().join("real"), "poses.csv", "old\n");
+    std::os::unix::fs::symlink("real/poses.csv", d.path().join("poses.csv")).unwrap();
+    let r = tau(d.path(), &line_to("poses.csv"));
+    assert_eq!(r.code, 0, "{r:?}");
+    assert!(kind(&d.path().join("poses.csv")).is_symlink());
+    let target = std::fs::read_to_string(d.path().join("real/poses.csv")).unwrap();
+    assert_eq!(target, line_text());
+}
+
+#[test]
+fn a_fifo_or_character_device_output_is_written_through_never_replaced() {
+    use std::os::unix::fs::{FileTypeExt, OpenOptionsExt};
+    let d = temp_dir();
+    let fifo = d.path().join("pipe");
+    assert!(
+        std::process::Command::new("mkfifo")
+            .arg(&fifo)
+            .status()
+            .unwrap()
+            .success()
+    );
+    // The read end is open before tau runs (non-blocking: O_NONBLOCK on Linux), so tau's
+    // write neither waits nor, where the FIFO was replaced, leaves the test waiting.
+    let mut reader = std::fs::OpenOptions::new()
+        .read(true)
+        .custom_flags(0o4000)
+        .open(&fifo)
+        .unwrap();
+    let r = tau(d.path(), &line_to("pipe"));
+    assert_eq!(r.code, 0, "{r:?}");
+    let mut got = String::new();
+    let _ = std::io::Read::read_to_string(&mut reader, &mut got);
+    assert_eq!(got, line_text());
+    assert!(kind(&d.path().join("pipe")).is_fifo());
+    // A device node like /dev/null, made in the test's folder (never /dev/null itself: the
+    // code before the fix would replace it).
+    let made = std::process::Command::new("mknod")
+        .arg(d.path().join("null"))
+        .args(["c", "1", "3"])
+        .status()
+        .is_ok_and(|s| s.success());
+    if made {
+        let r = tau(d.path(), &line_to("null"));
+        assert_eq!(r.code, 0, "{r:?}");
+        assert!(kind(&d.path().join("null")).is_char_device());
+    } else {
+        eprintln!("skipped the character device: mknod needs CAP_MKNOD");
+    }
+    // A descriptor: what tau prints is what it was given to write.
+    let r = tau(d.path(), &line_to("/proc/self/fd/1"));
+    assert_eq!(r.code, 0, "{r:?}");
+    assert_eq!(r.stdout, line_text());
+}
+
+#[test]
+fn a_read_only_output_is_refused_before_anything_is_written() {
+    use std::os::unix::fs::PermissionsExt;
+    let d = temp_dir();
+    write(d.path(), "ro.csv", "mine\n");
+    std::fs::set_permissions(
+        d.path().join("ro.csv"),
+        std::fs::Permissions::from_mode(0o444),
+    )
+    .unwrap();
+    let r = tau(d.path(), &line_to("ro.csv"));
+    refused(
+        &r,
+        &[
+            "--output ro.csv: cannot write ro.csv: it is read-only (mode 0444); nothing was \
+           written, make it writable or choose another output",
+        ],
+    );
+    assert_eq!(
+        std::fs::read_to_string(d.path().join("ro.csv")).unwrap(),
+        "mine\n"
+    );
+    assert_eq!(files(d.path()), ["ro.csv"]);
+}
+
+/// A file of another user, in a folder anyone may write: replacing it by a rename would
+/// change its owner. As root, the run is made as `nobody` through `setpriv`.
+#[test]
+fn a_file_this_user_may_not_write_is_refused() {
+    use std::os::unix::fs::{MetadataExt, PermissionsExt};
+    let d = temp_dir();
+    let uid = std::fs::metadata(d.path()).unwrap().uid();
+    let dir = d.path().join("shared");
+    std::fs::create_dir(&dir).unwrap();
+    std::fs::set_permissions(&dir, std::fs::Permissions::from_mode(0o777)).unwrap();
+    write(&dir, "theirs.csv", "theirs\n");
+    let setpriv = ["--reuid=65534", "--regid=65534", "--clear-groups"];
+    let have_setpriv = uid == 0
+        && std::process::Command::new("setpriv")
+            .args(setpriv)
+            .arg("true")
+            .status()
+            .is_ok_and(|s| s.success());
+    if !have_setpriv {
+        eprintln!(
+            "skipped: needs a file owned by another user (running as uid {uid}, not root with \
+             setpriv)"
+        );
+        return;
+    }
+    // The test's folder is the root's (0700): let nobody reach the shared folder.
+    std::fs::set_permissions(d.path(), std::fs::Permissions::from_mode(0o755)).unwrap();
+    let out = std::process::Command::new("setpriv")
+        .args(setpriv)
+        .arg(tau_tests::tau_bin())
+        .args(line_to("theirs.csv"))
+        .current_dir(&dir)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("cannot write theirs.csv: this user may not write it (mode 0644)"),
+        "{stderr}"
+    );
+    let meta = std::fs::metadata(dir.join("theirs.csv")).unwrap();
+    assert_eq!(meta.uid(), 0);
+    assert_eq!(
+        std::fs::read_to_string(dir.join("theirs.csv")).unwrap(),
+        "theirs\n"
+    );
+}

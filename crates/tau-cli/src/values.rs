@@ -1071,7 +1071,8 @@ impl Files {
     /// output that is one of the inputs, two outputs that are one file (a file is the same
     /// however its path is spelt: relative or absolute, through a symbolic or a hard link),
     /// and, without `--force`, a folder output (a report, the demo) that would replace any
-    /// existing file, naming every such file.
+    /// existing file, naming every such file; and an output `write_atomic` would refuse (a
+    /// read-only file, but for a folder's with `--force`; a block device or a socket).
     pub fn check(&self) -> anyhow::Result<()> {
         let stdin: Vec<&Input> = self.inputs.iter().filter(|i| is_stdin(&i.path)).collect();
         if let [first, second, ..] = stdin.as_slice() {
@@ -1145,6 +1146,12 @@ impl Files {
                     if files.len() == 1 { "it" } else { "them" },
                 );
             }
+        }
+        for o in &self.outputs {
+            let options = tau_data::WriteOptions {
+                replace_read_only: o.guarded && self.force,
+            };
+            tau_data::check_output(&o.file, &options).with_context(|| o.label())?;
         }
         Ok(())
     }

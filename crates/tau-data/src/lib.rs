@@ -13,7 +13,7 @@ mod session;
 mod table;
 mod units;
 
-pub use atomic::{WriteError, write_atomic};
+pub use atomic::{WriteError, WriteOptions, check_output, write_atomic, write_atomic_with};
 pub use checksum::sha256_hex;
 pub use dialect::{ColumnMap, Dialect, FileUnit, UnitFlag};
 pub use frame::{

@@ -25,8 +25,8 @@ use tau_compensate::{
 use tau_data::sha256_hex;
 use tau_data::{
     Dialect, Frame, FrameFile, LengthUnit, Measurement, MergeOptions, SessionFile, UnitFlag,
-    merge_files, read_measurements, write_atomic, write_controller_log, write_measurements,
-    write_poses, write_tracker_export,
+    WriteOptions, merge_files, read_measurements, write_atomic_with, write_controller_log,
+    write_measurements, write_poses, write_tracker_export,
 };
 use tau_error::Region;
 use tau_error::simulate;
@@ -63,7 +63,16 @@ fn write_text(dir: &Path, name: &str, text: &str) -> anyhow::Result<()> {
         demo_files(dir).contains(&dir.join(name)),
         "{name} is not in demo_files"
     );
-    Ok(write_atomic(&dir.join(name), text.as_bytes())?)
+    // The folder was checked before anything was written: without --force it holds none of
+    // the demo's files, so a read-only one here is one --force asked to replace.
+    let options = WriteOptions {
+        replace_read_only: true,
+    };
+    Ok(write_atomic_with(
+        &dir.join(name),
+        text.as_bytes(),
+        &options,
+    )?)
 }
 
 /// The unit the demo's tracker and controller write, as a shop floor's usually do.

@@ -5,7 +5,7 @@
 
 use anyhow::Context;
 use std::path::{Path, PathBuf};
-use tau_data::write_atomic;
+use tau_data::{WriteOptions, write_atomic_with};
 use tau_pipeline::NoiseSource;
 use tau_pipeline::ResultFile;
 use tau_report::policy::{
@@ -301,10 +301,18 @@ pub fn write_report(
     prepare(dir, &report_files(dir), force)?;
     let data = report_data(result, document_outliers(document));
     let figures = figures(&data)?;
+    let options = WriteOptions {
+        replace_read_only: force,
+    };
     for f in &figures {
-        write_atomic(&dir.join(format!("{}.svg", f.stem)), f.svg.as_bytes())?;
+        let svg = dir.join(format!("{}.svg", f.stem));
+        write_atomic_with(&svg, f.svg.as_bytes(), &options)?;
     }
-    write_atomic(&page, tau_report::page(&data, &figures).as_bytes())?;
+    write_atomic_with(
+        &page,
+        tau_report::page(&data, &figures).as_bytes(),
+        &options,
+    )?;
     Ok(page)
 }
 
@@ -356,6 +364,9 @@ pub fn write_compare(
     let page = dir.join(COMPARE_PAGE);
     prepare(dir, &compare_files(dir), force)?;
     let data = compare_data(a, b, names);
-    write_atomic(&page, compare_page(&data).as_bytes())?;
+    let options = WriteOptions {
+        replace_read_only: force,
+    };
+    write_atomic_with(&page, compare_page(&data).as_bytes(), &options)?;
     Ok((page, data.significant))
 }
