@@ -465,3 +465,91 @@ fn plan_to_a_target_holds_when_the_planned_calibration_is_validated_on_the_works
     assert!(predicted <= 1.2 * target, "{predicted}");
     assert!(measured <= 1.35 * target, "{measured}");
 }
+
+#[test]
+fn a_covariance_not_positive_semidefinite_or_overflowing_the_prediction_is_refused() {
+    let d = temp_dir();
+    let dir = d.path();
+    calibrated(dir);
+    let text = std::fs::read_to_string(dir.join("cal.json")).unwrap();
+    let validate = |file: &str| {
+        tau(
+            dir,
+            &[
+                "validate",
+                "--geometry",
+                file,
+                "--measurements",
+                "vm.csv",
+                "--format",
+                "json",
+                "--output",
+                "v.json",
+            ],
+        )
+    };
+    // Correlation 2 between the first two parameters: symmetric, a non-negative diagonal,
+    // and a negative eigenvalue.
+    let mut g = json(&text);
+    let m = &g["covariance"]["matrix"];
+    let (a, b) = (m[0][0].as_f64().unwrap(), m[1][1].as_f64().unwrap());
+    let off = 2.0 * (a * b).sqrt();
+    // The 2x2 block's smallest eigenvalue, which bounds the whole matrix's from above.
+    let block = (a + b) / 2.0 - (((a - b) / 2.0).powi(2) + off * off).sqrt();
+    g["covariance"]["matrix"][0][1] = serde_json::json!(off);
+    g["covariance"]["matrix"][1][0] = serde_json::json!(off);
+    write(
+        dir,
+        "indefinite.json",
+        &serde_json::to_string_pretty(&g).unwrap(),
+    );
+    let r = validate("indefinite.json");
+    assert_eq!(r.code, 2, "{r:?}");
+    assert!(
+        r.stderr.contains("indefinite.json: unusable geometry"),
+        "{}",
+        r.stderr
+    );
+    assert!(
+        r.stderr.contains(
+            "`covariance.matrix` is not positive semidefinite, as a covariance is: its \
+             smallest eigenvalue is -"
+        ),
+        "{}",
+        r.stderr
+    );
+    let said: f64 = r.stderr.split("smallest eigenvalue is ").nth(1).unwrap()[..r
+        .stderr
+        .split("smallest eigenvalue is ")
+        .nth(1)
+        .unwrap()
+        .find(' ')
+        .unwrap()]
+        .parse()
+        .unwrap();
+    // Printed to four digits; interlacing puts the whole matrix's at or below the block's.
+    assert!(
+        said <= block * (1.0 - 1e-3),
+        "{said} vs the block's {block}"
+    );
+    assert!(!dir.join("v.json").exists());
+    // A variance of 1e308 m^2: the prediction's sums overflow; refused, never inf or null.
+    let mut g = json(&text);
+    g["covariance"]["matrix"][0][0] = serde_json::json!(1e308);
+    write(dir, "huge.json", &serde_json::to_string_pretty(&g).unwrap());
+    let r = validate("huge.json");
+    assert_eq!(r.code, 2, "{r:?}");
+    assert!(
+        r.stderr.contains(
+            "huge.json: unusable covariance: `covariance.matrix` has variances so large that the predicted RMS overflows \
+             (the largest is 1e308)"
+        ),
+        "{}",
+        r.stderr
+    );
+    assert!(!r.stderr.contains("inf") && r.stdout.is_empty(), "{r:?}");
+    assert!(!dir.join("v.json").exists());
+    // The file as calibrate wrote it is positive semidefinite.
+    let r = validate("cal.json");
+    assert_eq!(r.code, 0, "{r:?}");
+}

@@ -402,6 +402,8 @@ pub struct ValidateJob {
     /// The covariance of its calibration, if the geometry file carries one: the TCP error
     /// is then predicted beside the measured one.
     pub covariance: Option<ParameterCovariance>,
+    /// The geometry's name in messages: its file, or the built-in one.
+    pub geometry: String,
     /// The noise of the validation shots for the prediction, the flags'; `None`: the one the
     /// calibration recorded ([`tau_plan::predict_calibrated_validation`]).
     pub noise: Option<Noise>,
@@ -469,6 +471,7 @@ impl ValidateJob {
         Ok(ValidateJob {
             machine: file.machine,
             covariance: file.covariance,
+            geometry: path_or(a.geometry.as_deref(), "the built-in nominal geometry"),
             noise,
             measurements,
             register: a.register,

@@ -231,6 +231,9 @@ impl ParameterCovariance {
                 }
             }
         }
+        if let Some((field, reason)) = self.not_semidefinite() {
+            return Err(bad(field, reason));
+        }
         if !(self.sigma2.is_finite() && self.sigma2 >= 0.0) {
             return Err(bad(
                 "sigma2".into(),
@@ -243,6 +246,57 @@ impl ParameterCovariance {
                 .map_err(|e| bad("noise".into(), e.to_string()))?;
         }
         Ok(())
+    }
+
+    /// Why the matrix is not positive semidefinite, or `None` where it is. The test is made
+    /// on the correlation matrix `D^-1/2 C D^-1/2` (D the diagonal), whose eigenvalues lie in
+    /// `[0, n]` for any covariance whatever the parameters' units, so that a variance of
+    /// 1e-12 rad^2 beside one of 1e-6 m^2 is tested as strictly; it has the signs of `C`'s
+    /// eigenvalues (Sylvester's law of inertia). A zero variance needs a zero row. The matrix
+    /// must be square, finite and symmetric with a non-negative diagonal.
+    fn not_semidefinite(&self) -> Option<(String, String)> {
+        /// Rounding of the correlations a file writes, and of the eigenvalues' computation.
+        const TOLERANCE: f64 = 1e-9;
+        let n = self.parameters.len();
+        let c = DMatrix::from_fn(n, n, |a, b| self.matrix[a][b]);
+        let d: Vec<f64> = (0..n).map(|a| c[(a, a)]).collect();
+        for a in 0..n {
+            if let Some(b) = (0..n).find(|&b| d[a] == 0.0 && c[(a, b)] != 0.0) {
+                return Some((
+                    format!("matrix[{a}][{b}]"),
+                    format!(
+                        "is {:e} but the variance of `{}` is 0, so the matrix is not positive \
+                         semidefinite, as a covariance is",
+                        c[(a, b)],
+                        self.parameters[a]
+                    ),
+                ));
+            }
+        }
+        let smallest = |m: DMatrix<f64>| {
+            m.symmetric_eigenvalues()
+                .iter()
+                .copied()
+                .fold(f64::INFINITY, f64::min)
+        };
+        let corr = DMatrix::from_fn(n, n, |a, b| {
+            if d[a] == 0.0 || d[b] == 0.0 {
+                f64::from(u8::from(a == b))
+            } else {
+                c[(a, b)] / (d[a].sqrt() * d[b].sqrt())
+            }
+        });
+        let lowest = smallest(corr);
+        (lowest < -TOLERANCE).then(|| {
+            (
+                "matrix".to_string(),
+                format!(
+                    "is not positive semidefinite, as a covariance is: its smallest eigenvalue \
+                     is {:.3e} (its correlation matrix's {lowest:.3e})",
+                    smallest(c)
+                ),
+            )
+        })
     }
 
     /// The block of the machine's parameters of `model` at `x` ([`machine_parameters`]),
@@ -299,5 +353,51 @@ impl ParameterCovariance {
             matrix: DMatrix::from_fn(k, k, |r, c| self.matrix[keep[r].0][keep[c].0]),
             left_out,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn two(matrix: [[f64; 2]; 2]) -> ParameterCovariance {
+        ParameterCovariance {
+            error_model: ErrorModelKind::Link6,
+            parameters: vec!["a".into(), "b".into()],
+            units: vec!["m".into(), "rad".into()],
+            matrix: matrix.iter().map(|r| r.to_vec()).collect(),
+            sigma2: 1.0,
+            degrees_of_freedom: 10,
+            noise: None,
+        }
+    }
+
+    /// Variances 1e-6 m^2 and 1e-14 rad^2: correlation 0.9 is a covariance, correlation 2
+    /// is not, although the matrix's eigenvalue is -1e-14 beside 1e-6 (within rounding of
+    /// the larger one: the test is on the correlations).
+    #[test]
+    fn semidefiniteness_is_tested_whatever_the_units() {
+        let (a, b) = (1e-6_f64, 1e-14_f64);
+        let s = (a * b).sqrt();
+        assert_eq!(
+            two([[a, 0.9 * s], [0.9 * s, b]]).check("covariance"),
+            Ok(())
+        );
+        let e = two([[a, 2.0 * s], [2.0 * s, b]])
+            .check("covariance")
+            .unwrap_err();
+        assert_eq!(e.field, "covariance.matrix");
+        // Eigenvalues of the correlation matrix [[1, 2], [2, 1]]: 3 and -1.
+        assert!(
+            e.reason.contains("its correlation matrix's -1.000e0"),
+            "{e}"
+        );
+        assert!(e.reason.contains("smallest eigenvalue is -"), "{e}");
+        // A zero variance with a covariance beside it.
+        let e = two([[a, 1e-12], [1e-12, 0.0]])
+            .check("covariance")
+            .unwrap_err();
+        assert_eq!(e.field, "covariance.matrix[1][0]");
+        assert!(e.reason.contains("the variance of `b` is 0"), "{e}");
     }
 }

@@ -29,7 +29,16 @@ fn prediction(
         job.noise.as_ref(),
         placement,
     )
-    .map_err(|e| by_fault(predict_fault(&e), e))?;
+    .map_err(|e| {
+        let fault = predict_fault(&e);
+        let named = matches!(e, tau_plan::PredictError::Covariance(_));
+        let e = by_fault(fault, e);
+        if named {
+            e.context(format!("{}: unusable covariance", job.geometry))
+        } else {
+            e
+        }
+    })?;
     Ok(Some(p))
 }
 

@@ -89,6 +89,19 @@ use crate::CovarianceError;
 use tau_error::ModelError;
 use tau_kin::KinError;
 
+/// The error of a prediction that overflows, naming the block's largest variance.
+pub(crate) fn overflow(block: &crate::CovarianceBlock) -> crate::CovarianceError {
+    let n = block.matrix.nrows();
+    let largest = (0..n).map(|a| block.matrix[(a, a)]).fold(0.0_f64, f64::max);
+    crate::CovarianceError {
+        field: "covariance.matrix".into(),
+        reason: format!(
+            "has variances so large that the predicted RMS overflows (the largest is {largest:e}); \
+             a calibration's covariance is many orders of magnitude smaller"
+        ),
+    }
+}
+
 /// Why a prediction cannot be made.
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]

@@ -131,6 +131,9 @@ pub fn predict_workspace(
     let n = per_pose.len() as f64;
     let rms_um = (per_pose.iter().map(|p| p.std_um * p.std_um).sum::<f64>() / n).sqrt();
     let max_um = per_pose.iter().map(|p| p.std_um).fold(0.0, f64::max);
+    if !(rms_um.is_finite() && per_pose.iter().all(|p| p.std_um.is_finite())) {
+        return Err(super::overflow(block).into());
+    }
     Ok(WorkspacePrediction {
         poses: per_pose.len(),
         rms_um,

@@ -204,6 +204,11 @@ pub fn predict_validation_in(
         noise_total *= ((residuals - 6.0) / residuals).max(0.0);
     }
     let estimation = (total / count).max(0.0).sqrt();
+    // A variance near f64's largest overflows the sums (to inf, or to NaN where an inf is
+    // taken from an inf, which `max(0.0)` would turn into 0): the covariance is unusable.
+    if !(total.is_finite() && (estimation * 1e6).is_finite()) {
+        return Err(super::overflow(block).into());
+    }
     let shots = (noise_total / count).sqrt();
     Ok(ValidationPrediction {
         predicted_rms_um: noise.map(|_| estimation.hypot(shots) * 1e6),
