@@ -738,3 +738,96 @@ fn a_file_this_user_may_not_write_is_refused() {
         "theirs\n"
     );
 }
+
+#[test]
+fn a_position_no_unit_can_explain_is_not_called_millimetres_nor_printed_in_full() {
+    let d = temp_dir();
+    let r = tau(d.path(), &["ik", "1e308", "0.2", "1.1"]);
+    refused(
+        &r,
+        &[
+            "TCP position (1.000e308, 0.200, 1.100) is over 1.798e308 m from the machine",
+            "no position of this machine, read as metres or as millimetres; check the values",
+        ],
+    );
+    assert!(!r.stderr.contains("--units mm"), "{}", r.stderr);
+    assert!(r.stderr.len() < 300, "{}", r.stderr);
+    // Ten thousand kilometres is no millimetres either; a position in millimetres still is.
+    let r = tau(d.path(), &["ik", "1e7", "0.2", "1.1"]);
+    refused(&r, &["read as metres or as millimetres"]);
+    let r = tau(d.path(), &["ik", "1400", "200", "1100"]);
+    refused(&r, &["it looks like millimetres", "pass --units mm"]);
+}
+
+#[test]
+fn a_direction_of_huge_components_is_a_direction_not_zero() {
+    let d = temp_dir();
+    let circle = |normal: &str| {
+        tau(
+            d.path(),
+            &[
+                "path",
+                "circle",
+                "--center",
+                "1.4,0.2,1.1",
+                "--radius",
+                "0.1",
+                "--normal",
+                normal,
+                "--count",
+                "6",
+            ],
+        )
+    };
+    let huge = circle("1e308,1e308,0");
+    assert_eq!(huge.code, 0, "{huge:?}");
+    assert_eq!(huge.stdout, circle("1,1,0").stdout);
+    refused(
+        &circle("0,0,0"),
+        &["normal must be non-zero, got (0, 0, 0)"],
+    );
+    // A track direction beyond the geometry's bounds is named for what it is.
+    let mut g: serde_json::Value = serde_json::from_str(&links_geometry_json()).unwrap();
+    g["tracks"][0]["direction"] = serde_json::json!([1e308, 1e308, 0.0]);
+    write(d.path(), "g.json", &g.to_string());
+    let r = tau(
+        d.path(),
+        &["ik", "1.4", "0.2", "1.1", "--geometry", "g.json"],
+    );
+    refused(
+        &r,
+        &[
+            "`tracks[0].direction`: must be finite, each component within 1000 (its length is of \
+           no matter: a unit vector is usual), got [1e308, 1e308, 0]",
+        ],
+    );
+    assert!(!r.stderr.contains("non-zero"), "{}", r.stderr);
+}
+
+#[test]
+fn a_measurement_the_registration_cannot_use_names_its_file_once() {
+    let d = temp_dir();
+    random_measurements(d.path(), ("20", "5", "poses.csv"), ("5", &[]), "m.csv");
+    let text = std::fs::read_to_string(d.path().join("m.csv")).unwrap();
+    let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+    let q1 = header.iter().position(|h| *h == "q1").unwrap();
+    let mut out = String::new();
+    for (i, line) in text.lines().enumerate() {
+        let mut f: Vec<String> = line.split(',').map(str::to_string).collect();
+        if i == 3 {
+            f[q1] = (f[q1].parse::<f64>().unwrap() + 1.5).to_string();
+        }
+        out += &(f.join(",") + "\n");
+    }
+    write(d.path(), "meas.csv", &out);
+    let r = tau(
+        d.path(),
+        &["calibrate", "--measurements", "meas.csv", "--quiet"],
+    );
+    assert!(
+        r.stderr.starts_with("error: meas.csv:4: measurement 3"),
+        "{}",
+        r.stderr
+    );
+    assert_eq!(r.stderr.matches("meas.csv").count(), 1, "{}", r.stderr);
+}

@@ -317,7 +317,14 @@ impl CalibrateJob {
             validation = validation.map(|v| f.map_measurements(&v));
         }
         let framed = FramedModel::new(model, frame, &measurements).map_err(|e| {
-            let message = format!("{}: {e}", input_name(&a.measurements));
+            // A measurement's label names its file and line already: the file once.
+            let name = input_name(&a.measurements);
+            let text = e.to_string();
+            let message = if text.starts_with(&format!("{name}:")) {
+                text
+            } else {
+                format!("{name}: {text}")
+            };
             match fault::frame_fault(&e) {
                 Fault::Job => anyhow::Error::new(JobFailed(message)),
                 Fault::Input => anyhow::anyhow!(message),

@@ -15,6 +15,7 @@ use crate::measurement::{Measurement, Origin, PoseRows};
 use crate::table::DataError;
 use crate::units::{Declared, LengthUnit};
 use serde::{Deserialize, Serialize};
+use tau_kin::error::distance;
 use tau_kin::{KinError, Machine, Vec3};
 
 /// A measurement whose encoder reading puts a cart outside its track's range.
@@ -55,8 +56,11 @@ fn field_error(
 /// What the declared unit makes of a position too far from the machine: "it looks like
 /// millimetres, but is read as metres: pass --units mm", or, for a file declared in
 /// millimetres, that it is no position of the machine in either unit.
-fn verdict(declared: &Declared) -> String {
+fn verdict(declared: &Declared, millimetres: bool) -> String {
     match declared.unit {
+        LengthUnit::Metre if !millimetres => "no position of this machine, read as metres or \
+                                              as millimetres; check the values"
+            .to_string(),
         LengthUnit::Metre => format!(
             "it looks like millimetres, but is read as metres: {}",
             declared.fix(LengthUnit::Millimetre)
@@ -79,10 +83,12 @@ pub fn implausible_message(e: &KinError, declared: &Declared) -> String {
             distance_m,
             size_m,
             factor,
+            millimetres,
         } => format!(
-            "{what} {value} is {distance_m:.1} m from the machine, more than {factor} times its \
+            "{what} {value} is {} m from the machine, more than {factor} times its \
              size ({size_m:.3} m): {}",
-            verdict(declared)
+            distance(*distance_m),
+            verdict(declared, *millimetres)
         ),
         other => other.to_string(),
     }
@@ -98,10 +104,12 @@ fn unit_reason(e: &KinError, declared: &Declared) -> String {
             distance_m,
             size_m,
             factor,
+            millimetres,
         } => format!(
-            "is part of {what} {value}, {distance_m:.1} m from the machine, more than {factor} \
+            "is part of {what} {value}, {} m from the machine, more than {factor} \
              times its size ({size_m:.3} m): {}",
-            verdict(declared)
+            distance(*distance_m),
+            verdict(declared, *millimetres)
         ),
         other => other.to_string(),
     }
@@ -422,11 +430,12 @@ fn spread_rows<'a>(
             ["x", "y", "z"][k],
             raw,
             format!(
-                "is part of TCP position {position}, {r:.1} m from the centre of the file's {n} \
+                "is part of TCP position {position}, {} m from the centre of the file's {n} \
                  points, more than {} times the machine's size ({size:.3} m): no cloud of one \
                  workspace; {}",
+                distance(r),
                 tau_kin::PLAUSIBLE_SIZES,
-                verdict(declared)
+                verdict(declared, r / 1000.0 <= limit)
             ),
         ));
     }

@@ -212,14 +212,16 @@ pub fn circle(
             reason: format!("must be positive and finite, got {radius}"),
         });
     }
-    let len = normal.norm();
-    if len.is_nan() || len <= 1e-12 {
+    // Scaled before its norm is taken: a normal of huge finite components is a direction.
+    let Some(u) = tau_kin::unit_direction(&normal) else {
         return Err(PathError::InvalidArgument {
             name: "normal",
-            reason: "must be non-zero".to_string(),
+            reason: format!(
+                "must be non-zero, got ({}, {}, {})",
+                normal.x, normal.y, normal.z
+            ),
         });
-    }
-    let u = normal / len;
+    };
     let axes = [Vec3::x(), Vec3::y(), Vec3::z()];
     let mut h = axes[0];
     for ax in axes {

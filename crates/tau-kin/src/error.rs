@@ -8,8 +8,29 @@ pub struct Point(pub [f64; 3]);
 
 impl fmt::Display for Point {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        // Fixed notation, but for magnitudes whose digits would fill the screen (1e308 has
+        // 309 of them).
+        let c = |v: f64| {
+            if v.abs() < 1e9 {
+                format!("{v:.3}")
+            } else {
+                format!("{v:.3e}")
+            }
+        };
         let [x, y, z] = self.0;
-        write!(f, "({x:.3}, {y:.3}, {z:.3})")
+        write!(f, "({}, {}, {})", c(x), c(y), c(z))
+    }
+}
+
+/// A distance for a message: `1234.5`, or `1.235e308` where fixed notation would run to
+/// hundreds of digits, `inf` beyond f64 (a distance of finite coordinates can overflow).
+pub fn distance(m: f64) -> String {
+    if m.abs() < 1e9 {
+        format!("{m:.1}")
+    } else if m.is_finite() {
+        format!("{m:.3e}")
+    } else {
+        format!("over {:.3e}", f64::MAX)
     }
 }
 
@@ -135,11 +156,18 @@ pub enum KinError {
         /// Upper end of the track range, metres.
         max_m: f64,
     },
-    /// A position so far from the machine that it cannot be metres: most likely millimetres
-    /// (see [`Machine::check_plausible_tcp`](crate::Machine::check_plausible_tcp)).
+    /// A position so far from the machine that it cannot be metres: millimetres where a
+    /// thousandth of it is a position of the machine, or no position at all (see
+    /// [`Machine::check_plausible_tcp`](crate::Machine::check_plausible_tcp)).
     #[error(
-        "{what} {value} is {distance_m:.1} m from the machine, more than {factor} times its size \
-         ({size_m:.3} m): it looks like millimetres; tau reads metres"
+        "{what} {value} is {} m from the machine, more than {factor} times its size \
+         ({size_m:.3} m): {}",
+        distance(*.distance_m),
+        if *.millimetres {
+            "it looks like millimetres; tau reads metres"
+        } else {
+            "no position of this machine, in metres or in millimetres; check the values"
+        }
     )]
     Implausible {
         /// What the position is (`TCP position`, `cart position of arm 2`).
@@ -152,6 +180,8 @@ pub enum KinError {
         size_m: f64,
         /// How many sizes away a position may lie.
         factor: f64,
+        /// Whether the position read as millimetres is one of the machine's: the likely fix.
+        millimetres: bool,
     },
     /// A pose is reachable but too close to a singularity.
     #[error(

@@ -15,6 +15,21 @@ pub use branch::Config;
 /// kilometre is a unit error, and beyond it the kinematics leave `f64`'s useful range.
 pub const MAX_GEOMETRY_M: f64 = 1000.0;
 pub use error::{KinError, Point};
+
+/// The unit vector of direction `v`, or `None` where a component is not finite or the norm
+/// is at most 1e-12 (below it the unit vector would be dominated by rounding: the geometry's
+/// rule). The norm is taken of `v` scaled by its largest component, so that a direction of
+/// finite but huge components (`[1e308, 1e308, 0]`, whose norm overflows) is the direction it
+/// is, not zero nor infinite.
+pub fn unit_direction(v: &Vec3) -> Option<Vec3> {
+    let scale = v.amax();
+    if !(scale.is_finite() && scale > 0.0) {
+        return None;
+    }
+    let w = v / scale;
+    let n = w.norm();
+    (n * scale > 1e-12).then(|| w / n)
+}
 pub use machine::{Family, Machine, MachineJoints, MachinePose, PLAUSIBLE_SIZES};
 pub use thesis::{AngleReading, FkSolution, ThesisGeometry, ThesisModel};
 

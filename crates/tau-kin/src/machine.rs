@@ -297,16 +297,27 @@ impl Machine {
     /// The plausibility rule of positions: a point farther than [`PLAUSIBLE_SIZES`] times the
     /// machine's size from its centre cannot be a position in metres (a TCP typed in
     /// millimetres lies about a thousand times too far).
-    fn plausible(&self, what: String, value: String, p: &Vec3) -> Result<(), KinError> {
+    /// `as_mm` is the point the same input gives read as millimetres: whether it passes the
+    /// rule decides whether a refusal suggests millimetres.
+    fn plausible(
+        &self,
+        what: String,
+        value: String,
+        p: &Vec3,
+        as_mm: &Vec3,
+    ) -> Result<(), KinError> {
         let size_m = self.size_m();
-        let distance_m = (p - self.centre()).norm();
-        if distance_m > PLAUSIBLE_SIZES * size_m {
+        let centre = self.centre();
+        let distance_m = (p - centre).norm();
+        if distance_m.is_nan() || distance_m > PLAUSIBLE_SIZES * size_m {
+            let millimetres = (as_mm - centre).norm() <= PLAUSIBLE_SIZES * size_m;
             return Err(KinError::Implausible {
                 what,
                 value,
                 distance_m,
                 size_m,
                 factor: PLAUSIBLE_SIZES,
+                millimetres,
             });
         }
         Ok(())
@@ -316,7 +327,12 @@ impl Machine {
     /// machine's size ([`Machine::size_m`]) from its centre ([`Machine::centre`]): a unit
     /// error (millimetres), not a pose out of reach.
     pub fn check_plausible_tcp(&self, t: &Vec3) -> Result<(), KinError> {
-        self.plausible("TCP position".to_string(), Point::from(t).to_string(), t)
+        self.plausible(
+            "TCP position".to_string(),
+            Point::from(t).to_string(),
+            t,
+            &(t / 1000.0),
+        )
     }
 
     /// `Implausible` when the encoder reading of an arm puts its cart (the base joint of the
@@ -325,6 +341,7 @@ impl Machine {
     pub fn check_plausible_readings(&self, readings: &Vec3) -> Result<(), KinError> {
         let q = self.positions_from_readings(readings);
         let points = self.base_points(&q);
+        let as_mm = self.base_points(&self.positions_from_readings(&(readings / 1000.0)));
         for a in 0..3 {
             let first = match self {
                 Machine::Thesis(_) => a,
@@ -334,6 +351,7 @@ impl Machine {
                 format!("encoder reading q{} =", a + 1),
                 format!("{} m", readings[a]),
                 &points[first],
+                &as_mm[first],
             )?;
         }
         Ok(())

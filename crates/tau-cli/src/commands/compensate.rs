@@ -69,10 +69,12 @@ fn unit_reason(kind: &ProgramKind, e: &KinError) -> String {
                 distance_m,
                 size_m,
                 factor,
+                ..
             } => format!(
-                "{what} {value} is {distance_m:.1} m from the machine, more than {factor} times \
+                "{what} {value} is {} m from the machine, more than {factor} times \
                  its size ({size_m:.3} m): no position of this machine in the program's unit \
-                 (G21 millimetres, G20 inches; millimetres before either); check the program"
+                 (G21 millimetres, G20 inches; millimetres before either); check the program",
+                tau_kin::error::distance(*distance_m)
             ),
             other => other.to_string(),
         },

@@ -77,20 +77,19 @@ impl ClusterModel {
                     format!("must be finite, got {:?}", offsets[a]),
                 ));
             }
-            let n = directions[a].norm();
-            if !(n > 1e-12 && n.is_finite()) {
+            let Some(u) = crate::unit_direction(&directions[a]) else {
                 return Err(bad(
                     "direction",
-                    format!("must be non-zero and finite, got {:?}", directions[a]),
+                    format!("must be finite and non-zero, got {:?}", directions[a]),
                 ));
-            }
+            };
             if !(lengths[a] > 0.0 && lengths[a].is_finite()) {
                 return Err(bad(
                     "length",
                     format!("must be positive and finite, got {} m", lengths[a]),
                 ));
             }
-            unit[a] = directions[a] / n;
+            unit[a] = u;
         }
         Ok(ClusterModel {
             origin: origins,

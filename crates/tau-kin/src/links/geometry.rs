@@ -119,7 +119,11 @@ impl LinkGeometry {
             if !finite3(&tr.direction) {
                 return Err(invalid(
                     at("direction"),
-                    format!("must be finite, got {}", fmt3(&tr.direction)),
+                    format!(
+                        "must be finite, each component within {MAX_GEOMETRY_M} (its length is \
+                         of no matter: a unit vector is usual), got {}",
+                        fmt3(&tr.direction)
+                    ),
                 ));
             }
             let n = tr.direction.norm();
