@@ -831,3 +831,52 @@ fn a_measurement_the_registration_cannot_use_names_its_file_once() {
     );
     assert_eq!(r.stderr.matches("meas.csv").count(), 1, "{}", r.stderr);
 }
+
+#[test]
+fn a_compensated_program_written_through_a_link_or_to_a_device_replaces_neither() {
+    use std::os::unix::fs::FileTypeExt;
+    let d = temp_dir();
+    write(d.path(), "g.json", &links_geometry_json());
+    write(
+        d.path(),
+        "p.nc",
+        "N10 G21 G90\nN20 G1 X1300.000 Y50.000 Z1100.000 F500\nN30 X1500.000\nN40 M30\n",
+    );
+    let compensate = |output: &str| {
+        tau(
+            d.path(),
+            &[
+                "compensate",
+                "--geometry",
+                "g.json",
+                "--program",
+                "p.nc",
+                "--output",
+                output,
+            ],
+        )
+    };
+    let plain = compensate("plain.nc");
+    assert_eq!(plain.code, 0, "{plain:?}");
+    let expected = std::fs::read_to_string(d.path().join("plain.nc")).unwrap();
+    std::os::unix::fs::symlink("real.nc", d.path().join("link.nc")).unwrap();
+    let r = compensate("link.nc");
+    assert_eq!(r.code, 0, "{r:?}");
+    assert!(kind(&d.path().join("link.nc")).is_symlink());
+    assert_eq!(
+        std::fs::read_to_string(d.path().join("real.nc")).unwrap(),
+        expected
+    );
+    let made = std::process::Command::new("mknod")
+        .arg(d.path().join("null"))
+        .args(["c", "1", "3"])
+        .status()
+        .is_ok_and(|s| s.success());
+    if made {
+        let r = compensate("null");
+        assert_eq!(r.code, 0, "{r:?}");
+        assert!(kind(&d.path().join("null")).is_char_device());
+    } else {
+        eprintln!("skipped the character device: mknod needs CAP_MKNOD");
+    }
+}

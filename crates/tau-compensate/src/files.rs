@@ -24,13 +24,57 @@ enum Failure {
 /// Tells the temporary files of one process apart.
 static COUNTER: AtomicU64 = AtomicU64::new(0);
 
-/// Runs `write` on a new temporary file in `path`'s folder and renames it over `path` when
-/// `write` succeeds; removes it otherwise.
+/// Where an output goes: a regular file (new, or replaced) at this path, a symbolic link's
+/// target; or `None` for a file written through, never replaced: a character device
+/// (`/dev/null`), a FIFO, a descriptor under `/proc` (`/dev/stdout`). tau-data's
+/// `write_atomic` follows the same rules (and refuses what the CLI refuses before this runs:
+/// read-only files, block devices, sockets).
+fn regular_target(path: &Path) -> std::io::Result<Option<PathBuf>> {
+    let mut target = path.to_path_buf();
+    // Linux's own limit of links followed.
+    for _ in 0..40 {
+        if target.starts_with("/proc") {
+            return Ok(None);
+        }
+        let meta = match std::fs::symlink_metadata(&target) {
+            Ok(m) => m,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Some(target)),
+            Err(e) => return Err(e),
+        };
+        let kind = meta.file_type();
+        if kind.is_symlink() {
+            let link = std::fs::read_link(&target)?;
+            target = match target.parent() {
+                Some(dir) if link.is_relative() => dir.join(link),
+                _ => link,
+            };
+            continue;
+        }
+        return Ok((kind.is_file() || kind.is_dir()).then_some(target));
+    }
+    Err(std::io::Error::other("more than 40 symbolic links"))
+}
+
+/// Runs `write` on a new temporary file in the folder of `path` (or of the file a symbolic
+/// link names) and renames it over that file when `write` succeeds; removes it otherwise. A
+/// character device, a FIFO or a descriptor is opened and written through instead.
 fn write_atomic<T, E>(
     path: &Path,
     write: impl FnOnce(&File) -> Result<T, E>,
     fail: impl Fn(Failure) -> E,
 ) -> Result<T, E> {
+    let target = match regular_target(path) {
+        Ok(Some(target)) => target,
+        Ok(None) => {
+            let file = OpenOptions::new()
+                .append(true)
+                .open(path)
+                .map_err(|e| fail(Failure::Io(e)))?;
+            return write(&file);
+        }
+        Err(e) => return Err(fail(Failure::Io(e))),
+    };
+    let path = target.as_path();
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
