@@ -22,6 +22,12 @@ pub use error::{KinError, Point};
 /// finite but huge components (`[1e308, 1e308, 0]`, whose norm overflows) is the direction it
 /// is, not zero nor infinite.
 pub fn unit_direction(v: &Vec3) -> Option<Vec3> {
+    // The plain quotient where the norm is finite: the same bits as `v / |v|` everywhere a
+    // direction was normalised before.
+    let plain = v.norm();
+    if plain.is_finite() {
+        return (plain > 1e-12).then(|| v / plain);
+    }
     let scale = v.amax();
     if !(scale.is_finite() && scale > 0.0) {
         return None;
