@@ -475,3 +475,408 @@ fn a_result_file_with_a_key_given_twice_is_refused_and_no_report_is_written() {
     refused(&r, &["r2.json:3", "`tau_version` is given twice"]);
     assert!(!d.path().join("rep").exists());
 }
+
+/// Every file in `dir` and its subfolders with its bytes, by path from `dir`.
+fn tree(dir: &std::path::Path) -> Vec<(String, Vec<u8>)> {
+    let mut v = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                stack.push(p);
+            } else {
+                let name = p.strip_prefix(dir).unwrap().display().to_string();
+                v.push((name, std::fs::read(&p).unwrap()));
+            }
+        }
+    }
+    v.sort();
+    v
+}
+
+#[test]
+fn a_demo_into_a_folder_holding_any_file_it_writes_is_refused_without_force() {
+    let d = temp_dir();
+    let run = d.path().join("run");
+    std::fs::create_dir(&run).unwrap();
+    // A user's own files under names the demo writes; no report in the folder.
+    for name in ["poses.csv", "measurements.csv", "result-full.json"] {
+        write(&run, name, "mine\n");
+    }
+    let before = tree(d.path());
+    let r = tau(d.path(), &["demo", "--out", "run", "--quiet"]);
+    refused(
+        &r,
+        &[
+            "--out run holds files this would replace: ",
+            "run/poses.csv",
+            "run/measurements.csv",
+            "run/result-full.json",
+            "nothing was written, add --force",
+        ],
+    );
+    assert_eq!(tree(d.path()), before);
+    // With --force the demo replaces them.
+    let r = tau(d.path(), &["demo", "--out", "run", "--quiet", "--force"]);
+    assert_eq!(r.code, 0, "{r:?}");
+    assert_ne!(std::fs::read(run.join("poses.csv")).unwrap(), b"mine\n");
+    // The refusal of a second run names every file the first wrote: the list the check
+    // covers is the list the demo writes.
+    let written = tree(&run).len();
+    let r = tau(d.path(), &["demo", "--out", "run", "--quiet"]);
+    assert_eq!(r.code, 2, "{r:?}");
+    assert!(
+        r.stderr.contains(&format!("and {} more;", written - 8)),
+        "{written} files: {}",
+        r.stderr
+    );
+}
+
+#[test]
+fn a_report_folder_holding_any_file_the_report_writes_is_refused_before_anything_is_written() {
+    let d = temp_dir();
+    random_measurements(d.path(), ("20", "5", "poses.csv"), ("5", &[]), "m.csv");
+    std::fs::create_dir(d.path().join("rep")).unwrap();
+    write(&d.path().join("rep"), "workspace.svg", "<svg>mine</svg>");
+    let before = tree(d.path());
+    let calibrate = [
+        "calibrate",
+        "--measurements",
+        "m.csv",
+        "--quiet",
+        "--output",
+        "r.json",
+        "--report",
+        "rep",
+    ];
+    let r = tau(d.path(), &calibrate);
+    refused(
+        &r,
+        &[
+            "--report rep holds a file this would replace: rep/workspace.svg; nothing was \
+             written, add --force to replace it",
+        ],
+    );
+    // Not even the result file: the check comes before the calibration.
+    assert_eq!(tree(d.path()), before);
+    let mut forced = calibrate.to_vec();
+    forced.push("--force");
+    let r = tau(d.path(), &forced);
+    assert_eq!(r.code, 0, "{r:?}");
+    let svg = std::fs::read(d.path().join("rep/workspace.svg")).unwrap();
+    assert_ne!(svg, b"<svg>mine</svg>");
+    // `tau report` the same: only residuals.svg is there, and it is named.
+    std::fs::create_dir(d.path().join("rep2")).unwrap();
+    write(&d.path().join("rep2"), "residuals.svg", "mine");
+    let before = tree(d.path());
+    let r = tau(d.path(), &["report", "r.json", "--out", "rep2"]);
+    refused(
+        &r,
+        &["--out rep2 holds a file this would replace: rep2/residuals.svg"],
+    );
+    assert_eq!(tree(d.path()), before);
+}
+
+/// `tau path line` of three poses, written to `output`.
+fn line_to(output: &str) -> Vec<&str> {
+    vec![
+        "path",
+        "line",
+        "--from",
+        "1.4,0.1,1.1",
+        "--to",
+        "1.5,0.1,1.1",
+        "--count",
+        "3",
+        "--output",
+        output,
+    ]
+}
+
+/// What `tau path line` of [`line_to`] prints without `--output`.
+fn line_text() -> String {
+    let d = temp_dir();
+    let mut args = line_to("x");
+    args.truncate(args.len() - 2);
+    let r = tau(d.path(), &args);
+    assert_eq!(r.code, 0, "{r:?}");
+    r.stdout
+}
+
+fn kind(p: &std::path::Path) -> std::fs::FileType {
+    std::fs::symlink_metadata(p).unwrap().file_type()
+}
+
+#[test]
+fn a_symbolic_link_output_writes_its_target_and_stays_a_link() {
+    let d = temp_dir();
+    std::fs::create_dir(d.path().join("real")).unwrap();
+    write(&d.path().join("real"), "poses.csv", "old\n");
+    std::os::unix::fs::symlink("real/poses.csv", d.path().join("poses.csv")).unwrap();
+    let r = tau(d.path(), &line_to("poses.csv"));
+    assert_eq!(r.code, 0, "{r:?}");
+    assert!(kind(&d.path().join("poses.csv")).is_symlink());
+    let target = std::fs::read_to_string(d.path().join("real/poses.csv")).unwrap();
+    assert_eq!(target, line_text());
+}
+
+#[test]
+fn a_fifo_or_character_device_output_is_written_through_never_replaced() {
+    use std::os::unix::fs::{FileTypeExt, OpenOptionsExt};
+    let d = temp_dir();
+    let fifo = d.path().join("pipe");
+    assert!(
+        std::process::Command::new("mkfifo")
+            .arg(&fifo)
+            .status()
+            .unwrap()
+            .success()
+    );
+    // The read end is open before tau runs (non-blocking: O_NONBLOCK on Linux), so tau's
+    // write neither waits nor, where the FIFO was replaced, leaves the test waiting.
+    let mut reader = std::fs::OpenOptions::new()
+        .read(true)
+        .custom_flags(0o4000)
+        .open(&fifo)
+        .unwrap();
+    let r = tau(d.path(), &line_to("pipe"));
+    assert_eq!(r.code, 0, "{r:?}");
+    let mut got = String::new();
+    let _ = std::io::Read::read_to_string(&mut reader, &mut got);
+    assert_eq!(got, line_text());
+    assert!(kind(&d.path().join("pipe")).is_fifo());
+    // A device node like /dev/null, made in the test's folder (never /dev/null itself: the
+    // code before the fix would replace it).
+    let made = std::process::Command::new("mknod")
+        .arg(d.path().join("null"))
+        .args(["c", "1", "3"])
+        .status()
+        .is_ok_and(|s| s.success());
+    if made {
+        let r = tau(d.path(), &line_to("null"));
+        assert_eq!(r.code, 0, "{r:?}");
+        assert!(kind(&d.path().join("null")).is_char_device());
+    } else {
+        eprintln!("skipped the character device: mknod needs CAP_MKNOD");
+    }
+    // A descriptor: what tau prints is what it was given to write.
+    let r = tau(d.path(), &line_to("/proc/self/fd/1"));
+    assert_eq!(r.code, 0, "{r:?}");
+    assert_eq!(r.stdout, line_text());
+}
+
+#[test]
+fn a_read_only_output_is_refused_before_anything_is_written() {
+    use std::os::unix::fs::PermissionsExt;
+    let d = temp_dir();
+    write(d.path(), "ro.csv", "mine\n");
+    std::fs::set_permissions(
+        d.path().join("ro.csv"),
+        std::fs::Permissions::from_mode(0o444),
+    )
+    .unwrap();
+    let r = tau(d.path(), &line_to("ro.csv"));
+    refused(
+        &r,
+        &[
+            "--output ro.csv: cannot write ro.csv: it is read-only (mode 0444); nothing was \
+           written, make it writable or choose another output",
+        ],
+    );
+    assert_eq!(
+        std::fs::read_to_string(d.path().join("ro.csv")).unwrap(),
+        "mine\n"
+    );
+    assert_eq!(files(d.path()), ["ro.csv"]);
+}
+
+/// A file of another user, in a folder anyone may write: replacing it by a rename would
+/// change its owner. As root, the run is made as `nobody` through `setpriv`.
+#[test]
+fn a_file_this_user_may_not_write_is_refused() {
+    use std::os::unix::fs::{MetadataExt, PermissionsExt};
+    let d = temp_dir();
+    let uid = std::fs::metadata(d.path()).unwrap().uid();
+    let dir = d.path().join("shared");
+    std::fs::create_dir(&dir).unwrap();
+    std::fs::set_permissions(&dir, std::fs::Permissions::from_mode(0o777)).unwrap();
+    write(&dir, "theirs.csv", "theirs\n");
+    let setpriv = ["--reuid=65534", "--regid=65534", "--clear-groups"];
+    let have_setpriv = uid == 0
+        && std::process::Command::new("setpriv")
+            .args(setpriv)
+            .arg("true")
+            .status()
+            .is_ok_and(|s| s.success());
+    if !have_setpriv {
+        eprintln!(
+            "skipped: needs a file owned by another user (running as uid {uid}, not root with \
+             setpriv)"
+        );
+        return;
+    }
+    // The test's folder is the root's (0700): let nobody reach the shared folder.
+    std::fs::set_permissions(d.path(), std::fs::Permissions::from_mode(0o755)).unwrap();
+    let out = std::process::Command::new("setpriv")
+        .args(setpriv)
+        .arg(tau_tests::tau_bin())
+        .args(line_to("theirs.csv"))
+        .current_dir(&dir)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("cannot write theirs.csv: this user may not write it (mode 0644)"),
+        "{stderr}"
+    );
+    let meta = std::fs::metadata(dir.join("theirs.csv")).unwrap();
+    assert_eq!(meta.uid(), 0);
+    assert_eq!(
+        std::fs::read_to_string(dir.join("theirs.csv")).unwrap(),
+        "theirs\n"
+    );
+}
+
+#[test]
+fn a_position_no_unit_can_explain_is_not_called_millimetres_nor_printed_in_full() {
+    let d = temp_dir();
+    let r = tau(d.path(), &["ik", "1e308", "0.2", "1.1"]);
+    refused(
+        &r,
+        &[
+            "TCP position (1.000e308, 0.200, 1.100) is over 1.798e308 m from the machine",
+            "no position of this machine, read as metres or as millimetres; check the values",
+        ],
+    );
+    assert!(!r.stderr.contains("--units mm"), "{}", r.stderr);
+    assert!(r.stderr.len() < 300, "{}", r.stderr);
+    // Ten thousand kilometres is no millimetres either; a position in millimetres still is.
+    let r = tau(d.path(), &["ik", "1e7", "0.2", "1.1"]);
+    refused(&r, &["read as metres or as millimetres"]);
+    let r = tau(d.path(), &["ik", "1400", "200", "1100"]);
+    refused(&r, &["it looks like millimetres", "pass --units mm"]);
+}
+
+#[test]
+fn a_direction_of_huge_components_is_a_direction_not_zero() {
+    let d = temp_dir();
+    let circle = |normal: &str| {
+        tau(
+            d.path(),
+            &[
+                "path",
+                "circle",
+                "--center",
+                "1.4,0.2,1.1",
+                "--radius",
+                "0.1",
+                "--normal",
+                normal,
+                "--count",
+                "6",
+            ],
+        )
+    };
+    let huge = circle("1e308,1e308,0");
+    assert_eq!(huge.code, 0, "{huge:?}");
+    assert_eq!(huge.stdout, circle("1,1,0").stdout);
+    refused(
+        &circle("0,0,0"),
+        &["normal must be non-zero, got (0, 0, 0)"],
+    );
+    // A track direction beyond the geometry's bounds is named for what it is.
+    let mut g: serde_json::Value = serde_json::from_str(&links_geometry_json()).unwrap();
+    g["tracks"][0]["direction"] = serde_json::json!([1e308, 1e308, 0.0]);
+    write(d.path(), "g.json", &g.to_string());
+    let r = tau(
+        d.path(),
+        &["ik", "1.4", "0.2", "1.1", "--geometry", "g.json"],
+    );
+    refused(
+        &r,
+        &[
+            "`tracks[0].direction`: must be finite, each component within 1000 (its length is of \
+           no matter: a unit vector is usual), got [1e308, 1e308, 0]",
+        ],
+    );
+    assert!(!r.stderr.contains("non-zero"), "{}", r.stderr);
+}
+
+#[test]
+fn a_measurement_the_registration_cannot_use_names_its_file_once() {
+    let d = temp_dir();
+    random_measurements(d.path(), ("20", "5", "poses.csv"), ("5", &[]), "m.csv");
+    let text = std::fs::read_to_string(d.path().join("m.csv")).unwrap();
+    let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+    let q1 = header.iter().position(|h| *h == "q1").unwrap();
+    let mut out = String::new();
+    for (i, line) in text.lines().enumerate() {
+        let mut f: Vec<String> = line.split(',').map(str::to_string).collect();
+        if i == 3 {
+            f[q1] = (f[q1].parse::<f64>().unwrap() + 1.5).to_string();
+        }
+        out += &(f.join(",") + "\n");
+    }
+    write(d.path(), "meas.csv", &out);
+    let r = tau(
+        d.path(),
+        &["calibrate", "--measurements", "meas.csv", "--quiet"],
+    );
+    assert!(
+        r.stderr.starts_with("error: meas.csv:4: measurement 3"),
+        "{}",
+        r.stderr
+    );
+    assert_eq!(r.stderr.matches("meas.csv").count(), 1, "{}", r.stderr);
+}
+
+#[test]
+fn a_compensated_program_written_through_a_link_or_to_a_device_replaces_neither() {
+    use std::os::unix::fs::FileTypeExt;
+    let d = temp_dir();
+    write(d.path(), "g.json", &links_geometry_json());
+    write(
+        d.path(),
+        "p.nc",
+        "N10 G21 G90\nN20 G1 X1300.000 Y50.000 Z1100.000 F500\nN30 X1500.000\nN40 M30\n",
+    );
+    let compensate = |output: &str| {
+        tau(
+            d.path(),
+            &[
+                "compensate",
+                "--geometry",
+                "g.json",
+                "--program",
+                "p.nc",
+                "--output",
+                output,
+            ],
+        )
+    };
+    let plain = compensate("plain.nc");
+    assert_eq!(plain.code, 0, "{plain:?}");
+    let expected = std::fs::read_to_string(d.path().join("plain.nc")).unwrap();
+    std::os::unix::fs::symlink("real.nc", d.path().join("link.nc")).unwrap();
+    let r = compensate("link.nc");
+    assert_eq!(r.code, 0, "{r:?}");
+    assert!(kind(&d.path().join("link.nc")).is_symlink());
+    assert_eq!(
+        std::fs::read_to_string(d.path().join("real.nc")).unwrap(),
+        expected
+    );
+    let made = std::process::Command::new("mknod")
+        .arg(d.path().join("null"))
+        .args(["c", "1", "3"])
+        .status()
+        .is_ok_and(|s| s.success());
+    if made {
+        let r = compensate("null");
+        assert_eq!(r.code, 0, "{r:?}");
+        assert!(kind(&d.path().join("null")).is_char_device());
+    } else {
+        eprintln!("skipped the character device: mknod needs CAP_MKNOD");
+    }
+}

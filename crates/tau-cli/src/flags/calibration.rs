@@ -57,7 +57,8 @@ pub struct DemoArgs {
     /// Limits: above 0, at most 1e6 um.
     #[arg(long, value_parser = super::parse::tolerance_um)]
     pub tolerance_um: Option<f64>,
-    /// Overwrite an existing demo in DIR.
+    /// Replace files in DIR the demo writes (without it, a run that would replace any is
+    /// refused).
     #[arg(long)]
     pub force: bool,
     /// No progress bar.
@@ -299,7 +300,8 @@ pub struct CalibrateArgs {
     /// Limits: above 0, at most 1e6 um.
     #[arg(long, value_parser = super::parse::tolerance_um)]
     pub tolerance_um: Option<f64>,
-    /// Overwrite an existing report (with --report).
+    /// Replace files in the --report folder the report writes (without it, a run that would
+    /// replace any is refused).
     #[arg(long, requires = "report")]
     pub force: bool,
     /// Print the summary as text or the whole result as JSON.
@@ -394,7 +396,8 @@ pub struct ReportArgs {
     /// Limits: above 0, at most 1e6 um.
     #[arg(long, value_parser = super::parse::tolerance_um, conflicts_with = "compare")]
     pub tolerance_um: Option<f64>,
-    /// Overwrite an existing report.
+    /// Replace files in the --out folder the report writes (without it, a run that would
+    /// replace any is refused).
     #[arg(long)]
     pub force: bool,
 }
