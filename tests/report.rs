@@ -173,6 +173,13 @@ fn the_demo_reports_first_screen_holds_verdict_badge_figures_and_plot() {
         !html.contains(" um ") && !html.contains("(um)"),
         "micrometres as µm"
     );
+    // The libraries' messages quote names between backticks: shown as code, never as text
+    // (the demo's `frame.z` warning).
+    assert!(
+        html.contains("<code>frame.z</code>"),
+        "the warning's code span"
+    );
+    assert!(!html.contains('`'), "a backtick shown as text");
     // The floor of 10 um per axis tracker noise and 1 um encoder noise: about sqrt(3) 10.
     assert!((floor - 17.3).abs() < 1.0, "{floor}");
     // The badge follows the rule from the file's numbers.

@@ -132,10 +132,37 @@ pub fn escape(s: &str) -> String {
     out
 }
 
+/// Escapes text for HTML and shows its `code spans` (the libraries' messages quote parameter
+/// names and flags between backticks) as code; a backtick without its pair stays as written.
+pub fn escape_with_code(s: &str) -> String {
+    let parts: Vec<&str> = s.split('`').collect();
+    let mut out = String::with_capacity(s.len() + 16);
+    for (i, part) in parts.iter().enumerate() {
+        let paired = i % 2 == 1 && i + 1 < parts.len();
+        let unpaired = i % 2 == 1 && !paired;
+        if paired {
+            out.push_str("<code>");
+            out.push_str(&escape(part));
+            out.push_str("</code>");
+        } else {
+            if unpaired {
+                out.push('`');
+            }
+            out.push_str(&escape(part));
+        }
+    }
+    out
+}
+
 fn key_values(out: &mut String, rows: &[(String, String)]) {
     out.push_str("<table class=\"kv\">\n");
     for (k, v) in rows {
-        let _ = writeln!(out, "<tr><th>{}</th><td>{}</td></tr>", escape(k), escape(v));
+        let _ = writeln!(
+            out,
+            "<tr><th>{}</th><td>{}</td></tr>",
+            escape(k),
+            escape_with_code(v)
+        );
     }
     out.push_str("</table>\n");
 }
@@ -514,6 +541,18 @@ at nominal (the full reasons are in the result file's <code>fixed</code> list).<
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn code_spans_become_code_and_a_lone_backtick_stays() {
+        assert_eq!(
+            escape_with_code("`frame.z` is poorly determined: <1e-3 & `--prior`"),
+            "<code>frame.z</code> is poorly determined: &lt;1e-3 &amp; <code>--prior</code>"
+        );
+        assert_eq!(escape_with_code("a ` b"), "a ` b");
+        assert_eq!(escape_with_code("`a` b `c"), "<code>a</code> b `c");
+        assert_eq!(escape_with_code("no code"), "no code");
+        assert_eq!(escape_with_code("`<x>`"), "<code>&lt;x&gt;</code>");
+    }
+
     use super::*;
 
     /// WCAG 2 contrast ratio of two `#rrggbb` / `#rgb` colours.
