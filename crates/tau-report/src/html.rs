@@ -51,7 +51,7 @@ pub fn accessible(svg: &str, label: &str) -> String {
     format!("{}{tag}>{title}{rest}", &svg[..start])
 }
 
-/// Draws every figure of the report, each with its accessible name ([`accessible`]).
+/// Draws every figure of the report, each with its accessible name (`accessible`).
 pub fn figures(data: &ReportData) -> Result<Vec<Figure>, ReportError> {
     Ok(drawn(data)?
         .into_iter()

@@ -44,7 +44,7 @@ pub struct ThinRegion {
     pub worst_m: [f64; 2],
     /// The share of the slice's reached points above the target (0 to 1).
     pub share: f64,
-    /// What `tau plan --target-um` gives for this region ([`plan_region`]), when computed.
+    /// What `tau plan --target-um` gives for this region (`plan_region`), when computed.
     #[serde(default)]
     pub plan: Option<RegionPlan>,
 }
