@@ -11,6 +11,7 @@ pub mod workspace;
 
 pub use frame_fit::{FrameFit, fit_frame};
 pub use identify::minimum::needed as measurements_needed;
+pub use identify::robust::ln_gamma;
 pub use identify::stats::singular_values;
 pub use identify::{
     Calibration, FixedParameter, GrossMeasurement, IdentifyError, IdentifyOptions, NoiseEstimate,

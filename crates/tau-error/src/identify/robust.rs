@@ -203,8 +203,9 @@ pub fn f_survival(f: f64, d1: f64, d2: f64) -> f64 {
     incomplete_beta(d2 / (d2 + d1 * f), d2 / 2.0, d1 / 2.0)
 }
 
-/// `ln Gamma(x)`, x > 0 (Lanczos, g = 7, 9 terms; relative error about 1e-15).
-fn ln_gamma(x: f64) -> f64 {
+/// `ln Gamma(x)`, x > 0 (Lanczos, g = 7, 9 terms; relative error about 1e-15). Public for
+/// the report's chi-square interval, which needs the same function.
+pub fn ln_gamma(x: f64) -> f64 {
     const C: [f64; 9] = [
         0.999_999_999_999_809_9,
         676.520_368_121_885_1,

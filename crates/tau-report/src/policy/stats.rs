@@ -3,31 +3,7 @@
 //! function `P(k/2, x/2)` (series below `a + 1`, continued fraction above; Numerical Recipes,
 //! 2nd ed., section 6.2) and its quantile by bisection on it.
 
-/// `ln Gamma(x)`, `x > 0` (Lanczos, g = 7, 9 terms; relative error about 1e-15).
-fn ln_gamma(x: f64) -> f64 {
-    const C: [f64; 9] = [
-        0.999_999_999_999_809_9,
-        676.520_368_121_885_1,
-        -1_259.139_216_722_402_8,
-        771.323_428_777_653_1,
-        -176.615_029_162_140_6,
-        12.507_343_278_686_905,
-        -0.138_571_095_265_720_12,
-        9.984_369_578_019_572e-6,
-        1.505_632_735_149_311_6e-7,
-    ];
-    if x < 0.5 {
-        let pi = std::f64::consts::PI;
-        return (pi / (pi * x).sin()).ln() - ln_gamma(1.0 - x);
-    }
-    let x = x - 1.0;
-    let t = x + 7.5;
-    let mut a = C[0];
-    for (i, c) in C.iter().enumerate().skip(1) {
-        a += c / (x + i as f64);
-    }
-    0.5 * (2.0 * std::f64::consts::PI).ln() + (x + 0.5) * t.ln() - t + a.ln()
-}
+use tau_error::ln_gamma;
 
 /// The regularised lower incomplete gamma function `P(a, x)`, `a > 0`, `x >= 0`.
 fn lower_gamma(a: f64, x: f64) -> f64 {
